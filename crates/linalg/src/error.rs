@@ -1,0 +1,73 @@
+use thiserror::Error;
+
+/// Errors of the linear-algebra helpers.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LinalgError {
+    /// A matrix that must be square is not.
+    #[error("{what} must be square, got {rows}×{cols}")]
+    NotSquare {
+        /// Which matrix.
+        what: &'static str,
+        /// Its number of rows.
+        rows: usize,
+        /// Its number of columns.
+        cols: usize,
+    },
+    /// Two matrices whose sizes must agree do not.
+    #[error("{what}: expected {expected_rows}×{expected_cols}, got {rows}×{cols}")]
+    DimensionMismatch {
+        /// Which matrix.
+        what: &'static str,
+        /// Rows expected.
+        expected_rows: usize,
+        /// Columns expected.
+        expected_cols: usize,
+        /// Rows given.
+        rows: usize,
+        /// Columns given.
+        cols: usize,
+    },
+    /// A matrix holds NaN or ±∞.
+    #[error("{what} has a non-finite entry at ({row}, {col})")]
+    NonFinite {
+        /// Which matrix.
+        what: &'static str,
+        /// Row of the first non-finite entry.
+        row: usize,
+        /// Column of the first non-finite entry.
+        col: usize,
+    },
+    /// A scalar parameter is out of its domain.
+    #[error("{what} must be {rule}, got {value}")]
+    InvalidScalar {
+        /// Which parameter.
+        what: &'static str,
+        /// The rule it breaks.
+        rule: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The Padé denominator `q(A)` is numerically singular; the result would be meaningless.
+    #[error("the Padé denominator of expm is singular (reciprocal condition ≈ {rcond:e})")]
+    PadeSingular {
+        /// An estimate of the reciprocal condition number of the denominator.
+        rcond: f64,
+    },
+    /// The eigenvalue iteration did not converge.
+    #[error("the eigenvalue iteration did not converge for {what}")]
+    EigenNoConvergence {
+        /// Which matrix.
+        what: &'static str,
+    },
+    /// The result overflowed.
+    #[error("{what} overflowed (‖A‖₁ = {norm:e} is too large for exp)")]
+    Overflow {
+        /// Which result.
+        what: &'static str,
+        /// The 1-norm of the argument.
+        norm: f64,
+    },
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = LinalgError> = std::result::Result<T, E>;

@@ -1,0 +1,25 @@
+//! Dense linear-algebra helpers that faer 0.24 does not provide.
+//!
+//! * [`expm`]: the matrix exponential by Padé approximation with scaling and
+//!   squaring (Higham 2005, with the sharper norm bounds and the overscaling
+//!   guard of Al-Mohy & Higham 2009).
+//! * [`zoh`]: zero-order-hold discretisation through the exponential of the
+//!   augmented matrix `[[G, H], [0, 0]]·dt`.
+//! * [`norm`]: induced 1- and ∞-norms, the Frobenius norm, spectral radius,
+//!   symmetry helpers.
+//!
+//! Every function takes faer views ([`MatRef`]) and returns owned [`Mat`]s or
+//! a typed [`LinalgError`]; none panics on input.
+
+mod error;
+pub mod expm;
+pub mod norm;
+pub mod zoh;
+
+pub use error::{LinalgError, Result};
+pub use expm::expm;
+pub use faer::{Mat, MatMut, MatRef};
+pub use norm::{
+    asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
+};
+pub use zoh::{zoh, Discretised};

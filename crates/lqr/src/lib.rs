@@ -1,0 +1,26 @@
+//! Discrete-time linear–quadratic regulator synthesis.
+//!
+//! For x(k+1) = A x(k) + B u(k) and the cost Σₖ x(k)ᵀQx(k) + u(k)ᵀRu(k), the
+//! optimal state feedback is **u = −K x** (MATLAB's `dlqr` sign convention) with
+//!
+//! ```text
+//!     K = (R + BᵀPB)⁻¹ BᵀPA,
+//! ```
+//!
+//! where P is the stabilising solution of the discrete algebraic Riccati equation
+//!
+//! ```text
+//!     P = AᵀPA − AᵀPB (R + BᵀPB)⁻¹ BᵀPA + Q.
+//! ```
+//!
+//! [`riccati::dare`] solves it by the structure-preserving doubling algorithm
+//! (SDA; Chu, Fan & Lin 2005), which needs only LU solves — faer 0.24 has no
+//! ordered Schur/QZ — and converges quadratically. Every solution is checked
+//! before it is returned: the relative residual, the symmetry and positive
+//! semidefiniteness of P, and the spectral radius of A − BK.
+
+mod error;
+pub mod riccati;
+
+pub use error::{LqrError, Result};
+pub use riccati::{dare, dlqr, DareOptions, DareSolution, Dlqr};

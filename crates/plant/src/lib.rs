@@ -1,0 +1,30 @@
+//! Mechanical plant models with candidate actuator locations.
+//!
+//! Every model is a second-order system
+//!
+//! ```text
+//!     M q̈ + C q̇ + K q = F u,
+//! ```
+//!
+//! with n degrees of freedom q, mass, damping and stiffness matrices M, C, K
+//! (n×n) and one column of the force-influence matrix F per candidate actuator
+//! location. Choosing a placement picks columns of F. The first-order form is
+//!
+//! ```text
+//!     x = [q; q̇],   ẋ = G x + H u,   G = [[0, I], [−M⁻¹K, −M⁻¹C]],   H = [[0], [M⁻¹F]].
+//! ```
+//!
+//! Units are the user's, consistently SI in the examples: kg, N/m, N·s/m, N.
+//! **Locations are numbered from 1**, as in the paper.
+//!
+//! * [`SecondOrderSystem`]: any M, C, K, F (beams with piezo patches plug in here).
+//! * [`Chain`]: n masses joined by n+1 spring–damper elements between two
+//!   walls; an actuator may sit on any element.
+
+mod chain;
+mod error;
+mod second_order;
+
+pub use chain::Chain;
+pub use error::{PlantError, Result};
+pub use second_order::{SecondOrderSystem, StateSpace};
