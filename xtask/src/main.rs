@@ -1,1 +1,30 @@
-fn main() {}
+//! `cargo xtask …`: the project's automation, run through the alias in
+//! `.cargo/config.toml` (built with optimisations).
+//!
+//! * `cargo xtask study [--config FILE] [--out DIR] [--quiet]`: a placement study.
+
+mod study;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "quell project automation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a placement study: without --config, the paper's.
+    Study(study::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Study(args) => study::run(&args),
+    }
+}

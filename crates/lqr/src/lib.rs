@@ -23,4 +23,4 @@ mod error;
 pub mod riccati;
 
 pub use error::{LqrError, Result};
-pub use riccati::{dare, dlqr, DareOptions, DareSolution, Dlqr};
+pub use riccati::{check_weight, dare, dlqr, riccati_residual, DareOptions, DareSolution, Dlqr};

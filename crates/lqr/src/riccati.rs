@@ -276,8 +276,10 @@ fn check_shape(what: &'static str, x: MatRef<'_, f64>, rows: usize, cols: usize)
     }
 }
 
-/// Symmetric, and positive definite (`strict`) or semidefinite, to rounding.
-fn check_weight(what: &'static str, w: MatRef<'_, f64>, strict: bool) -> Result<()> {
+/// Checks a weight: symmetric, and positive definite (`strict`, for R) or
+/// semidefinite (for Q), to rounding. [`dare`] calls it on Q and R; callers
+/// validating a config early call it too.
+pub fn check_weight(what: &'static str, w: MatRef<'_, f64>, strict: bool) -> Result<()> {
     let asym = asymmetry(w);
     if asym > 1e-12 {
         return Err(LqrError::NotSymmetric {

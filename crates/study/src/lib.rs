@@ -1,1 +1,24 @@
-//! placeholder
+//! The placement study: reads a JSON [`Config`], builds the plant, and for
+//! each placement the search asks for discretises (ZOH), designs the LQR gain
+//! (`dlqr`) and scores the closed loop with the chosen criterion; then writes
+//! the results.
+//!
+//! * [`config`]: the config schema and its validation, with JSON paths in errors.
+//! * [`pipeline`]: [`Study`], one placement → gain and cost, and the search over them.
+//! * [`results`]: the results.json schema and the Table 1 layout.
+//! * [`output`]: writing an output folder atomically.
+
+pub mod config;
+mod error;
+pub mod output;
+pub mod pipeline;
+pub mod results;
+
+pub use config::Config;
+pub use error::{ConfigError, PlacementError, Result, StudyError};
+pub use pipeline::{PlacementDesign, Study};
+pub use results::StudyResults;
+
+/// The paper's study (Singhal, Sharma & Mangal), embedded; also shipped as
+/// `docs/examples/paper.json`.
+pub const PAPER_CONFIG: &str = include_str!("paper.json");

@@ -1,0 +1,374 @@
+//! The study config (JSON) and its validation.
+//!
+//! Every error names the JSON path of the offending value and the rule, e.g.
+//! `plant.chain.masses[1]: a mass must be finite and > 0, got -5`. Unknown
+//! fields are rejected. See `docs/config.md` for the whole schema.
+
+use faer::Mat;
+use quell_plant::{Chain, PlantError, SecondOrderSystem};
+use quell_search::{GaParams, RandomParams};
+use serde::{Deserialize, Serialize};
+
+use crate::ConfigError;
+
+/// A placement study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// The structure.
+    pub plant: PlantConfig,
+    /// Where actuators may go, and how many.
+    pub actuators: ActuatorConfig,
+    /// Sampling and LQR weights.
+    pub control: ControlConfig,
+    /// The transient that the criterion scores.
+    pub simulation: SimulationConfig,
+    /// The criterion's name (see `quell_criterion::BUILT_IN`).
+    pub criterion: String,
+    /// The search strategy and its settings.
+    pub search: SearchConfig,
+}
+
+/// The structure to control.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PlantConfig {
+    /// n masses between two walls; actuator locations are the n+1 elements.
+    Chain(ChainConfig),
+    /// M q̈ + C q̇ + K q = F u; actuator locations are the columns of F.
+    SecondOrder(SecondOrderConfig),
+}
+
+/// A spring–damper chain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChainConfig {
+    /// n masses (kg).
+    pub masses: Vec<f64>,
+    /// n+1 stiffnesses (N/m), wall to wall.
+    pub stiffness: Vec<f64>,
+    /// n+1 damping coefficients (N·s/m).
+    pub damping: Vec<f64>,
+}
+
+/// A general second-order system; matrices are lists of rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SecondOrderConfig {
+    /// M, n×n, symmetric positive definite.
+    pub mass: Vec<Vec<f64>>,
+    /// C, n×n, symmetric.
+    pub damping: Vec<Vec<f64>>,
+    /// K, n×n, symmetric.
+    pub stiffness: Vec<Vec<f64>>,
+    /// F, n×L: column ℓ−1 is the force pattern of location ℓ.
+    pub influence: Vec<Vec<f64>>,
+}
+
+/// Candidate locations (1-based, as the plant numbers them) and the actuator count.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorConfig {
+    /// Distinct locations to choose from.
+    pub candidates: Vec<usize>,
+    /// Actuators to place (1 ≤ count ≤ candidates).
+    pub count: usize,
+}
+
+/// A weight matrix: a full matrix (list of rows) or a number s meaning s·I.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Weight {
+    /// s·I.
+    Scalar(f64),
+    /// The full matrix, row by row.
+    Matrix(Vec<Vec<f64>>),
+}
+
+/// Sampling and LQR weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlConfig {
+    /// Sample time (s) of the zero-order hold and the discrete controller.
+    pub dt: f64,
+    /// State weight Q (2n×2n), symmetric positive semidefinite.
+    pub q: Weight,
+    /// Input weight R (count×count), symmetric positive definite.
+    pub r: Weight,
+}
+
+/// The transient scored by the criterion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationConfig {
+    /// Length (s); N = round(horizon / dt) samples k = 0 … N−1.
+    pub horizon: f64,
+    /// x(0) = [q(0); q̇(0)], 2n entries (m, m/s).
+    pub initial_state: Vec<f64>,
+}
+
+/// The search strategy, tagged by `"strategy"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "strategy", rename_all = "snake_case")]
+pub enum SearchConfig {
+    /// Every placement.
+    Exhaustive(ExhaustiveConfig),
+    /// `samples` distinct placements at random.
+    Random(RandomParams),
+    /// The genetic algorithm.
+    Ga(GaParams),
+}
+
+/// Settings of the exhaustive search (none yet).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExhaustiveConfig {}
+
+/// Parses a config from JSON text; the error names the JSON path.
+pub fn parse(text: &str) -> Result<Config, ConfigError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let config: Config = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let path = if path.is_empty() || path == "." {
+            ".".to_string()
+        } else {
+            path
+        };
+        ConfigError::new(path, strip_position(&inner))
+    })?;
+    Ok(config)
+}
+
+/// serde_json's message with " at line L column C" kept (it locates
+/// syntax errors) but without repeating it for type errors that have a path.
+fn strip_position(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    if e.is_syntax() || e.is_eof() {
+        text
+    } else {
+        match text.rfind(" at line ") {
+            Some(i) => text[..i].to_string(),
+            None => text,
+        }
+    }
+}
+
+/// A validated config: the plant, the weights, the sampling.
+#[derive(Debug, Clone)]
+pub struct Validated {
+    /// The plant model.
+    pub system: SecondOrderSystem,
+    /// Q, 2n×2n.
+    pub q: Mat<f64>,
+    /// R, count×count.
+    pub r: Mat<f64>,
+    /// N samples.
+    pub samples: usize,
+}
+
+impl Config {
+    /// Checks every rule and builds the plant and the weights.
+    pub fn validate(&self) -> Result<Validated, ConfigError> {
+        let system = self.plant.build()?;
+        let n_loc = system.locations();
+        let acts = &self.actuators;
+        if acts.candidates.is_empty() {
+            return Err(ConfigError::new("actuators.candidates", "needs at least one location"));
+        }
+        for (i, &c) in acts.candidates.iter().enumerate() {
+            let path = format!("actuators.candidates[{i}]");
+            if c == 0 || c > n_loc {
+                return Err(ConfigError::new(
+                    path,
+                    format!("a location must be in 1 … {n_loc} for this plant, got {c}"),
+                ));
+            }
+            if acts.candidates[..i].contains(&c) {
+                return Err(ConfigError::new(path, format!("location {c} is listed twice")));
+            }
+        }
+        if acts.count == 0 || acts.count > acts.candidates.len() {
+            return Err(ConfigError::new(
+                "actuators.count",
+                format!(
+                    "must be in 1 … {} (the number of candidates), got {}",
+                    acts.candidates.len(),
+                    acts.count
+                ),
+            ));
+        }
+        let ctl = &self.control;
+        if !(ctl.dt.is_finite() && ctl.dt > 0.0) {
+            return Err(ConfigError::new("control.dt", format!("must be finite and > 0, got {}", ctl.dt)));
+        }
+        let states = system.states();
+        let q = weight("control.q", &ctl.q, states, false)?;
+        let r = weight("control.r", &ctl.r, acts.count, true)?;
+        let sim = &self.simulation;
+        if !(sim.horizon.is_finite() && sim.horizon >= ctl.dt) {
+            return Err(ConfigError::new(
+                "simulation.horizon",
+                format!("must be finite and ≥ control.dt = {}, got {}", ctl.dt, sim.horizon),
+            ));
+        }
+        let samples = quell_sim::samples(sim.horizon, ctl.dt)
+            .map_err(|e| ConfigError::new("simulation.horizon", e.to_string()))?;
+        if sim.initial_state.len() != states {
+            return Err(ConfigError::new(
+                "simulation.initial_state",
+                format!(
+                    "needs {states} entries (n displacements then n velocities), got {}",
+                    sim.initial_state.len()
+                ),
+            ));
+        }
+        quell_criterion::by_name(&self.criterion).map_err(|e| ConfigError::new("criterion", e.to_string()))?;
+        match &self.search {
+            SearchConfig::Exhaustive(_) => {}
+            SearchConfig::Random(r) => r.validate().map_err(search_error)?,
+            SearchConfig::Ga(g) => g.validate().map_err(search_error)?,
+        }
+        Ok(Validated {
+            system,
+            q,
+            r,
+            samples,
+        })
+    }
+}
+
+fn search_error(e: quell_search::SearchError) -> ConfigError {
+    match e {
+        quell_search::SearchError::Parameter { field, rule, value } => {
+            ConfigError::new(format!("search.{field}"), format!("{rule}, got {value}"))
+        }
+        other => ConfigError::new("search", other.to_string()),
+    }
+}
+
+impl PlantConfig {
+    /// Builds the plant; errors carry the JSON path.
+    pub fn build(&self) -> Result<SecondOrderSystem, ConfigError> {
+        match self {
+            PlantConfig::Chain(c) => {
+                let chain = Chain {
+                    masses: c.masses.clone(),
+                    stiffness: c.stiffness.clone(),
+                    damping: c.damping.clone(),
+                };
+                chain.build().map_err(|e| plant_error("plant.chain", e))
+            }
+            PlantConfig::SecondOrder(s) => {
+                let base = "plant.second_order";
+                let n = s.mass.len();
+                let mass = matrix(&format!("{base}.mass"), &s.mass, n, n)?;
+                let damping = matrix(&format!("{base}.damping"), &s.damping, n, n)?;
+                let stiffness = matrix(&format!("{base}.stiffness"), &s.stiffness, n, n)?;
+                let cols = s.influence.first().map_or(0, Vec::len);
+                let influence = matrix(&format!("{base}.influence"), &s.influence, n, cols)?;
+                SecondOrderSystem::new(mass, damping, stiffness, influence).map_err(|e| plant_error(base, e))
+            }
+        }
+    }
+}
+
+fn plant_error(base: &str, e: PlantError) -> ConfigError {
+    match &e {
+        PlantError::Parameter {
+            field,
+            index,
+            rule,
+            value,
+        } => ConfigError::new(format!("{base}.{field}[{index}]"), format!("{rule}, got {value}")),
+        PlantError::Length { field, expected, got } => ConfigError::new(
+            format!("{base}.{field}"),
+            format!("needs {expected} entries (one per element, n+1), got {got}"),
+        ),
+        PlantError::Shape { field, .. } | PlantError::Matrix { field, .. } => {
+            ConfigError::new(format!("{base}.{field}"), e.to_string())
+        }
+        PlantError::Empty => ConfigError::new(base, e.to_string()),
+        PlantError::LocationOutOfRange { .. } | PlantError::RepeatedLocation { .. } => {
+            ConfigError::new("actuators.candidates", e.to_string())
+        }
+    }
+}
+
+/// A rows×cols matrix from a list of rows, each entry finite.
+fn matrix(path: &str, rows_in: &[Vec<f64>], rows: usize, cols: usize) -> Result<Mat<f64>, ConfigError> {
+    if rows_in.len() != rows {
+        return Err(ConfigError::new(path, format!("needs {rows} rows, got {}", rows_in.len())));
+    }
+    for (i, row) in rows_in.iter().enumerate() {
+        if row.len() != cols {
+            return Err(ConfigError::new(
+                format!("{path}[{i}]"),
+                format!("needs {cols} entries, got {}", row.len()),
+            ));
+        }
+        if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+            return Err(ConfigError::new(format!("{path}[{i}][{j}]"), "must be finite"));
+        }
+    }
+    Ok(Mat::from_fn(rows, cols, |i, j| rows_in[i][j]))
+}
+
+/// Q or R: a full matrix or s·I, then the definiteness rule of quell-lqr.
+fn weight(path: &str, w: &Weight, size: usize, strict: bool) -> Result<Mat<f64>, ConfigError> {
+    let m = match w {
+        Weight::Scalar(s) => {
+            if !s.is_finite() {
+                return Err(ConfigError::new(path, "must be finite"));
+            }
+            Mat::from_fn(size, size, |i, j| if i == j { *s } else { 0.0 })
+        }
+        Weight::Matrix(rows) => matrix(path, rows, size, size)?,
+    };
+    let what = if strict { "R" } else { "Q" };
+    quell_lqr::check_weight(what, m.as_ref(), strict).map_err(|e| ConfigError::new(path, e.to_string()))?;
+    Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_config_parses_and_validates() {
+        let c = parse(crate::PAPER_CONFIG).unwrap();
+        let v = c.validate().unwrap();
+        assert_eq!(v.samples, 10_000);
+        assert_eq!(v.system.locations(), 3);
+        assert_eq!(v.r[(0, 0)], 0.01);
+    }
+
+    fn err_of(edit: impl Fn(&mut serde_json::Value)) -> ConfigError {
+        let mut v: serde_json::Value = serde_json::from_str(crate::PAPER_CONFIG).unwrap();
+        edit(&mut v);
+        match parse(&v.to_string()) {
+            Err(e) => e,
+            Ok(c) => c.validate().err().unwrap(),
+        }
+    }
+
+    #[test]
+    fn errors_name_the_path() {
+        let e = err_of(|v| v["plant"]["chain"]["masses"][1] = (-5.0).into());
+        assert_eq!(e.to_string(), "plant.chain.masses[1]: a mass must be finite and > 0, got -5");
+        let e = err_of(|v| v["plant"]["chain"]["bogus"] = 1.into());
+        assert_eq!(e.path, "plant.chain");
+        assert!(e.message.contains("unknown field `bogus`"), "{e}");
+        let e = err_of(|v| v["control"]["dt"] = "fast".into());
+        assert_eq!(e.path, "control.dt");
+        let e = err_of(|v| v["actuators"]["candidates"][1] = 7.into());
+        assert_eq!(e.path, "actuators.candidates[1]");
+        let e = err_of(|v| v["control"]["r"] = serde_json::json!([[-1.0]]));
+        assert_eq!(e.path, "control.r");
+        let e = err_of(|v| v["search"] = serde_json::json!({"strategy": "ga", "populaton": 3}));
+        assert_eq!(e.path, "search");
+        assert!(e.message.contains("unknown field `populaton`"), "{e}");
+        let e = err_of(|v| v["search"] = serde_json::json!({"strategy": "ga", "elite": 10}));
+        assert_eq!(e.path, "search.elite");
+    }
+}

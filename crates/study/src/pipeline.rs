@@ -1,0 +1,149 @@
+//! One placement → ZOH → DLQR → criterion, and the search over placements.
+
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+use faer::Mat;
+use quell_criterion::{Criterion, Design};
+use quell_linalg::{zoh, Discretised};
+use quell_lqr::{dlqr, DareOptions, Dlqr};
+use quell_search::{
+    Exhaustive, Executor, Ga, Infeasible, Observer, Placement, RandomSearch, SearchReport, SearchSpace,
+};
+
+use crate::config::{self, Config, SearchConfig, Validated};
+use crate::results::{DesignSummary, StudyResults};
+use crate::{ConfigError, PlacementError, Result};
+
+/// A validated, ready-to-run study.
+pub struct Study {
+    config: Config,
+    valid: Validated,
+    criterion: Box<dyn Criterion>,
+    options: DareOptions,
+}
+
+/// Everything computed for one placement.
+#[derive(Debug, Clone)]
+pub struct PlacementDesign {
+    /// Locations (1-based, ascending); input j of B is `locations[j]`.
+    pub locations: Vec<usize>,
+    /// The ZOH pair (A, B).
+    pub discrete: Discretised,
+    /// The LQR design (K, P, A − BK, certificates).
+    pub lqr: Dlqr,
+    /// The criterion's value J.
+    pub cost: f64,
+}
+
+impl Study {
+    /// Validates a config.
+    pub fn new(config: Config) -> std::result::Result<Self, ConfigError> {
+        let valid = config.validate()?;
+        let criterion =
+            quell_criterion::by_name(&config.criterion).map_err(|e| ConfigError::new("criterion", e.to_string()))?;
+        Ok(Self {
+            config,
+            valid,
+            criterion,
+            options: DareOptions::default(),
+        })
+    }
+
+    /// Parses and validates a JSON config.
+    pub fn from_json(text: &str) -> std::result::Result<Self, ConfigError> {
+        Self::new(config::parse(text)?)
+    }
+
+    /// The config.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The plant and weights.
+    pub fn validated(&self) -> &Validated {
+        &self.valid
+    }
+
+    /// Designs and scores one placement (locations 1-based, any order).
+    pub fn design(&self, locations: &[usize]) -> std::result::Result<PlacementDesign, PlacementError> {
+        let mut locations = locations.to_vec();
+        locations.sort_unstable();
+        let ss = self.valid.system.state_space(&locations)?;
+        let discrete = zoh(ss.g.as_ref(), ss.h.as_ref(), self.config.control.dt)?;
+        let lqr = dlqr(
+            discrete.a.as_ref(),
+            discrete.b.as_ref(),
+            self.valid.q.as_ref(),
+            self.valid.r.as_ref(),
+            &self.options,
+        )?;
+        let cost = self.criterion.evaluate(&Design {
+            closed_loop: lqr.closed_loop.as_ref(),
+            riccati: lqr.p.as_ref(),
+            initial_state: &self.config.simulation.initial_state,
+            samples: self.valid.samples,
+            dof: self.valid.system.dof(),
+        })?;
+        Ok(PlacementDesign {
+            locations,
+            discrete,
+            lqr,
+            cost,
+        })
+    }
+
+    /// Locations of a search placement (indices into the candidate list), ascending.
+    pub fn locations_of(&self, placement: &Placement) -> Vec<usize> {
+        let cand = &self.config.actuators.candidates;
+        let mut locs: Vec<usize> = placement.indices().iter().map(|&i| cand[i]).collect();
+        locs.sort_unstable();
+        locs
+    }
+
+    /// Runs the configured search; `observer` sees every batch.
+    ///
+    /// Infeasible placements are part of the results, with their reasons;
+    /// [`StudyResults::require_feasible`] tells whether any placement worked.
+    pub fn run(&self, observer: Option<&mut dyn Observer>) -> Result<StudyResults> {
+        let acts = &self.config.actuators;
+        let space = SearchSpace::new(acts.candidates.len(), acts.count)?;
+        let designs: Mutex<HashMap<Vec<usize>, DesignSummary>> = Mutex::new(HashMap::new());
+        let problem = |p: &Placement| {
+            let locs = self.locations_of(p);
+            match self.design(&locs) {
+                Ok(d) => {
+                    let cost = d.cost;
+                    let summary = DesignSummary::of(&d);
+                    // A poisoned lock means another evaluation panicked; keep its data.
+                    designs.lock().unwrap_or_else(|e| e.into_inner()).insert(locs, summary);
+                    Ok(cost)
+                }
+                Err(e) => Err(Infeasible(e.to_string())),
+            }
+        };
+        let mut exec = Executor::new(&space, &problem);
+        if let Some(obs) = observer {
+            exec = exec.observer(obs);
+        }
+        let (report, seed): (SearchReport, Option<u64>) = match &self.config.search {
+            SearchConfig::Exhaustive(_) => (exec.run(Exhaustive::new())?, None),
+            SearchConfig::Random(p) => (exec.run(RandomSearch::new(*p)?)?, Some(p.seed)),
+            SearchConfig::Ga(p) => (exec.run(Ga::new(*p)?)?, Some(p.seed)),
+        };
+        let designs = designs.into_inner().unwrap_or_else(|e| e.into_inner());
+        Ok(StudyResults::assemble(self, &report, seed, designs))
+    }
+
+    /// Samples N of the transient.
+    pub fn samples(&self) -> usize {
+        self.valid.samples
+    }
+}
+
+/// Rows of a matrix as nested vectors, for JSON.
+pub(crate) fn rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}

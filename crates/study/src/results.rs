@@ -1,0 +1,335 @@
+//! The results of a study: the results.json schema and the Table 1 layout.
+//!
+//! The schema is documented in `docs/results.md`; fields are only ever added.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+
+use quell_search::SearchReport;
+use serde::{Deserialize, Serialize};
+
+use crate::config::Config;
+use crate::pipeline::{rows, PlacementDesign, Study};
+use crate::{Result, StudyError};
+
+/// results.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyResults {
+    /// The quell version that wrote the file.
+    pub quell_version: String,
+    /// The criterion's name.
+    pub criterion: String,
+    /// N, samples of the transient (k = 0 … N−1).
+    pub samples: usize,
+    /// One entry per distinct placement evaluated, in the order first asked.
+    pub evaluated: Vec<EvaluatedPlacement>,
+    /// The feasible placement with the least cost (`null` if none is feasible).
+    pub best: Option<BestPlacement>,
+    /// How the search went.
+    pub search: SearchSummary,
+    /// The config, as read (with defaults filled in).
+    pub config: Config,
+}
+
+/// One evaluated placement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvaluatedPlacement {
+    /// Locations, 1-based, ascending.
+    pub locations: Vec<usize>,
+    /// K (count rows × 2n columns) of u = −Kx; `null` if infeasible.
+    pub gain: Option<Vec<Vec<f64>>>,
+    /// J; `null` if infeasible.
+    pub cost: Option<f64>,
+    /// Why the placement is infeasible; `null` if it is feasible.
+    pub error: Option<String>,
+    /// ρ(A − BK); `null` if infeasible.
+    pub spectral_radius: Option<f64>,
+    /// Relative Riccati residual; `null` if infeasible.
+    pub riccati_residual: Option<f64>,
+}
+
+/// The best placement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BestPlacement {
+    /// Locations, 1-based, ascending.
+    pub locations: Vec<usize>,
+    /// J.
+    pub cost: f64,
+}
+
+/// How the search went.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SearchSummary {
+    /// `exhaustive`, `random` or `ga`.
+    pub strategy: String,
+    /// The seed (`null` for exhaustive search).
+    pub seed: Option<u64>,
+    /// Placements asked for, repeats included.
+    pub evaluations: usize,
+    /// Distinct placements evaluated.
+    pub unique_evaluations: usize,
+    /// C(n, k), the size of the search space (`null` beyond 2⁶⁴).
+    pub space_size: Option<u64>,
+    /// Why the search stopped.
+    pub termination: String,
+    /// GA only: best-so-far and mean cost per generation.
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub history: Vec<GenerationSummary>,
+}
+
+/// One GA generation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenerationSummary {
+    /// Generation (0 = initial population).
+    pub generation: usize,
+    /// Best cost so far.
+    pub best: Option<f64>,
+    /// Mean cost of the generation's feasible individuals.
+    pub mean: Option<f64>,
+    /// Infeasible individuals in the generation.
+    pub infeasible: usize,
+}
+
+/// What the study keeps of a design for the results.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct DesignSummary {
+    gain: Vec<Vec<f64>>,
+    spectral_radius: f64,
+    residual: f64,
+}
+
+impl DesignSummary {
+    pub(crate) fn of(d: &PlacementDesign) -> Self {
+        Self {
+            gain: rows(&d.lqr.k),
+            spectral_radius: d.lqr.spectral_radius,
+            residual: d.lqr.residual,
+        }
+    }
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+impl StudyResults {
+    pub(crate) fn assemble(
+        study: &Study,
+        report: &SearchReport,
+        seed: Option<u64>,
+        designs: HashMap<Vec<usize>, DesignSummary>,
+    ) -> Self {
+        let evaluated = report
+            .evaluated
+            .iter()
+            .map(|e| {
+                let locations = study.locations_of(&e.placement);
+                let d = designs.get(&locations);
+                EvaluatedPlacement {
+                    gain: d.map(|d| d.gain.clone()),
+                    cost: e.cost.as_ref().ok().copied(),
+                    error: e.cost.as_ref().err().map(|i| i.0.clone()),
+                    spectral_radius: d.map(|d| d.spectral_radius),
+                    riccati_residual: d.map(|d| d.residual),
+                    locations,
+                }
+            })
+            .collect();
+        let best = report.best.as_ref().map(|b| BestPlacement {
+            locations: study.locations_of(&b.placement),
+            cost: b.cost,
+        });
+        let space = SearchSpaceSize::of(study);
+        Self {
+            quell_version: env!("CARGO_PKG_VERSION").to_string(),
+            criterion: study.config().criterion.clone(),
+            samples: study.samples(),
+            evaluated,
+            best,
+            search: SearchSummary {
+                strategy: report.strategy.to_string(),
+                seed,
+                evaluations: report.evaluations,
+                unique_evaluations: report.unique_evaluations,
+                space_size: space.0,
+                termination: report.termination.as_str().to_string(),
+                history: report
+                    .history
+                    .iter()
+                    .map(|g| GenerationSummary {
+                        generation: g.generation,
+                        best: finite(g.best),
+                        mean: finite(g.mean),
+                        infeasible: g.infeasible,
+                    })
+                    .collect(),
+            },
+            config: study.config().clone(),
+        }
+    }
+
+    /// Fails with [`StudyError::NoFeasible`] when no placement could be controlled.
+    pub fn require_feasible(&self) -> Result<()> {
+        if self.best.is_some() {
+            return Ok(());
+        }
+        Err(StudyError::NoFeasible {
+            count: self.evaluated.len(),
+            first: self
+                .evaluated
+                .iter()
+                .find_map(|e| e.error.clone())
+                .unwrap_or_default(),
+        })
+    }
+
+    /// The rows of the table: all placements in lexicographic order when
+    /// there are at most `limit`, else the `limit` best by J.
+    pub fn table_rows(&self, limit: usize) -> Vec<&EvaluatedPlacement> {
+        let mut rows: Vec<&EvaluatedPlacement> = self.evaluated.iter().collect();
+        if rows.len() <= limit {
+            rows.sort_by(|a, b| a.locations.cmp(&b.locations));
+        } else {
+            rows.sort_by(|a, b| {
+                let (x, y) = (a.cost.unwrap_or(f64::INFINITY), b.cost.unwrap_or(f64::INFINITY));
+                x.total_cmp(&y).then_with(|| a.locations.cmp(&b.locations))
+            });
+            rows.truncate(limit);
+        }
+        rows
+    }
+
+    /// The paper's Table 1 as Markdown: placement, J (three significant
+    /// digits), J / J_best, the gain K (four decimals, as the paper prints
+    /// eqs. 9, 11, 13), or the reason a placement failed.
+    pub fn table_markdown(&self, limit: usize) -> String {
+        let best = self.best.as_ref().map(|b| b.cost);
+        let mut out = String::new();
+        let _ = writeln!(out, "| placement | J | J / J_best | gain K (u = −Kx) |");
+        let _ = writeln!(out, "|---|---|---|---|");
+        for r in self.table_rows(limit) {
+            let locs = placement_label(&r.locations);
+            let mark = if self.best.as_ref().is_some_and(|b| b.locations == r.locations) {
+                " (best)"
+            } else {
+                ""
+            };
+            match (r.cost, &r.gain) {
+                (Some(j), Some(k)) => {
+                    let ratio = best.map_or("–".to_string(), |b| format!("{:.2}", j / b));
+                    let _ = writeln!(out, "| {locs}{mark} | {} | {ratio} | {} |", sig3(j), gain_label(k));
+                }
+                _ => {
+                    let reason = r.error.as_deref().unwrap_or("infeasible");
+                    let _ = writeln!(out, "| {locs} | – | – | failed: {} |", reason.replace('|', "\\|"));
+                }
+            }
+        }
+        if self.evaluated.len() > limit {
+            let _ = writeln!(out, "\n{} of {} placements shown, best first.", limit, self.evaluated.len());
+        }
+        out
+    }
+
+    /// The same table as aligned plain text, for a terminal.
+    pub fn table_text(&self, limit: usize) -> String {
+        let best = self.best.as_ref().map(|b| b.cost);
+        let body: Vec<[String; 4]> = self
+            .table_rows(limit)
+            .into_iter()
+            .map(|r| match (r.cost, &r.gain) {
+                (Some(j), Some(k)) => [
+                    placement_label(&r.locations),
+                    sig3(j),
+                    best.map_or("–".into(), |b| format!("{:.2}", j / b)),
+                    gain_label(k),
+                ],
+                _ => [
+                    placement_label(&r.locations),
+                    "–".into(),
+                    "–".into(),
+                    format!("failed: {}", r.error.as_deref().unwrap_or("infeasible")),
+                ],
+            })
+            .collect();
+        let head = ["placement", "J", "J/J_best", "gain K (u = -Kx)"].map(String::from);
+        let width: Vec<usize> = (0..4)
+            .map(|c| {
+                body.iter()
+                    .chain(std::iter::once(&head))
+                    .map(|r| r[c].chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let mut out = String::new();
+        for row in std::iter::once(&head).chain(body.iter()) {
+            let line: Vec<String> = row
+                .iter()
+                .zip(&width)
+                .map(|(cell, w)| format!("{cell}{}", " ".repeat(w - cell.chars().count())))
+                .collect();
+            let _ = writeln!(out, "{}", line.join("  ").trim_end());
+        }
+        if self.evaluated.len() > limit {
+            let _ = writeln!(out, "({} of {} placements shown, best first)", limit, self.evaluated.len());
+        }
+        out
+    }
+}
+
+struct SearchSpaceSize(Option<u64>);
+
+impl SearchSpaceSize {
+    fn of(study: &Study) -> Self {
+        let a = &study.config().actuators;
+        let size = quell_search::SearchSpace::new(a.candidates.len(), a.count)
+            .ok()
+            .and_then(|s| s.size())
+            .and_then(|s| u64::try_from(s).ok());
+        Self(size)
+    }
+}
+
+/// "3" or "2+5".
+pub fn placement_label(locations: &[usize]) -> String {
+    locations.iter().map(usize::to_string).collect::<Vec<_>>().join("+")
+}
+
+fn gain_label(k: &[Vec<f64>]) -> String {
+    k.iter()
+        .map(|row| {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
+            format!("[{}]", cells.join(", "))
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Three significant digits, as the paper prints J (2.24, 4.90, 1.71).
+pub fn sig3(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor() as i32;
+    if !(-3..5).contains(&mag) {
+        return format!("{x:.2e}");
+    }
+    let decimals = (2 - mag).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn three_significant_digits() {
+        assert_eq!(sig3(2.239152), "2.24");
+        assert_eq!(sig3(4.896266), "4.90");
+        assert_eq!(sig3(1.707476), "1.71");
+        assert_eq!(sig3(12.345), "12.3");
+        assert_eq!(sig3(0.012345), "0.0123");
+        assert_eq!(sig3(123456.0), "1.23e5");
+    }
+}
