@@ -12,6 +12,32 @@
 //! | [`criterion`] | placement criteria (the paper's J and others) |
 //! | [`search`] | placement search strategies behind one trait |
 //! | [`study`] | config, the placement study pipeline, results |
+//!
+//! ```
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use quell::criterion::{Criterion, Design, SumAbsDisplacement};
+//! use quell::linalg::{zoh, Mat};
+//! use quell::lqr::{dlqr, DareOptions};
+//! use quell::plant::Chain;
+//!
+//! let system = Chain::paper().build()?;
+//! let ss = system.state_space(&[3])?;
+//! let d = zoh(ss.g.as_ref(), ss.h.as_ref(), 1e-3)?;
+//! let q = Mat::<f64>::identity(4, 4);
+//! let r = Mat::from_fn(1, 1, |_, _| 0.01);
+//! let lqr = dlqr(d.a.as_ref(), d.b.as_ref(), q.as_ref(), r.as_ref(), &DareOptions::default())?;
+//! assert!((lqr.k[(0, 0)] - 12.3341).abs() < 5e-5);
+//! let j = SumAbsDisplacement.evaluate(&Design {
+//!     closed_loop: lqr.closed_loop.as_ref(),
+//!     riccati: lqr.p.as_ref(),
+//!     initial_state: &[1e-3, 0.0, 0.0, 0.0],
+//!     samples: 10_000,
+//!     dof: 2,
+//! })?;
+//! assert_eq!(format!("{j:.2}"), "1.71");
+//! # Ok(())
+//! # }
+//! ```
 
 pub use quell_criterion as criterion;
 pub use quell_linalg as linalg;

@@ -203,6 +203,9 @@ def expm_case(name: str, kind: str, a: np.ndarray, exact=None) -> dict:
         "n": int(a.shape[0]),
         "norm_1": float(np.linalg.norm(a, 1)),
         "cond": float(sl.expm_cond(a)),
+        # 1-norm of the LAPACK-balanced (gebal) D^-1 A D: the norm that governs
+        # scaling and squaring for badly scaled, diagonalisably similar inputs.
+        "balanced_norm_1": float(np.linalg.norm(sl.matrix_balance(a)[0], 1)),
         "input": mat(a),
         "expm": mat(e),
     }
@@ -291,7 +294,8 @@ def expm_cases() -> dict:
         "generator": GENERATOR,
         "description": (
             "scipy.linalg.expm of each input; cond is scipy.linalg.expm_cond "
-            "(relative condition number, Frobenius norm); exact, where present, is "
+            "(relative condition number, Frobenius norm); balanced_norm_1 is the "
+            "1-norm of scipy.linalg.matrix_balance(input); exact, where present, is "
             "a closed form (or D e^A D^-1 for the diagonally scaled cases)."
         ),
         "cases": cases,

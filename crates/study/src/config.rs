@@ -357,7 +357,7 @@ mod tests {
         let e = err_of(|v| v["plant"]["chain"]["masses"][1] = (-5.0).into());
         assert_eq!(e.to_string(), "plant.chain.masses[1]: a mass must be finite and > 0, got -5");
         let e = err_of(|v| v["plant"]["chain"]["bogus"] = 1.into());
-        assert_eq!(e.path, "plant.chain");
+        assert_eq!(e.path, "plant.chain.bogus");
         assert!(e.message.contains("unknown field `bogus`"), "{e}");
         let e = err_of(|v| v["control"]["dt"] = "fast".into());
         assert_eq!(e.path, "control.dt");
