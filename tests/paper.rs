@@ -78,8 +78,14 @@ fn design(sys: &SecondOrderSystem, location: usize) -> (quell::linalg::Discretis
     let d = zoh(ss.g.as_ref(), ss.h.as_ref(), 0.001).unwrap();
     let q = Mat::<f64>::identity(4, 4);
     let r = Mat::from_fn(1, 1, |_, _| 0.01);
-    let lqr = dlqr(d.a.as_ref(), d.b.as_ref(), q.as_ref(), r.as_ref(), &DareOptions::default())
-        .unwrap();
+    let lqr = dlqr(
+        d.a.as_ref(),
+        d.b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        &DareOptions::default(),
+    )
+    .unwrap();
     (d, lqr)
 }
 
@@ -110,7 +116,15 @@ fn fixture_is_the_papers_plant() {
     assert_eq!(f.plant.damping, c.damping);
     assert_eq!(f.dt, 0.001);
     assert_eq!(f.x0, vec![0.001, 0.0, 0.0, 0.0]);
-    assert_eq!(f.q, vec![vec![1.0, 0.0, 0.0, 0.0], vec![0.0, 1.0, 0.0, 0.0], vec![0.0, 0.0, 1.0, 0.0], vec![0.0, 0.0, 0.0, 1.0]]);
+    assert_eq!(
+        f.q,
+        vec![
+            vec![1.0, 0.0, 0.0, 0.0],
+            vec![0.0, 1.0, 0.0, 0.0],
+            vec![0.0, 0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 0.0, 1.0]
+        ]
+    );
     assert_eq!(f.r, vec![vec![0.01]]);
     // The horizon of Table 1 is 10 s, i.e. 10 000 samples including x(0).
     assert_eq!(quell::sim::samples(10.0, f.dt).unwrap(), f.samples);
@@ -163,7 +177,11 @@ fn closed_loops_are_stable_and_lightly_damped() {
     for loc in &f.locations {
         let (_, lqr) = design(&sys, loc.location);
         let rho = lqr.spectral_radius;
-        assert!(rho < 1.0 && rho > 1.0 - 1e-3, "location {}: ρ = {rho}", loc.location);
+        assert!(
+            rho < 1.0 && rho > 1.0 - 1e-3,
+            "location {}: ρ = {rho}",
+            loc.location
+        );
         assert!(
             (rho - loc.spectral_radius).abs() <= 1e-12,
             "location {}: ρ = {rho}, SciPy {}",
@@ -183,7 +201,11 @@ fn state_space_matches_fixture() {
         // G and H are a handful of divisions; both sides round the same way.
         let eg = rel_err_fro(ss.g.as_ref(), g_ref.as_ref());
         let eh = rel_err_fro(ss.h.as_ref(), to_mat(&loc.h).as_ref());
-        assert!(eg <= 1e-15 && eh <= 1e-15, "location {}: G {eg:e}, H {eh:e}", loc.location);
+        assert!(
+            eg <= 1e-15 && eh <= 1e-15,
+            "location {}: G {eg:e}, H {eh:e}",
+            loc.location
+        );
     }
 }
 
@@ -207,7 +229,11 @@ fn exponentials_match_scipy() {
         let e = expm(aug.as_ref()).unwrap();
         let err = rel_err_1(e.as_ref(), to_mat(&loc.expm_augmented_dt).as_ref());
         eprintln!("expm(augmented), location {}: {err:.3e}", loc.location);
-        assert!(err <= 1e-13, "expm(augmented), location {}: {err:e}", loc.location);
+        assert!(
+            err <= 1e-13,
+            "expm(augmented), location {}: {err:e}",
+            loc.location
+        );
     }
 }
 
@@ -219,16 +245,40 @@ fn zoh_riccati_gain_and_criterion_match_scipy() {
         let (d, lqr) = design(&sys, loc.location);
         let k_ref = to_mat(&loc.k);
         let errs = [
-            ("A", rel_err_fro(d.a.as_ref(), to_mat(&loc.a).as_ref()), 1e-12),
-            ("B", rel_err_fro(d.b.as_ref(), to_mat(&loc.b).as_ref()), 1e-12),
-            ("P", rel_err_fro(lqr.p.as_ref(), to_mat(&loc.p).as_ref()), 1e-9),
+            (
+                "A",
+                rel_err_fro(d.a.as_ref(), to_mat(&loc.a).as_ref()),
+                1e-12,
+            ),
+            (
+                "B",
+                rel_err_fro(d.b.as_ref(), to_mat(&loc.b).as_ref()),
+                1e-12,
+            ),
+            (
+                "P",
+                rel_err_fro(lqr.p.as_ref(), to_mat(&loc.p).as_ref()),
+                1e-9,
+            ),
             ("K", rel_err_fro(lqr.k.as_ref(), k_ref.as_ref()), 1e-9),
-            ("K (control.dlqr)", rel_err_fro(lqr.k.as_ref(), to_mat(&loc.k_control).as_ref()), 1e-9),
-            ("J", rel_err_scalar(criterion_j(&lqr, f.samples), loc.j), 1e-9),
+            (
+                "K (control.dlqr)",
+                rel_err_fro(lqr.k.as_ref(), to_mat(&loc.k_control).as_ref()),
+                1e-9,
+            ),
+            (
+                "J",
+                rel_err_scalar(criterion_j(&lqr, f.samples), loc.j),
+                1e-9,
+            ),
         ];
         for (what, err, tol) in errs {
             eprintln!("location {}: {what} relative error {err:.3e}", loc.location);
-            assert!(err <= tol, "location {}: {what} relative error {err:e} > {tol:e}", loc.location);
+            assert!(
+                err <= tol,
+                "location {}: {what} relative error {err:e} > {tol:e}",
+                loc.location
+            );
         }
     }
 }
@@ -239,8 +289,18 @@ fn fixture_agrees_with_the_paper_too() {
     let f = fixture();
     for (loc, (printed_k, printed_j)) in f.locations.iter().zip(PRINTED_K.iter().zip(PRINTED_J)) {
         for (j, &want) in printed_k.iter().enumerate() {
-            assert_eq!(round_to(loc.k[0][j], 4), want, "fixture location {}", loc.location);
+            assert_eq!(
+                round_to(loc.k[0][j], 4),
+                want,
+                "fixture location {}",
+                loc.location
+            );
         }
-        assert_eq!(round_to(loc.j, 2), printed_j, "fixture location {}", loc.location);
+        assert_eq!(
+            round_to(loc.j, 2),
+            printed_j,
+            "fixture location {}",
+            loc.location
+        );
     }
 }

@@ -14,7 +14,7 @@
 
 mod common;
 
-use common::{load, rel_err_fro, rel_err_scalar, to_mat, Generator, Rows, Worst};
+use common::{load, rel_err_fro, rel_err_scalar, to_mat, within, Generator, Rows, Worst};
 use quell::criterion::{Criterion, Design, SumAbsDisplacement};
 use quell::linalg::{zoh, Mat};
 use quell::lqr::{dlqr, DareOptions};
@@ -97,7 +97,11 @@ fn every_placement_of_every_chain_matches_scipy() {
         );
         let samples = quell::sim::samples(chain.horizon, chain.dt).unwrap();
         assert_eq!(samples, chain.samples, "chain {}", chain.index);
-        let q = Mat::from_fn(2 * n, 2 * n, |i, j| if i == j { chain.q_diag[i] } else { 0.0 });
+        let q = Mat::from_fn(
+            2 * n,
+            2 * n,
+            |i, j| if i == j { chain.q_diag[i] } else { 0.0 },
+        );
         let m = chain.actuators;
         let r = Mat::from_fn(m, m, |i, j| if i == j { chain.r } else { 0.0 });
 
@@ -107,8 +111,14 @@ fn every_placement_of_every_chain_matches_scipy() {
             assert_eq!(pl.locations.len(), m, "{}", at());
             let ss = sys.state_space(&pl.locations).unwrap();
             let d = zoh(ss.g.as_ref(), ss.h.as_ref(), chain.dt).unwrap();
-            let lqr = dlqr(d.a.as_ref(), d.b.as_ref(), q.as_ref(), r.as_ref(), &DareOptions::default())
-                .unwrap_or_else(|e| panic!("{}: dlqr failed: {e}", at()));
+            let lqr = dlqr(
+                d.a.as_ref(),
+                d.b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                &DareOptions::default(),
+            )
+            .unwrap_or_else(|e| panic!("{}: dlqr failed: {e}", at()));
             let j = SumAbsDisplacement
                 .evaluate(&Design {
                     closed_loop: lqr.closed_loop.as_ref(),
@@ -130,7 +140,7 @@ fn every_placement_of_every_chain_matches_scipy() {
             let tols = [TOL_AB, TOL_AB, TOL_LQR, TOL_LQR, TOL_LQR, TOL_LQR];
             for ((name, w), (&err, &tol)) in worst.iter_mut().zip(errs.iter().zip(&tols)) {
                 w.record(err, at);
-                if !(err <= tol) {
+                if !within(err, tol) {
                     failures.push(format!("{}: {name} error {err:.3e} > {tol:.0e}", at()));
                 }
             }
@@ -150,7 +160,11 @@ fn every_placement_of_every_chain_matches_scipy() {
             ));
         }
     }
-    eprintln!("{placements_checked} placements in {} chains (SciPy {})", f.chains.len(), f.generator.scipy);
+    eprintln!(
+        "{placements_checked} placements in {} chains (SciPy {})",
+        f.chains.len(),
+        f.generator.scipy
+    );
     for (name, w) in &worst {
         eprintln!("largest {name} error {:.3e} at {}", w.value, w.at);
     }

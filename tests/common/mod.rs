@@ -39,7 +39,10 @@ pub fn load<T: DeserializeOwned>(name: &str) -> T {
 pub fn to_mat(rows: &Rows) -> Mat<f64> {
     let r = rows.len();
     let c = rows.first().map_or(0, Vec::len);
-    assert!(rows.iter().all(|row| row.len() == c), "ragged fixture matrix");
+    assert!(
+        rows.iter().all(|row| row.len() == c),
+        "ragged fixture matrix"
+    );
     Mat::from_fn(r, c, |i, j| rows[i][j])
 }
 
@@ -84,4 +87,9 @@ impl Worst {
             self.at = at();
         }
     }
+}
+
+/// `err ≤ tol`, false for a NaN error.
+pub fn within(err: f64, tol: f64) -> bool {
+    err <= tol
 }

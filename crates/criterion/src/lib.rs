@@ -196,12 +196,18 @@ mod tests {
             dof: 1,
         };
         assert_eq!(SumAbsDisplacement.evaluate(&d).unwrap(), 1.75);
-        assert_eq!(SumSquaredDisplacement.evaluate(&d).unwrap(), 1.0 + 0.25 + 0.0625);
+        assert_eq!(
+            SumSquaredDisplacement.evaluate(&d).unwrap(),
+            1.0 + 0.25 + 0.0625
+        );
         assert_eq!(QuadraticCost.evaluate(&d).unwrap(), 2.0 - 1.0 + 3.0);
         assert_eq!(ExpectedQuadraticCost.evaluate(&d).unwrap(), 5.0);
         for name in BUILT_IN {
             assert_eq!(by_name(name).unwrap().name(), name);
         }
-        assert!(matches!(by_name("nope"), Err(CriterionError::Unknown { .. })));
+        assert!(matches!(
+            by_name("nope"),
+            Err(CriterionError::Unknown { .. })
+        ));
     }
 }

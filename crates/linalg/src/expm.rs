@@ -8,10 +8,11 @@
 //! only where the backward-error bound asks for them. This is the algorithm of
 //! SciPy's `expm`, against which the tests check.
 //!
-//! Where SciPy *estimates* ‖A⁸‖₁ and ‖A¹⁰‖₁, we use the rigorous upper bounds
-//! ‖A⁸‖ ≤ ‖A⁴‖² and ‖A¹⁰‖ ≤ ‖A⁴‖‖A⁶‖, which can only choose a safer (larger)
-//! scaling. ℓ is computed exactly: ‖|A|ᵖ‖₁ = max(1ᵀ|A|ᵖ) for the
-//! non-negative |A|, in O(p n²).
+//! Where SciPy *estimates* ‖A⁸‖₁ and ‖A¹⁰‖₁, we compute them exactly (two
+//! more products, cheap at the sizes of structural models): an upper bound
+//! such as ‖A⁴‖² would overscale non-normal matrices, and every needless
+//! squaring costs accuracy. ℓ is computed exactly too: ‖|A|ᵖ‖₁ = max(1ᵀ|A|ᵖ)
+//! for the non-negative |A|, in O(p n²).
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
@@ -113,21 +114,20 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         let (u, v) = pade_low(&a, &eye, &[&a2, &a4], &B5);
         return solve_pq(u, v, a_norm);
     }
-    // ‖A⁸‖^{1/8} ≤ ‖A⁴‖^{1/4} = d4: a rigorous bound, see the module docs.
-    let d8 = d4;
+    let a8 = &a4 * &a4;
+    let d8 = norm_1(a8.as_ref()).powf(0.125);
     let eta3 = d6.max(d8);
     if eta3 <= THETA_7 && ell(a.as_ref(), a_norm, 7) == 0 {
         let (u, v) = pade_low(&a, &eye, &[&a2, &a4, &a6], &B7);
         return solve_pq(u, v, a_norm);
     }
     if eta3 <= THETA_9 && ell(a.as_ref(), a_norm, 9) == 0 {
-        let a8 = &a4 * &a4;
         let (u, v) = pade_low(&a, &eye, &[&a2, &a4, &a6, &a8], &B9);
         return solve_pq(u, v, a_norm);
     }
 
-    // Degree 13 with scaling: d10 ≤ (‖A⁴‖‖A⁶‖)^{1/10}.
-    let d10 = (norm_1(a4.as_ref()) * norm_1(a6.as_ref())).powf(0.1);
+    // Degree 13 with scaling.
+    let d10 = norm_1((&a4 * &a6).as_ref()).powf(0.1);
     let eta5 = eta3.min(d8.max(d10));
     let mut s: i32 = if eta5 == 0.0 {
         0
@@ -150,7 +150,8 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let a4 = &a4 * faer::Scale(c4);
     let a6 = &a6 * faer::Scale(c6);
     let b = &B13;
-    let u_inner = &a6 * (&a6 * faer::Scale(b[13]) + &a4 * faer::Scale(b[11]) + &a2 * faer::Scale(b[9]))
+    let u_inner = &a6
+        * (&a6 * faer::Scale(b[13]) + &a4 * faer::Scale(b[11]) + &a2 * faer::Scale(b[9]))
         + &a6 * faer::Scale(b[7])
         + &a4 * faer::Scale(b[5])
         + &a2 * faer::Scale(b[3])
@@ -242,7 +243,9 @@ fn factorial(k: u32) -> f64 {
 }
 
 fn binomial(n: u32, k: u32) -> f64 {
-    (0..k).map(|i| f64::from(n - i) / f64::from(i + 1)).product()
+    (0..k)
+        .map(|i| f64::from(n - i) / f64::from(i + 1))
+        .product()
 }
 
 #[cfg(test)]
@@ -260,8 +263,14 @@ mod tests {
         for scale in [1e-6, 1e-2, 0.5, 3.0, 40.0, 300.0] {
             let a = mat![[scale, 0.0], [0.0, -2.0 * scale]];
             let e = expm(a.as_ref()).unwrap();
-            assert!((e[(0, 0)] / scale.exp() - 1.0).abs() < 1e-13, "scale {scale}");
-            assert!((e[(1, 1)] / (-2.0 * scale).exp() - 1.0).abs() < 1e-12, "scale {scale}");
+            assert!(
+                (e[(0, 0)] / scale.exp() - 1.0).abs() < 1e-13,
+                "scale {scale}"
+            );
+            assert!(
+                (e[(1, 1)] / (-2.0 * scale).exp() - 1.0).abs() < 1e-12,
+                "scale {scale}"
+            );
             assert_eq!(e[(0, 1)], 0.0);
         }
     }
@@ -290,7 +299,9 @@ mod tests {
     fn inverse_property_on_every_pade_degree() {
         // e^A e^{-A} = I across the norms that select m = 3, 5, 7, 9, 13.
         for scale in [1e-3, 0.1, 0.6, 1.5, 4.0, 30.0] {
-            let a = Mat::from_fn(4, 4, |i, j| scale * (((i * 7 + j * 3) % 5) as f64 - 2.0) / 3.0);
+            let a = Mat::from_fn(4, 4, |i, j| {
+                scale * (((i * 7 + j * 3) % 5) as f64 - 2.0) / 3.0
+            });
             let e = expm(a.as_ref()).unwrap();
             let ei = expm((-&a).as_ref()).unwrap();
             let prod = &e * &ei;
@@ -306,10 +317,19 @@ mod tests {
     #[test]
     fn rejects_bad_input() {
         let a = Mat::<f64>::zeros(2, 3);
-        assert!(matches!(expm(a.as_ref()), Err(LinalgError::NotSquare { .. })));
+        assert!(matches!(
+            expm(a.as_ref()),
+            Err(LinalgError::NotSquare { .. })
+        ));
         let b = mat![[f64::INFINITY]];
-        assert!(matches!(expm(b.as_ref()), Err(LinalgError::NonFinite { .. })));
+        assert!(matches!(
+            expm(b.as_ref()),
+            Err(LinalgError::NonFinite { .. })
+        ));
         let c = mat![[1e6]];
-        assert!(matches!(expm(c.as_ref()), Err(LinalgError::Overflow { .. })));
+        assert!(matches!(
+            expm(c.as_ref()),
+            Err(LinalgError::Overflow { .. })
+        ));
     }
 }

@@ -79,7 +79,12 @@ pub fn ensure_square(what: &'static str, a: MatRef<'_, f64>) -> Result<()> {
 }
 
 /// Fails with [`LinalgError::DimensionMismatch`] unless `a` is `rows × cols`.
-pub fn ensure_shape(what: &'static str, a: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {
+pub fn ensure_shape(
+    what: &'static str,
+    a: MatRef<'_, f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<()> {
     if a.nrows() == rows && a.ncols() == cols {
         Ok(())
     } else {
@@ -154,12 +159,20 @@ mod tests {
         let a = mat![[1.0, f64::NAN], [0.0, 1.0]];
         assert_eq!(
             ensure_finite("g", a.as_ref()),
-            Err(LinalgError::NonFinite { what: "g", row: 0, col: 1 })
+            Err(LinalgError::NonFinite {
+                what: "g",
+                row: 0,
+                col: 1
+            })
         );
         let b = faer::Mat::<f64>::zeros(2, 3);
         assert!(matches!(
             ensure_square("g", b.as_ref()),
-            Err(LinalgError::NotSquare { rows: 2, cols: 3, .. })
+            Err(LinalgError::NotSquare {
+                rows: 2,
+                cols: 3,
+                ..
+            })
         ));
     }
 }

@@ -43,7 +43,9 @@ pub enum LqrError {
     },
     /// The doubling iteration broke down: (A, B) is not stabilisable or the
     /// problem has closed-loop eigenvalues on the unit circle.
-    #[error("the Riccati iteration broke down at step {iteration}: {reason} (is (A, B) stabilisable?)")]
+    #[error(
+        "the Riccati iteration broke down at step {iteration}: {reason} (is (A, B) stabilisable?)"
+    )]
     Breakdown {
         /// Doubling step at which it happened.
         iteration: usize,

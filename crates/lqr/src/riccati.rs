@@ -193,7 +193,8 @@ fn certify(
     options: &DareOptions,
 ) -> Result<DareSolution> {
     let residual = riccati_residual(a, b, q, r, p.as_ref());
-    if !(residual <= options.residual_tolerance) {
+    // NaN fails too.
+    if residual.is_nan() || residual > options.residual_tolerance {
         return Err(LqrError::Residual {
             residual,
             tolerance: options.residual_tolerance,
@@ -247,7 +248,7 @@ pub fn dlqr(
     let k = s.partial_piv_lu().solve(pb.transpose() * a);
     let closed_loop = a - b * &k;
     let rho = spectral_radius("A − BK", closed_loop.as_ref())?;
-    if !(rho < 1.0) {
+    if rho.is_nan() || rho >= 1.0 {
         return Err(LqrError::Unstable {
             spectral_radius: rho,
         });
@@ -324,7 +325,11 @@ mod tests {
     fn scalar_dare_matches_closed_form() {
         // n = m = 1: p = a²p − a²b²p²/(r + b²p) + q, i.e.
         // b²p² + (r − a²r − q b²) p − q r = 0, positive root.
-        for (a0, b0, q0, r0) in [(0.9f64, 1.0f64, 1.0f64, 1.0f64), (1.2, 0.5, 2.0, 0.1), (1.0, 1.0, 1.0, 0.01)] {
+        for (a0, b0, q0, r0) in [
+            (0.9f64, 1.0f64, 1.0f64, 1.0f64),
+            (1.2, 0.5, 2.0, 0.1),
+            (1.0, 1.0, 1.0, 0.01),
+        ] {
             let bq = r0 - a0 * a0 * r0 - q0 * b0 * b0;
             let p_want = (-bq + (bq * bq + 4.0 * b0 * b0 * q0 * r0).sqrt()) / (2.0 * b0 * b0);
             let d = dlqr(
@@ -335,7 +340,11 @@ mod tests {
                 &DareOptions::default(),
             )
             .unwrap();
-            assert!((d.p[(0, 0)] / p_want - 1.0).abs() < 1e-13, "{} vs {p_want}", d.p[(0, 0)]);
+            assert!(
+                (d.p[(0, 0)] / p_want - 1.0).abs() < 1e-13,
+                "{} vs {p_want}",
+                d.p[(0, 0)]
+            );
             let k_want = b0 * p_want * a0 / (r0 + b0 * b0 * p_want);
             assert!((d.k[(0, 0)] / k_want - 1.0).abs() < 1e-13);
             assert!(d.spectral_radius < 1.0);
@@ -363,11 +372,23 @@ mod tests {
         let b = mat![[1.0]];
         let o = DareOptions::default();
         assert!(matches!(
-            dare(a.as_ref(), b.as_ref(), mat![[-1.0]].as_ref(), mat![[1.0]].as_ref(), &o),
+            dare(
+                a.as_ref(),
+                b.as_ref(),
+                mat![[-1.0]].as_ref(),
+                mat![[1.0]].as_ref(),
+                &o
+            ),
             Err(LqrError::NotDefinite { what: "Q", .. })
         ));
         assert!(matches!(
-            dare(a.as_ref(), b.as_ref(), mat![[1.0]].as_ref(), mat![[0.0]].as_ref(), &o),
+            dare(
+                a.as_ref(),
+                b.as_ref(),
+                mat![[1.0]].as_ref(),
+                mat![[0.0]].as_ref(),
+                &o
+            ),
             Err(LqrError::NotDefinite { what: "R", .. })
         ));
         let q2 = mat![[1.0, 0.5], [0.0, 1.0]];
@@ -382,7 +403,13 @@ mod tests {
             Err(LqrError::NotSymmetric { what: "Q", .. })
         ));
         assert!(matches!(
-            dare(a.as_ref(), mat![[1.0, 2.0]].as_ref(), mat![[1.0]].as_ref(), mat![[1.0]].as_ref(), &o),
+            dare(
+                a.as_ref(),
+                mat![[1.0, 2.0]].as_ref(),
+                mat![[1.0]].as_ref(),
+                mat![[1.0]].as_ref(),
+                &o
+            ),
             Err(LqrError::Shape { what: "R", .. })
         ));
     }

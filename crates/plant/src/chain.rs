@@ -54,9 +54,24 @@ impl Chain {
             }
         }
         let checks: [(&'static str, &Vec<f64>, bool, &'static str); 3] = [
-            ("masses", &self.masses, true, "a mass must be finite and > 0"),
-            ("stiffness", &self.stiffness, false, "a stiffness must be finite and ≥ 0"),
-            ("damping", &self.damping, false, "a damping must be finite and ≥ 0"),
+            (
+                "masses",
+                &self.masses,
+                true,
+                "a mass must be finite and > 0",
+            ),
+            (
+                "stiffness",
+                &self.stiffness,
+                false,
+                "a stiffness must be finite and ≥ 0",
+            ),
+            (
+                "damping",
+                &self.damping,
+                false,
+                "a damping must be finite and ≥ 0",
+            ),
         ];
         for (field, list, strict, rule) in checks {
             for (index, &value) in list.iter().enumerate() {
@@ -136,7 +151,10 @@ mod tests {
         for i in 0..4 {
             for j in 0..4 {
                 let w: f64 = want_g[i][j];
-                assert!((ss.g[(i, j)] - w).abs() <= 1e-15 * w.abs().max(1.0), "G[{i},{j}]");
+                assert!(
+                    (ss.g[(i, j)] - w).abs() <= 1e-15 * w.abs().max(1.0),
+                    "G[{i},{j}]"
+                );
             }
         }
         let want_h = [
@@ -169,13 +187,21 @@ mod tests {
         c.damping.pop();
         assert_eq!(
             c.validate(),
-            Err(PlantError::Length { field: "damping", expected: 3, got: 2 })
+            Err(PlantError::Length {
+                field: "damping",
+                expected: 3,
+                got: 2
+            })
         );
         let mut c = Chain::paper();
         c.stiffness[2] = f64::NAN;
         assert!(matches!(
             c.validate(),
-            Err(PlantError::Parameter { field: "stiffness", index: 2, .. })
+            Err(PlantError::Parameter {
+                field: "stiffness",
+                index: 2,
+                ..
+            })
         ));
     }
 

@@ -210,7 +210,13 @@ mod tests {
             mat![[2.0, -1.0], [-1.5, 2.0]],
             mat![[1.0], [0.0]],
         );
-        assert!(matches!(e, Err(PlantError::Matrix { field: "stiffness", .. })));
+        assert!(matches!(
+            e,
+            Err(PlantError::Matrix {
+                field: "stiffness",
+                ..
+            })
+        ));
     }
 
     #[test]
@@ -219,11 +225,17 @@ mod tests {
             .unwrap();
         assert_eq!(
             s.state_space(&[3]),
-            Err(PlantError::LocationOutOfRange { location: 3, count: 2 })
+            Err(PlantError::LocationOutOfRange {
+                location: 3,
+                count: 2
+            })
         );
         assert_eq!(
             s.state_space(&[0]),
-            Err(PlantError::LocationOutOfRange { location: 0, count: 2 })
+            Err(PlantError::LocationOutOfRange {
+                location: 0,
+                count: 2
+            })
         );
         assert_eq!(
             s.state_space(&[2, 2]),

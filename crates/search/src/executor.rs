@@ -4,7 +4,10 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::{Ask, Cost, Infeasible, Placement, Problem, Result, SearchError, SearchSpace, Strategy, Termination, Told};
+use crate::{
+    Ask, Cost, Infeasible, Placement, Problem, Result, SearchError, SearchSpace, Strategy,
+    Termination, Told,
+};
 
 /// One evaluated placement.
 #[derive(Debug, Clone, PartialEq)]
@@ -120,7 +123,9 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
             let costs: Vec<Cost> = fresh
                 .par_iter()
                 .map(|p| match self.problem.cost(p) {
-                    Ok(c) if !c.is_finite() => Err(Infeasible(format!("the cost is not finite ({c})"))),
+                    Ok(c) if !c.is_finite() => {
+                        Err(Infeasible(format!("the cost is not finite ({c})")))
+                    }
                     other => other,
                 })
                 .collect();

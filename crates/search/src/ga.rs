@@ -31,10 +31,16 @@
 //! parent; repair keeps it feasible. `mutation_factor` and
 //! `mutation_min_scale` set the ×/÷ factor and the floor.
 //!
+//! **Duplicates.** With `duplicate_retries` > 0, a child equal to a current
+//! individual or to an earlier sibling is mutated again, up to that many
+//! times. The default 0 is MATLAB's behaviour.
+//!
 //! **Termination**, checked after each generation, in this order: the best
 //! cost ≤ `fitness_limit`; `generations` reached; the best improved by no more
 //! than `function_tolerance` · max(1, |best|) over the last
 //! `stall_generations` generations.
+
+use std::collections::HashSet;
 
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -69,6 +75,10 @@ pub struct GaParams {
     pub mutation_factor: f64,
     /// Smallest mutation scale, in (0, 1].
     pub mutation_min_scale: f64,
+    /// Times a child equal to a current individual (or an earlier sibling) is
+    /// mutated again. 0 (MATLAB's behaviour) spends fewer evaluations; more
+    /// buys diversity: see docs/search.md for the trade-off measured.
+    pub duplicate_retries: usize,
 }
 
 impl Default for GaParams {
@@ -85,6 +95,7 @@ impl Default for GaParams {
             mutation_initial_scale: 1.0,
             mutation_factor: 4.0,
             mutation_min_scale: 1e-3,
+            duplicate_retries: 0,
         }
     }
 }
@@ -106,10 +117,18 @@ impl GaParams {
             return bad("elite", "must be < population", self.elite.to_string());
         }
         if !(0.0..=1.0).contains(&self.crossover_fraction) {
-            return bad("crossover_fraction", "must be in [0, 1]", self.crossover_fraction.to_string());
+            return bad(
+                "crossover_fraction",
+                "must be in [0, 1]",
+                self.crossover_fraction.to_string(),
+            );
         }
         if !(self.function_tolerance.is_finite() && self.function_tolerance >= 0.0) {
-            return bad("function_tolerance", "must be finite and ≥ 0", self.function_tolerance.to_string());
+            return bad(
+                "function_tolerance",
+                "must be finite and ≥ 0",
+                self.function_tolerance.to_string(),
+            );
         }
         if let Some(f) = self.fitness_limit {
             if f.is_nan() {
@@ -118,13 +137,25 @@ impl GaParams {
         }
         let unit = |v: f64| v.is_finite() && v > 0.0 && v <= 1.0;
         if !unit(self.mutation_initial_scale) {
-            return bad("mutation_initial_scale", "must be in (0, 1]", self.mutation_initial_scale.to_string());
+            return bad(
+                "mutation_initial_scale",
+                "must be in (0, 1]",
+                self.mutation_initial_scale.to_string(),
+            );
         }
         if !unit(self.mutation_min_scale) {
-            return bad("mutation_min_scale", "must be in (0, 1]", self.mutation_min_scale.to_string());
+            return bad(
+                "mutation_min_scale",
+                "must be in (0, 1]",
+                self.mutation_min_scale.to_string(),
+            );
         }
         if !(self.mutation_factor.is_finite() && self.mutation_factor > 1.0) {
-            return bad("mutation_factor", "must be finite and > 1", self.mutation_factor.to_string());
+            return bad(
+                "mutation_factor",
+                "must be finite and > 1",
+                self.mutation_factor.to_string(),
+            );
         }
         Ok(())
     }
@@ -200,7 +231,7 @@ impl Ga {
             let gain = before - last.best;
             let tol = self.params.function_tolerance * last.best.abs().max(1.0);
             // ∞ − ∞ (nothing feasible yet) is NaN: that is a stall as well.
-            if !(gain > tol) {
+            if gain.is_nan() || gain <= tol {
                 return Some(Termination::StallGenerations);
             }
         }
@@ -211,13 +242,17 @@ impl Ga {
         let pop = self.params.population;
         let n_elite = self.params.elite;
         let n_kids = pop - n_elite;
-        let n_xover = ((self.params.crossover_fraction * n_kids as f64).round() as usize).min(n_kids);
+        let n_xover =
+            ((self.params.crossover_fraction * n_kids as f64).round() as usize).min(n_kids);
         let n_mut = n_kids - n_xover;
         let parents = self.select(2 * n_xover + n_mut);
         let bits = gene_bits(space.candidates());
         let mut kids = Vec::with_capacity(n_kids);
         for pair in parents[..2 * n_xover].chunks_exact(2) {
-            let (a, b) = (&self.population[pair[0]].genes, &self.population[pair[1]].genes);
+            let (a, b) = (
+                &self.population[pair[0]].genes,
+                &self.population[pair[1]].genes,
+            );
             let mut child = Vec::with_capacity(a.len());
             for (&ga, &gb) in a.iter().zip(b) {
                 let mask: usize = self.rng.random_range(0..1usize << bits);
@@ -225,27 +260,44 @@ impl Ga {
             }
             kids.push(child);
         }
-        let p_flip = 0.5 * self.scale;
         for &parent in &parents[2 * n_xover..] {
             let mut child = self.population[parent].genes.clone();
-            let total_bits = bits * child.len();
-            let mut flipped = false;
-            for bit in 0..total_bits {
-                if self.rng.random_bool(p_flip) {
-                    child[bit / bits] ^= 1 << (bit % bits);
-                    flipped = true;
-                }
-            }
-            if !flipped {
-                let bit = self.rng.random_range(0..total_bits);
-                child[bit / bits] ^= 1 << (bit % bits);
-            }
+            self.mutate(&mut child, bits);
             kids.push(child);
         }
+        // A child equal to a current individual or an earlier sibling teaches
+        // nothing new: optionally mutate it again to keep diversity.
+        let mut seen: HashSet<Vec<usize>> =
+            self.population.iter().map(|i| i.genes.clone()).collect();
         for kid in &mut kids {
             repair(kid, space.candidates(), &mut self.rng);
+            for _ in 0..self.params.duplicate_retries {
+                if !seen.contains(kid) {
+                    break;
+                }
+                self.mutate(kid, bits);
+                repair(kid, space.candidates(), &mut self.rng);
+            }
+            seen.insert(kid.clone());
         }
         kids
+    }
+
+    /// Flips each bit with probability scale/2, and at least one bit.
+    fn mutate(&mut self, genes: &mut [usize], bits: usize) {
+        let p_flip = 0.5 * self.scale;
+        let total_bits = bits * genes.len();
+        let mut flipped = false;
+        for bit in 0..total_bits {
+            if self.rng.random_bool(p_flip) {
+                genes[bit / bits] ^= 1 << (bit % bits);
+                flipped = true;
+            }
+        }
+        if !flipped {
+            let bit = self.rng.random_range(0..total_bits);
+            genes[bit / bits] ^= 1 << (bit % bits);
+        }
     }
 
     /// Stochastic universal sampling on rank scaling; returns population indices, shuffled.
@@ -254,7 +306,9 @@ impl Ga {
             return Vec::new();
         }
         // population is sorted by cost: rank r (1-based) has weight 1/√r.
-        let weights: Vec<f64> = (1..=self.population.len()).map(|r| 1.0 / (r as f64).sqrt()).collect();
+        let weights: Vec<f64> = (1..=self.population.len())
+            .map(|r| 1.0 / (r as f64).sqrt())
+            .collect();
         let total: f64 = weights.iter().sum();
         let step = total / count as f64;
         let mut pointer = self.rng.random_range(0.0..step);
@@ -276,7 +330,11 @@ impl Ga {
     }
 
     fn record(&mut self, generation: &[Individual]) {
-        let feasible: Vec<f64> = generation.iter().map(|i| i.cost).filter(|c| c.is_finite()).collect();
+        let feasible: Vec<f64> = generation
+            .iter()
+            .map(|i| i.cost)
+            .filter(|c| c.is_finite())
+            .collect();
         let gen_best = feasible.iter().copied().fold(f64::INFINITY, f64::min);
         let improved = gen_best < self.best;
         self.best = self.best.min(gen_best);
@@ -362,7 +420,9 @@ fn gene_bits(n: usize) -> usize {
 fn repair(genes: &mut [usize], n: usize, rng: &mut ChaCha8Rng) {
     for j in 0..genes.len() {
         if genes[j] >= n || genes[..j].contains(&genes[j]) {
-            let unused: Vec<usize> = (0..n).filter(|c| !genes[..j].contains(c) && !genes[j + 1..].contains(c)).collect();
+            let unused: Vec<usize> = (0..n)
+                .filter(|c| !genes[..j].contains(c) && !genes[j + 1..].contains(c))
+                .collect();
             // k ≤ n guarantees an unused candidate exists.
             genes[j] = unused[rng.random_range(0..unused.len())];
         }

@@ -50,8 +50,8 @@ mod space;
 mod strategy;
 
 pub use error::{Result, SearchError};
-pub use exhaustive::Exhaustive;
 pub use executor::{Evaluated, Executor, Observer, Progress, SearchReport};
+pub use exhaustive::Exhaustive;
 pub use ga::{Ga, GaParams, Generation};
 pub use problem::{Cost, Infeasible, Problem};
 pub use random::{RandomParams, RandomSearch};

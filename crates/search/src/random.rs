@@ -105,7 +105,11 @@ impl Strategy for RandomSearch {
             let all = self.draw(space);
             self.queue = Some(all.into_iter());
         }
-        let batch: Vec<_> = self.queue.iter_mut().flat_map(|q| q.by_ref().take(BATCH)).collect();
+        let batch: Vec<_> = self
+            .queue
+            .iter_mut()
+            .flat_map(|q| q.by_ref().take(BATCH))
+            .collect();
         if batch.is_empty() {
             Ask::Stop(Termination::Exhausted)
         } else {

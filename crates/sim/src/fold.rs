@@ -201,7 +201,10 @@ mod tests {
         let phi = mat![[0.5, 0.0], [0.0, 0.5]];
         assert!(matches!(
             fold(phi.as_ref(), &[1.0], 10, |x| x[0]),
-            Err(SimError::Dimension { what: "initial state", .. })
+            Err(SimError::Dimension {
+                what: "initial state",
+                ..
+            })
         ));
         assert!(matches!(
             fold(phi.as_ref(), &[1.0, f64::NAN], 10, |x| x[0]),
