@@ -97,10 +97,8 @@ impl Criterion for SumAbsDisplacement {
         "sum_abs_displacement"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let n = d.dof;
-        let j = quell_sim::fold(d.closed_loop, d.initial_state, d.samples, |x| {
-            x[..n].iter().map(|v| v.abs()).sum()
-        })?;
+        let j =
+            quell_sim::fold_entries(d.closed_loop, d.initial_state, d.samples, d.dof, f64::abs)?;
         finite(self.name(), j)
     }
 }
@@ -110,10 +108,8 @@ impl Criterion for SumSquaredDisplacement {
         "sum_squared_displacement"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let n = d.dof;
-        let j = quell_sim::fold(d.closed_loop, d.initial_state, d.samples, |x| {
-            x[..n].iter().map(|v| v * v).sum()
-        })?;
+        let j =
+            quell_sim::fold_entries(d.closed_loop, d.initial_state, d.samples, d.dof, |v| v * v)?;
         finite(self.name(), j)
     }
 }

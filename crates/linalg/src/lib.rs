@@ -8,9 +8,13 @@
 //! * [`norm`]: induced 1- and ∞-norms, the Frobenius norm, spectral radius,
 //!   symmetry helpers.
 //!
+//! * [`dense`]: allocation-free column-major kernels (gemm, LU) that pick
+//!   their path by size, for the hot iterations of the other crates.
+//!
 //! Every function takes faer views ([`MatRef`]) and returns owned [`Mat`]s or
 //! a typed [`LinalgError`]; none panics on input.
 
+pub mod dense;
 mod error;
 pub mod expm;
 pub mod norm;

@@ -23,4 +23,7 @@ mod error;
 pub mod riccati;
 
 pub use error::{LqrError, Result};
-pub use riccati::{check_weight, dare, dlqr, riccati_residual, DareOptions, DareSolution, Dlqr};
+pub use riccati::{
+    check_weight, dare, dare_with, dlqr, dlqr_with, riccati_residual, DareOptions, DareSolution,
+    Dlqr, Weights,
+};

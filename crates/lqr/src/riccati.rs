@@ -18,8 +18,12 @@
 //! stabilising solution does not exist.
 
 use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef, Side};
-use quell_linalg::{asymmetry, norm_1, norm_fro, spectral_radius, symmetrise_in_place};
+use faer::{Mat, MatMut, MatRef, Side};
+use quell_linalg::dense::{
+    from_col_major, gemm, lu_in_place, lu_solve_in_place, norm_1_slice, symmetrise_slice,
+    to_col_major, Op, SMALL,
+};
+use quell_linalg::{asymmetry, norm_fro, spectral_radius};
 
 use crate::{LqrError, Result};
 
@@ -75,6 +79,8 @@ impl DareOptions {
 pub struct DareSolution {
     /// P, symmetric positive semidefinite.
     pub p: Mat<f64>,
+    /// The gain K = (R + BᵀPB)⁻¹BᵀPA, a by-product of the residual check.
+    pub k: Mat<f64>,
     /// Doubling steps taken.
     pub iterations: usize,
     /// ‖AᵀPA − P − AᵀPB(R+BᵀPB)⁻¹BᵀPA + Q‖_F / ‖P‖_F.
@@ -98,11 +104,50 @@ pub struct Dlqr {
     pub iterations: usize,
 }
 
+/// Validated LQR weights: Q (n×n) symmetric positive semidefinite, R (m×m)
+/// symmetric positive definite, checked once. A placement study designs one
+/// gain per placement with the same weights; validating them once keeps the
+/// eigenvalue checks out of the per-placement path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Weights {
+    q: Mat<f64>,
+    r: Mat<f64>,
+}
+
+impl Weights {
+    /// Checks Q and R (finite, symmetric, definiteness).
+    pub fn new(q: MatRef<'_, f64>, r: MatRef<'_, f64>) -> Result<Self> {
+        for (what, x) in [("Q", q), ("R", r)] {
+            check_shape(what, x, x.nrows(), x.nrows())?;
+            if !quell_linalg::is_finite(x) {
+                return Err(LqrError::NonFinite { what });
+            }
+        }
+        check_weight("Q", q, false)?;
+        check_weight("R", r, true)?;
+        Ok(Self {
+            q: q.to_owned(),
+            r: r.to_owned(),
+        })
+    }
+
+    /// Q.
+    pub fn q(&self) -> MatRef<'_, f64> {
+        self.q.as_ref()
+    }
+
+    /// R.
+    pub fn r(&self) -> MatRef<'_, f64> {
+        self.r.as_ref()
+    }
+}
+
 /// Solves P = AᵀPA − AᵀPB(R + BᵀPB)⁻¹BᵀPA + Q for the stabilising P.
 ///
 /// Q must be symmetric positive semidefinite and R symmetric positive
-/// definite; both are checked. The result is checked too: relative residual
-/// ≤ `options.residual_tolerance`, P symmetric positive semidefinite.
+/// definite; both are checked (see [`Weights`] to check them once for many
+/// solves). The result is checked too: relative residual ≤
+/// `options.residual_tolerance`, P symmetric positive semidefinite.
 pub fn dare(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -110,70 +155,160 @@ pub fn dare(
     r: MatRef<'_, f64>,
     options: &DareOptions,
 ) -> Result<DareSolution> {
+    dare_with(a, b, &Weights::new(q, r)?, options)
+}
+
+/// [`dare`] with weights validated beforehand.
+pub fn dare_with(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    weights: &Weights,
+    options: &DareOptions,
+) -> Result<DareSolution> {
     options.validate()?;
     let (n, m) = (a.nrows(), b.ncols());
     check_shape("A", a, n, n)?;
     check_shape("B", b, n, m)?;
-    check_shape("Q", q, n, n)?;
-    check_shape("R", r, m, m)?;
-    for (what, x) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
+    check_shape("Q", weights.q(), n, n)?;
+    check_shape("R", weights.r(), m, m)?;
+    for (what, x) in [("A", a), ("B", b)] {
         if !quell_linalg::is_finite(x) {
             return Err(LqrError::NonFinite { what });
         }
     }
-    check_weight("Q", q, false)?;
-    check_weight("R", r, true)?;
-
-    let r_llt = r.llt(Side::Lower).map_err(|_| LqrError::NotDefinite {
-        what: "R",
-        kind: "definite",
-        min_eigenvalue: 0.0,
-    })?;
+    let sys = Columns {
+        n,
+        m,
+        a: to_col_major(a),
+        b: to_col_major(b),
+        q: to_col_major(weights.q()),
+        r: to_col_major(weights.r()),
+    };
     // G₀ = B R⁻¹ Bᵀ
-    let r_inv_bt = r_llt.solve(b.transpose());
-    let mut g = b * &r_inv_bt;
-    symmetrise_in_place(g.as_mut());
-    let mut h = q.to_owned();
-    let mut ak = a.to_owned();
-    let eye = Mat::<f64>::identity(n, n);
+    let mut r_inv_bt = transpose(&sys.b, n, m);
+    if !solve_in_place(&mut sys.r.clone(), m, &mut vec![0; m], &mut r_inv_bt, n) {
+        return Err(LqrError::NotDefinite {
+            what: "R",
+            kind: "definite",
+            min_eigenvalue: 0.0,
+        });
+    }
+    let mut g0 = vec![0.0; n * n];
+    gemm(&mut g0, false, &sys.b, Op::N, &r_inv_bt, Op::N, (n, m, n));
+    symmetrise_slice(&mut g0, n);
+    let (p, iterations) = doubling(sys.a.clone(), g0, sys.q.clone(), n, options)?;
+    certify(&sys, p, iterations, options)
+}
 
+/// A, B, Q, R as column-major buffers.
+struct Columns {
+    n: usize,
+    m: usize,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    q: Vec<f64>,
+    r: Vec<f64>,
+}
+
+fn transpose(x: &[f64], rows: usize, cols: usize) -> Vec<f64> {
+    let mut t = vec![0.0; rows * cols];
+    for j in 0..cols {
+        for i in 0..rows {
+            t[j + i * cols] = x[i + j * rows];
+        }
+    }
+    t
+}
+
+/// Solves A X = B in place (A n×n is overwritten by its LU factors, `perm`
+/// has n entries); `false` if A is singular.
+#[inline(always)]
+fn solve_in_place(a: &mut [f64], n: usize, perm: &mut [usize], b: &mut [f64], nrhs: usize) -> bool {
+    if n <= SMALL {
+        if !lu_in_place(a, n, perm) {
+            return false;
+        }
+        lu_solve_in_place(a, n, perm, b, nrhs);
+    } else {
+        let lu = MatRef::from_column_major_slice(a, n, n).partial_piv_lu();
+        lu.solve_in_place(MatMut::from_column_major_slice_mut(b, n, nrhs));
+    }
+    b.iter().all(|v| v.is_finite())
+}
+
+/// The SDA loop on column-major buffers allocated once: no allocation per
+/// step, and the small-matrix kernels of `quell_linalg::dense` at 4×4,
+/// compiled for the best instruction set the CPU has (pulp's runtime dispatch).
+/// Returns (P, steps).
+fn doubling(
+    ak: Vec<f64>,
+    g: Vec<f64>,
+    h: Vec<f64>,
+    n: usize,
+    options: &DareOptions,
+) -> Result<(Vec<f64>, usize)> {
+    pulp::Arch::new().dispatch(|| doubling_body(ak, g, h, n, options))
+}
+
+#[inline(always)]
+fn doubling_body(
+    mut ak: Vec<f64>,
+    mut g: Vec<f64>,
+    mut h: Vec<f64>,
+    n: usize,
+    options: &DareOptions,
+) -> Result<(Vec<f64>, usize)> {
+    let nn = n * n;
+    let mut w = vec![0.0; nn];
+    let mut w_inv_a = vec![0.0; nn];
+    let mut w_inv_g = vec![0.0; nn];
+    let mut t = vec![0.0; nn];
+    let mut delta = vec![0.0; nn];
+    let mut rhs = vec![0.0; 2 * nn];
+    let mut perm = vec![0usize; n];
     let mut change = f64::INFINITY;
+    let dims = (n, n, n);
     for iteration in 1..=options.max_iterations {
-        let w = &eye + &g * &h;
-        let lu = w.partial_piv_lu();
-        let w_inv_a = lu.solve(&ak);
-        let w_inv_g = lu.solve(&g);
-        if !quell_linalg::is_finite(w_inv_a.as_ref()) || !quell_linalg::is_finite(w_inv_g.as_ref())
-        {
+        // W = I + G H
+        gemm(&mut w, false, &g, Op::N, &h, Op::N, dims);
+        for i in 0..n {
+            w[i + i * n] += 1.0;
+        }
+        // [W⁻¹Aₖ, W⁻¹Gₖ] in one solve.
+        rhs[..nn].copy_from_slice(&ak);
+        rhs[nn..].copy_from_slice(&g);
+        if !solve_in_place(&mut w, n, &mut perm, &mut rhs, 2 * n) {
             return Err(LqrError::Breakdown {
                 iteration,
                 reason: "I + GH is singular",
             });
         }
-        let h_next = {
-            let mut x = &h + ak.transpose() * (&h * &w_inv_a);
-            symmetrise_in_place(x.as_mut());
-            x
-        };
-        let g_next = {
-            let mut x = &g + &ak * (&w_inv_g * ak.transpose());
-            symmetrise_in_place(x.as_mut());
-            x
-        };
-        let a_next = &ak * &w_inv_a;
-        let h_norm = norm_1(h_next.as_ref());
-        if !h_norm.is_finite() || !quell_linalg::is_finite(g_next.as_ref()) {
+        w_inv_a.copy_from_slice(&rhs[..nn]);
+        w_inv_g.copy_from_slice(&rhs[nn..]);
+        // ΔH = Aₖᵀ Hₖ W⁻¹Aₖ
+        gemm(&mut t, false, &h, Op::N, &w_inv_a, Op::N, dims);
+        gemm(&mut delta, false, &ak, Op::T, &t, Op::N, dims);
+        // Gₖ₊₁ = Gₖ + Aₖ (W⁻¹Gₖ) Aₖᵀ
+        gemm(&mut t, false, &w_inv_g, Op::N, &ak, Op::T, dims);
+        gemm(&mut g, true, &ak, Op::N, &t, Op::N, dims);
+        symmetrise_slice(&mut g, n);
+        // Aₖ₊₁ = Aₖ W⁻¹Aₖ
+        gemm(&mut t, false, &ak, Op::N, &w_inv_a, Op::N, dims);
+        std::mem::swap(&mut ak, &mut t);
+        for (hi, di) in h.iter_mut().zip(&delta) {
+            *hi += di;
+        }
+        symmetrise_slice(&mut h, n);
+        let h_norm = norm_1_slice(&h, n);
+        if !h_norm.is_finite() || !g.iter().all(|v| v.is_finite()) {
             return Err(LqrError::Breakdown {
                 iteration,
                 reason: "the iterates overflowed",
             });
         }
-        change = norm_1((&h_next - &h).as_ref()) / h_norm.max(f64::MIN_POSITIVE);
-        h = h_next;
-        g = g_next;
-        ak = a_next;
+        change = norm_1_slice(&delta, n) / h_norm.max(f64::MIN_POSITIVE);
         if change <= options.tolerance {
-            return certify(a, b, q, r, h, iteration, options);
+            return Ok((h, iteration));
         }
     }
     Err(LqrError::NoConvergence {
@@ -182,17 +317,14 @@ pub fn dare(
     })
 }
 
-/// The checks every returned P passes.
+/// The checks every returned P passes; computes K on the way.
 fn certify(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    p: Mat<f64>,
+    sys: &Columns,
+    p: Vec<f64>,
     iterations: usize,
     options: &DareOptions,
 ) -> Result<DareSolution> {
-    let residual = riccati_residual(a, b, q, r, p.as_ref());
+    let (residual, k) = residual_and_gain(sys, &p);
     // NaN fails too.
     if residual.is_nan() || residual > options.residual_tolerance {
         return Err(LqrError::Residual {
@@ -200,18 +332,46 @@ fn certify(
             tolerance: options.residual_tolerance,
         });
     }
+    let (n, m) = (sys.n, sys.m);
+    let p = from_col_major(&p, n, n);
     let min_eig = min_eigenvalue("P", p.as_ref())?;
     let p_norm = norm_fro(p.as_ref());
-    if min_eig < -1e3 * f64::EPSILON * p.nrows() as f64 * p_norm {
+    if min_eig < -1e3 * f64::EPSILON * n as f64 * p_norm {
         return Err(LqrError::NotStabilising {
             min_eigenvalue: min_eig,
         });
     }
     Ok(DareSolution {
         p,
+        k: from_col_major(&k, m, n),
         iterations,
         residual,
     })
+}
+
+/// (‖AᵀPA − P − AᵀPB K + Q‖_F / ‖P‖_F, K) with K = (R + BᵀPB)⁻¹BᵀPA.
+fn residual_and_gain(sys: &Columns, p: &[f64]) -> (f64, Vec<f64>) {
+    let (n, m) = (sys.n, sys.m);
+    let mut pa = vec![0.0; n * n];
+    gemm(&mut pa, false, p, Op::N, &sys.a, Op::N, (n, n, n));
+    let mut pb = vec![0.0; n * m];
+    gemm(&mut pb, false, p, Op::N, &sys.b, Op::N, (n, n, m));
+    let mut s = sys.r.clone();
+    gemm(&mut s, true, &sys.b, Op::T, &pb, Op::N, (m, n, m));
+    let mut k = vec![0.0; m * n];
+    gemm(&mut k, false, &sys.b, Op::T, &pa, Op::N, (m, n, n));
+    if !solve_in_place(&mut s, m, &mut vec![0; m], &mut k, n) {
+        return (f64::NAN, k);
+    }
+    // Res = Q − P + AᵀPA − (AᵀPB) K
+    let mut res: Vec<f64> = sys.q.iter().zip(p).map(|(q, p)| q - p).collect();
+    gemm(&mut res, true, &sys.a, Op::T, &pa, Op::N, (n, n, n));
+    let mut at_pb = vec![0.0; n * m];
+    gemm(&mut at_pb, false, &sys.a, Op::T, &pb, Op::N, (n, n, m));
+    let neg: Vec<f64> = at_pb.iter().map(|v| -v).collect();
+    gemm(&mut res, true, &neg, Op::N, &k, Op::N, (n, m, n));
+    let fro = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    (fro(&res) / fro(p).max(f64::MIN_POSITIVE), k)
 }
 
 /// The relative residual ‖AᵀPA − P − AᵀPB(R+BᵀPB)⁻¹BᵀPA + Q‖_F / ‖P‖_F of a candidate P.
@@ -222,13 +382,15 @@ pub fn riccati_residual(
     r: MatRef<'_, f64>,
     p: MatRef<'_, f64>,
 ) -> f64 {
-    let pa = p * a;
-    let pb = p * b;
-    let s = r + b.transpose() * &pb;
-    let bt_pa = b.transpose() * &pa;
-    let gain = s.partial_piv_lu().solve(&bt_pa);
-    let res = a.transpose() * &pa - p - (a.transpose() * &pb) * &gain + q;
-    norm_fro(res.as_ref()) / norm_fro(p).max(f64::MIN_POSITIVE)
+    let sys = Columns {
+        n: a.nrows(),
+        m: b.ncols(),
+        a: to_col_major(a),
+        b: to_col_major(b),
+        q: to_col_major(q),
+        r: to_col_major(r),
+    };
+    residual_and_gain(&sys, &to_col_major(p)).0
 }
 
 /// Discrete LQR: solves the DARE and returns K = (R + BᵀPB)⁻¹BᵀPA for u = −Kx.
@@ -242,11 +404,18 @@ pub fn dlqr(
     r: MatRef<'_, f64>,
     options: &DareOptions,
 ) -> Result<Dlqr> {
-    let sol = dare(a, b, q, r, options)?;
-    let pb = &sol.p * b;
-    let s = r + b.transpose() * &pb;
-    let k = s.partial_piv_lu().solve(pb.transpose() * a);
-    let closed_loop = a - b * &k;
+    dlqr_with(a, b, &Weights::new(q, r)?, options)
+}
+
+/// [`dlqr`] with weights validated beforehand.
+pub fn dlqr_with(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    weights: &Weights,
+    options: &DareOptions,
+) -> Result<Dlqr> {
+    let sol = dare_with(a, b, weights, options)?;
+    let closed_loop = a - b * &sol.k;
     let rho = spectral_radius("A − BK", closed_loop.as_ref())?;
     if rho.is_nan() || rho >= 1.0 {
         return Err(LqrError::Unstable {
@@ -254,7 +423,7 @@ pub fn dlqr(
         });
     }
     Ok(Dlqr {
-        k,
+        k: sol.k,
         p: sol.p,
         closed_loop,
         spectral_radius: rho,

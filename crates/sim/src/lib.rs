@@ -8,6 +8,8 @@
 //!   independent samples with precomputed powers of Φ, so the loop is bound by
 //!   throughput rather than by the latency of one matrix–vector product;
 //!   [`fold_naive`] is the reference it is tested against.
+//! * [`fold_entries`]: the same for separable sums Σᵢ h(xᵢ) over the leading
+//!   states (the criteria's case), in a row layout that is faster still.
 //! * [`trajectory`]: the states and the actuator forces at every sample, for
 //!   plots and CSV output.
 
@@ -16,5 +18,5 @@ mod fold;
 mod trajectory;
 
 pub use error::{Result, SimError};
-pub use fold::{fold, fold_naive, samples};
+pub use fold::{fold, fold_entries, fold_naive, samples};
 pub use trajectory::{trajectory, Trajectory};

@@ -1,0 +1,85 @@
+//! Riccati, ZOH and the simulation hot loop, for the paper's plant and chains.
+
+#![allow(missing_docs, clippy::expect_used)]
+
+mod common;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use quell::linalg::zoh;
+use quell::lqr::{dare_with, DareOptions, Weights};
+use quell::plant::Chain;
+use quell::sim::{fold, fold_entries, fold_naive};
+use std::hint::black_box;
+
+fn plants() -> Vec<(String, Chain)> {
+    let mut v = vec![("paper".to_string(), Chain::paper())];
+    for n in [2, 8, 32] {
+        v.push((format!("chain_{n}"), common::chain(n)));
+    }
+    v
+}
+
+fn riccati(c: &mut Criterion) {
+    let mut g = c.benchmark_group("riccati");
+    for (name, chain) in plants() {
+        let d = common::discrete(&chain, 1);
+        let (q, r) = common::weights(d.a.nrows());
+        let o = DareOptions::default();
+        // Weights are validated once per study, not per placement: not timed.
+        let w = Weights::new(q.as_ref(), r.as_ref()).expect("valid weights");
+        g.bench_function(BenchmarkId::from_parameter(&name), |b| {
+            b.iter(|| dare_with(d.a.as_ref(), d.b.as_ref(), &w, &o).map(|s| s.iterations))
+        });
+    }
+    g.finish();
+}
+
+fn discretise(c: &mut Criterion) {
+    let mut g = c.benchmark_group("zoh");
+    for (name, chain) in plants() {
+        let ss = common::state_space(&chain, 1);
+        g.bench_function(BenchmarkId::from_parameter(&name), |b| {
+            b.iter(|| zoh(ss.g.as_ref(), ss.h.as_ref(), black_box(1e-3)).map(|d| d.a[(0, 0)]))
+        });
+    }
+    g.finish();
+}
+
+fn simulate(c: &mut Criterion) {
+    let mut g = c.benchmark_group("simulate");
+    for (name, chain) in [
+        ("paper_10k", Chain::paper()),
+        ("chain_32_10k", common::chain(32)),
+    ] {
+        let location = if name == "paper_10k" { 3 } else { 1 };
+        let d = common::discrete(&chain, location);
+        let lqr = common::design(&d);
+        let n = d.a.nrows();
+        let dof = n / 2;
+        let mut x0 = vec![0.0; n];
+        x0[0] = 1e-3;
+        let f = move |x: &[f64]| x[..dof].iter().map(|v| v.abs()).sum::<f64>();
+        // The criterion's path: Σ |qᵢ| by the row-layout kernel.
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                fold_entries(
+                    lqr.closed_loop.as_ref(),
+                    black_box(&x0),
+                    10_000,
+                    dof,
+                    f64::abs,
+                )
+            })
+        });
+        g.bench_function(format!("{name}_fold"), |b| {
+            b.iter(|| fold(lqr.closed_loop.as_ref(), black_box(&x0), 10_000, f))
+        });
+        g.bench_function(format!("{name}_naive"), |b| {
+            b.iter(|| fold_naive(lqr.closed_loop.as_ref(), black_box(&x0), 10_000, f))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, riccati, discretise, simulate);
+criterion_main!(benches);

@@ -1,0 +1,51 @@
+//! The whole paper study in-process, and an exhaustive search at 1 and 2 threads.
+
+#![allow(missing_docs, clippy::expect_used)]
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use quell::study::{Study, PAPER_CONFIG};
+
+fn paper_study(c: &mut Criterion) {
+    let study = Study::from_json(PAPER_CONFIG).expect("the paper's config is valid");
+    // ZOH, DLQR and the 10 000-step loop for each of the 3 placements; no file output.
+    c.bench_function("paper_study", |b| {
+        b.iter(|| study.run(None).map(|r| r.best.map(|b| b.cost)))
+    });
+}
+
+/// 2 of 13 elements on a 12-mass chain: 78 placements, 24 states, 5 000 samples.
+fn exhaustive_config() -> String {
+    let n = 12;
+    let masses: Vec<f64> = (0..n).map(|i| 1.0 + (i % 3) as f64).collect();
+    let stiffness: Vec<f64> = (0..=n).map(|i| 500.0 + 100.0 * (i % 4) as f64).collect();
+    let mut x0 = vec![0.0; 2 * n];
+    x0[0] = 1e-3;
+    serde_json::json!({
+        "plant": {"chain": {"masses": masses, "stiffness": stiffness, "damping": vec![0.2; n + 1]}},
+        "actuators": {"candidates": (1..=n + 1).collect::<Vec<_>>(), "count": 2},
+        "control": {"dt": 0.001, "q": 1.0, "r": 0.01},
+        "simulation": {"horizon": 5.0, "initial_state": x0},
+        "criterion": "sum_abs_displacement",
+        "search": {"strategy": "exhaustive"}
+    })
+    .to_string()
+}
+
+fn exhaustive(c: &mut Criterion) {
+    let study = Study::from_json(&exhaustive_config()).expect("valid config");
+    let mut g = c.benchmark_group("exhaustive_chain_12_2of13");
+    g.sample_size(10);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
+        g.bench_function(format!("threads_{threads}"), |b| {
+            b.iter(|| pool.install(|| study.run(None).map(|r| r.evaluated.len())))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, paper_study, exhaustive);
+criterion_main!(benches);

@@ -1,0 +1,330 @@
+//! Column-major kernels on plain slices, for iterations that must not allocate.
+//!
+//! faer's dynamic matrices cost ~100–400 ns per operation at 4×4
+//! (allocation, dispatch) — more than the arithmetic. These kernels work in
+//! caller-owned buffers and pick their path by size: loops the compiler
+//! vectorises for small matrices, faer's blocked `matmul` above
+//! [`SMALL`] rows. The Riccati iteration in quell-lqr is written once on them.
+//!
+//! Every matrix is a column-major slice: entry (i, j) of an m×n matrix is
+//! `a[i + j·m]`. Sizes are checked with `debug_assert!` only: these are
+//! internal building blocks whose callers own the shapes.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+
+/// Up to this many rows the hand-written loops beat faer (measured: at 4×4
+/// faer's per-call overhead dominates; from 16×16 on its SIMD kernels win).
+pub const SMALL: usize = 8;
+
+/// Whether op(A) is A or Aᵀ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Op {
+    /// A.
+    N,
+    /// Aᵀ.
+    T,
+}
+
+/// C ← op(A)·op(B) (`accumulate = false`) or C ← C + op(A)·op(B), with
+/// op(A) m×k and op(B) k×n; `a`, `b` hold A and B as stored (before op).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn gemm(
+    c: &mut [f64],
+    accumulate: bool,
+    a: &[f64],
+    op_a: Op,
+    b: &[f64],
+    op_b: Op,
+    (m, k, n): (usize, usize, usize),
+) {
+    debug_assert_eq!(c.len(), m * n);
+    debug_assert_eq!(a.len(), m * k);
+    debug_assert_eq!(b.len(), k * n);
+    if m > SMALL || n > SMALL || k > SMALL {
+        let (ar, ac) = if op_a == Op::N { (m, k) } else { (k, m) };
+        let (br, bc) = if op_b == Op::N { (k, n) } else { (n, k) };
+        let av = MatRef::from_column_major_slice(a, ar, ac);
+        let bv = MatRef::from_column_major_slice(b, br, bc);
+        let av = if op_a == Op::N { av } else { av.transpose() };
+        let bv = if op_b == Op::N { bv } else { bv.transpose() };
+        let cv = MatMut::from_column_major_slice_mut(c, m, n);
+        let beta = if accumulate {
+            Accum::Add
+        } else {
+            Accum::Replace
+        };
+        matmul(cv, beta, av, bv, 1.0, Par::Seq);
+        return;
+    }
+    // Literal sizes let the compiler unroll the common small cases fully.
+    match (m, k, n) {
+        (2, 2, 2) => gemm_small(c, accumulate, a, op_a, b, op_b, (2, 2, 2)),
+        (4, 4, 4) => gemm_small(c, accumulate, a, op_a, b, op_b, (4, 4, 4)),
+        (6, 6, 6) => gemm_small(c, accumulate, a, op_a, b, op_b, (6, 6, 6)),
+        (8, 8, 8) => gemm_small(c, accumulate, a, op_a, b, op_b, (8, 8, 8)),
+        dims => gemm_small(c, accumulate, a, op_a, b, op_b, dims),
+    }
+}
+
+#[inline(always)]
+fn gemm_small(
+    c: &mut [f64],
+    accumulate: bool,
+    a: &[f64],
+    op_a: Op,
+    b: &[f64],
+    op_b: Op,
+    (m, k, n): (usize, usize, usize),
+) {
+    if !accumulate {
+        c.fill(0.0);
+    }
+    match op_a {
+        Op::N => {
+            // C[:, j] += Σ_p A[:, p] · op(B)[p, j]: axpy on columns, vectorised.
+            for j in 0..n {
+                let cj = &mut c[j * m..(j + 1) * m];
+                for p in 0..k {
+                    let bpj = match op_b {
+                        Op::N => b[p + j * k],
+                        Op::T => b[j + p * n],
+                    };
+                    for (ci, &ai) in cj.iter_mut().zip(&a[p * m..(p + 1) * m]) {
+                        *ci += ai * bpj;
+                    }
+                }
+            }
+        }
+        Op::T => {
+            // C[i, j] += A[:, i] · op(B)[:, j]: dot products of columns.
+            for j in 0..n {
+                for i in 0..m {
+                    let ai = &a[i * k..(i + 1) * k];
+                    let dot: f64 = match op_b {
+                        Op::N => ai
+                            .iter()
+                            .zip(&b[j * k..(j + 1) * k])
+                            .map(|(x, y)| x * y)
+                            .sum(),
+                        Op::T => ai.iter().enumerate().map(|(p, x)| x * b[j + p * n]).sum(),
+                    };
+                    c[i + j * m] += dot;
+                }
+            }
+        }
+    }
+}
+
+/// LU factorisation with partial pivoting, in place: on return `a` holds L
+/// (unit lower, below the diagonal) and U, and `perm[i]` is the row swapped
+/// with row i at step i. Returns `false` if a pivot is exactly zero or not
+/// finite (the matrix is singular to working precision).
+#[inline(always)]
+pub fn lu_in_place(a: &mut [f64], n: usize, perm: &mut [usize]) -> bool {
+    debug_assert_eq!(a.len(), n * n);
+    debug_assert_eq!(perm.len(), n);
+    match n {
+        2 => lu_impl(a, 2, perm),
+        4 => lu_impl(a, 4, perm),
+        6 => lu_impl(a, 6, perm),
+        8 => lu_impl(a, 8, perm),
+        _ => lu_impl(a, n, perm),
+    }
+}
+
+#[inline(always)]
+fn lu_impl(a: &mut [f64], n: usize, perm: &mut [usize]) -> bool {
+    for kk in 0..n {
+        let col = &a[kk * n..(kk + 1) * n];
+        let (p, pivot) = (kk..n)
+            .map(|i| (i, col[i].abs()))
+            .fold((kk, -1.0), |best, x| if x.1 > best.1 { x } else { best });
+        perm[kk] = p;
+        if !(pivot.is_finite() && pivot > 0.0) {
+            return false;
+        }
+        if p != kk {
+            for j in 0..n {
+                a.swap(kk + j * n, p + j * n);
+            }
+        }
+        let inv = 1.0 / a[kk + kk * n];
+        for i in kk + 1..n {
+            a[i + kk * n] *= inv;
+        }
+        // Rank-1 update of the trailing block, column by column.
+        let (left, right) = a.split_at_mut((kk + 1) * n);
+        let lcol = &left[kk * n..];
+        for j in 0..n - kk - 1 {
+            let cj = &mut right[j * n..(j + 1) * n];
+            let ukj = cj[kk];
+            if ukj != 0.0 {
+                for (ci, &li) in cj[kk + 1..].iter_mut().zip(&lcol[kk + 1..]) {
+                    *ci -= li * ukj;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solves A X = B in place (B is n×nrhs, overwritten by X) from [`lu_in_place`]'s output.
+#[inline(always)]
+pub fn lu_solve_in_place(lu: &[f64], n: usize, perm: &[usize], b: &mut [f64], nrhs: usize) {
+    debug_assert_eq!(b.len(), n * nrhs);
+    match n {
+        2 => lu_solve_impl(lu, 2, perm, b, nrhs),
+        4 => lu_solve_impl(lu, 4, perm, b, nrhs),
+        6 => lu_solve_impl(lu, 6, perm, b, nrhs),
+        8 => lu_solve_impl(lu, 8, perm, b, nrhs),
+        _ => lu_solve_impl(lu, n, perm, b, nrhs),
+    }
+}
+
+#[inline(always)]
+fn lu_solve_impl(lu: &[f64], n: usize, perm: &[usize], b: &mut [f64], nrhs: usize) {
+    for j in 0..nrhs {
+        let x = &mut b[j * n..(j + 1) * n];
+        for (i, &p) in perm.iter().enumerate() {
+            x.swap(i, p);
+        }
+        // L y = P b (unit lower), column-oriented.
+        for kk in 0..n {
+            let xk = x[kk];
+            if xk != 0.0 {
+                for (xi, &l) in x[kk + 1..]
+                    .iter_mut()
+                    .zip(&lu[kk * n + kk + 1..(kk + 1) * n])
+                {
+                    *xi -= l * xk;
+                }
+            }
+        }
+        // U x = y.
+        for kk in (0..n).rev() {
+            x[kk] /= lu[kk + kk * n];
+            let xk = x[kk];
+            if xk != 0.0 {
+                for (xi, &u) in x[..kk].iter_mut().zip(&lu[kk * n..kk * n + kk]) {
+                    *xi -= u * xk;
+                }
+            }
+        }
+    }
+}
+
+/// ‖A‖₁ (largest absolute column sum) of an m×n column-major matrix.
+#[inline(always)]
+pub fn norm_1_slice(a: &[f64], m: usize) -> f64 {
+    a.chunks_exact(m.max(1))
+        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// (A + Aᵀ)/2 in place for an n×n column-major matrix.
+#[inline(always)]
+pub fn symmetrise_slice(a: &mut [f64], n: usize) {
+    for j in 0..n {
+        for i in 0..j {
+            let m = 0.5 * (a[i + j * n] + a[j + i * n]);
+            a[i + j * n] = m;
+            a[j + i * n] = m;
+        }
+    }
+}
+
+/// Column-major copy of a faer view.
+pub fn to_col_major(a: MatRef<'_, f64>) -> Vec<f64> {
+    let mut v = Vec::with_capacity(a.nrows() * a.ncols());
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            v.push(a[(i, j)]);
+        }
+    }
+    v
+}
+
+/// A faer matrix from a column-major slice.
+pub fn from_col_major(a: &[f64], m: usize, n: usize) -> faer::Mat<f64> {
+    MatRef::from_column_major_slice(a, m, n).to_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn random(rng: &mut rand_chacha::ChaCha8Rng, m: usize, n: usize) -> Vec<f64> {
+        (0..m * n).map(|_| rng.random_range(-1.0..1.0)).collect()
+    }
+
+    #[test]
+    fn gemm_matches_faer_for_every_op_and_size() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        for (m, k, n) in [
+            (1, 1, 1),
+            (4, 4, 4),
+            (4, 1, 4),
+            (3, 5, 2),
+            (24, 24, 24),
+            (30, 7, 31),
+            (64, 64, 64),
+        ] {
+            for op_a in [Op::N, Op::T] {
+                for op_b in [Op::N, Op::T] {
+                    let (ar, ac) = if op_a == Op::N { (m, k) } else { (k, m) };
+                    let (br, bc) = if op_b == Op::N { (k, n) } else { (n, k) };
+                    let a = random(&mut rng, ar, ac);
+                    let b = random(&mut rng, br, bc);
+                    let mut c = random(&mut rng, m, n);
+                    let c0 = from_col_major(&c, m, n);
+                    gemm(&mut c, true, &a, op_a, &b, op_b, (m, k, n));
+                    let fa = from_col_major(&a, ar, ac);
+                    let fb = from_col_major(&b, br, bc);
+                    let fa = if op_a == Op::N {
+                        fa
+                    } else {
+                        fa.transpose().to_owned()
+                    };
+                    let fb = if op_b == Op::N {
+                        fb
+                    } else {
+                        fb.transpose().to_owned()
+                    };
+                    let want = &c0 + &fa * &fb;
+                    let got = from_col_major(&c, m, n);
+                    let err = (&got - &want).norm_max();
+                    assert!(
+                        err <= 4.0 * k as f64 * f64::EPSILON * (1.0 + want.norm_max()),
+                        "{m}×{k}×{n} {op_a:?}{op_b:?}: {err}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lu_solves_with_small_residual_on_random_matrices() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        for n in [1, 2, 4, 7, 16, 40, 100] {
+            let a = random(&mut rng, n, n);
+            let b = random(&mut rng, n, 3);
+            let mut lu = a.clone();
+            let mut perm = vec![0; n];
+            assert!(lu_in_place(&mut lu, n, &mut perm));
+            let mut x = b.clone();
+            lu_solve_in_place(&lu, n, &perm, &mut x, 3);
+            // ‖AX − B‖ / (‖A‖‖X‖) ≤ c·n·ε: backward stability of partial pivoting.
+            let mut r = b.clone();
+            let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+            gemm(&mut r, true, &neg, Op::N, &x, Op::N, (n, n, 3));
+            let scale = norm_1_slice(&a, n) * norm_1_slice(&x, n);
+            let rel = norm_1_slice(&r, n) / scale;
+            assert!(rel < 10.0 * n as f64 * f64::EPSILON, "n = {n}: {rel:e}");
+        }
+        let mut singular = vec![1.0, 2.0, 2.0, 4.0];
+        assert!(!lu_in_place(&mut singular, 2, &mut [0, 0]));
+    }
+}
