@@ -3,6 +3,7 @@
 //!
 //! * `cargo xtask study [--config FILE] [--out DIR] [--quiet]`: a placement study.
 
+mod progress;
 mod study;
 
 use std::process::ExitCode;

@@ -1,16 +1,23 @@
 //! `cargo xtask study`.
 //!
+//! Validates the config, runs the search (with a progress bar on a terminal),
+//! and writes the outputs of `docs/results.md` into a staging folder beside
+//! `--out`, which is moved into place only when complete.
+//!
 //! Exit status: 0 when at least one placement is feasible; 1 when none is or
 //! the outputs cannot be written; 2 when the config is invalid (nothing is
-//! written then).
+//! written then — the config is validated before any folder is created).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use quell_study::output::Staging;
-use quell_study::{Study, StudyError, PAPER_CONFIG};
+use quell_study::results::placement_label;
+use quell_study::{Study, StudyResults, PAPER_CONFIG};
 
-/// Rows of the printed table before it switches to "best N".
+use crate::progress::SearchProgress;
+
+/// Rows of the printed table and table.md before they switch to "best N".
 const TABLE_ROWS: usize = 30;
 
 /// Arguments of `cargo xtask study`.
@@ -22,21 +29,28 @@ pub struct Args {
     /// Output folder; default: target/quell-study in the workspace.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Print only errors.
+    /// Print only errors (no table, no progress bar).
     #[arg(long)]
     quiet: bool,
 }
 
 fn default_out() -> PathBuf {
     // xtask lives one level below the workspace root.
-    let manifest = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    manifest.parent().unwrap_or(manifest).join("target").join("quell-study")
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .parent()
+        .unwrap_or(manifest)
+        .join("target")
+        .join("quell-study")
 }
 
 /// Runs the study and maps failures to exit statuses.
 pub fn run(args: &Args) -> ExitCode {
     let (text, source) = match &args.config {
-        None => (PAPER_CONFIG.to_string(), "the paper's study (embedded)".to_string()),
+        None => (
+            PAPER_CONFIG.to_string(),
+            "the paper's study (embedded)".to_string(),
+        ),
         Some(path) => match std::fs::read_to_string(path) {
             Ok(t) => (t, path.display().to_string()),
             Err(e) => {
@@ -45,6 +59,7 @@ pub fn run(args: &Args) -> ExitCode {
             }
         },
     };
+    // Validation comes first: an invalid config creates no folder at all.
     let study = match Study::from_json(&text) {
         Ok(s) => s,
         Err(e) => {
@@ -54,7 +69,13 @@ pub fn run(args: &Args) -> ExitCode {
     };
     let out = args.out.clone().unwrap_or_else(default_out);
     match execute(&study, &out, args.quiet) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(results) => match results.require_feasible() {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(1)
@@ -62,24 +83,43 @@ pub fn run(args: &Args) -> ExitCode {
     }
 }
 
-fn execute(study: &Study, out: &std::path::Path, quiet: bool) -> Result<(), StudyError> {
+/// Runs the search and writes every output; prints the table unless `quiet`.
+fn execute(
+    study: &Study,
+    out: &Path,
+    quiet: bool,
+) -> Result<StudyResults, Box<dyn std::error::Error>> {
     let staging = Staging::new(out)?;
-    let results = study.run(None)?;
+    let mut progress = SearchProgress::new(study, !quiet);
+    let results = study.run(Some(&mut progress));
+    progress.finish();
+    let results = results?;
     staging.write("results.json", serde_json::to_string_pretty(&results)?)?;
     staging.write("table.md", results.table_markdown(TABLE_ROWS))?;
+    let sim = quell_report::simulate(study, &results, quell_report::SHOWN_PLACEMENTS)?;
+    quell_report::csv::write(&staging, &sim)?;
+    let figures = quell_report::figures::all(&sim, &results)?;
+    quell_report::figures::write(&staging, &figures)?;
+    let html = quell_report::html::report(study, &results, &sim, &figures);
+    staging.write("report.html", html)?;
     let written = staging.commit()?;
     if !quiet {
         print!("{}", results.table_text(TABLE_ROWS));
         if let Some(best) = &results.best {
             println!(
                 "\nbest: {} (J = {:.6}, criterion {}, {} samples)",
-                quell_study::results::placement_label(&best.locations),
+                placement_label(&best.locations),
                 best.cost,
                 results.criterion,
                 results.samples
             );
         }
-        println!("wrote {}", written.display());
+        println!(
+            "wrote {} (report.html, results.json, table.md, {} figures, {} trajectories)",
+            written.display(),
+            figures.len(),
+            sim.responses.len()
+        );
     }
-    results.require_feasible()
+    Ok(results)
 }

@@ -1,6 +1,7 @@
 //! The executor: owns the ask–tell loop, parallel memoised evaluation, the best so far.
 
 use std::collections::HashMap;
+use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
@@ -8,6 +9,9 @@ use crate::{
     Ask, Cost, Infeasible, Placement, Problem, Result, SearchError, SearchSpace, Strategy,
     Termination, Told,
 };
+
+/// Below this estimated batch time, a batch is evaluated on the calling thread.
+pub const SERIAL_BUDGET: Duration = Duration::from_micros(200);
 
 /// One evaluated placement.
 #[derive(Debug, Clone, PartialEq)]
@@ -92,6 +96,32 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
         self
     }
 
+    /// Costs of `batch`, in order. The first placement is evaluated on this
+    /// thread and timed: when the whole batch would take less than
+    /// [`SERIAL_BUDGET`], waking rayon's workers would cost more than it saves
+    /// (the paper's 3 placements take ~20 µs each), so the rest run here too.
+    /// Either way each cost is the same pure function of its placement.
+    fn evaluate(&self, batch: &[Placement]) -> Vec<Cost> {
+        let one = |p: &Placement| match self.problem.cost(p) {
+            Ok(c) if !c.is_finite() => Err(Infeasible(format!("the cost is not finite ({c})"))),
+            other => other,
+        };
+        let Some((first, rest)) = batch.split_first() else {
+            return Vec::new();
+        };
+        let start = Instant::now();
+        let mut costs = vec![one(first)];
+        let estimate = start
+            .elapsed()
+            .saturating_mul(u32::try_from(rest.len()).unwrap_or(u32::MAX));
+        if estimate < SERIAL_BUDGET || rayon::current_num_threads() == 1 {
+            costs.extend(rest.iter().map(one));
+        } else {
+            costs.par_extend(rest.par_iter().map(one));
+        }
+        costs
+    }
+
     /// Runs the loop until the strategy stops.
     ///
     /// Fails only if the strategy asks for a placement outside the space.
@@ -120,15 +150,7 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                     fresh.push(p.clone());
                 }
             }
-            let costs: Vec<Cost> = fresh
-                .par_iter()
-                .map(|p| match self.problem.cost(p) {
-                    Ok(c) if !c.is_finite() => {
-                        Err(Infeasible(format!("the cost is not finite ({c})")))
-                    }
-                    other => other,
-                })
-                .collect();
+            let costs = self.evaluate(&fresh);
             for (placement, cost) in fresh.into_iter().zip(costs) {
                 if let Ok(c) = cost {
                     // Ties keep the earlier placement.

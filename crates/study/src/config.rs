@@ -7,7 +7,8 @@
 use faer::Mat;
 use quell_plant::{Chain, PlantError, SecondOrderSystem};
 use quell_search::{GaParams, RandomParams};
-use serde::{Deserialize, Serialize};
+use serde::de::{DeserializeOwned, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::ConfigError;
 
@@ -76,13 +77,45 @@ pub struct ActuatorConfig {
 }
 
 /// A weight matrix: a full matrix (list of rows) or a number s meaning s·I.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// Deserialised by hand (not `#[serde(untagged)]`) so that a wrong type says
+/// what is expected and an error inside the matrix keeps its JSON path.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Weight {
     /// s·I.
     Scalar(f64),
     /// The full matrix, row by row.
     Matrix(Vec<Vec<f64>>),
+}
+
+impl<'de> Deserialize<'de> for Weight {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct WeightVisitor;
+        impl<'de> Visitor<'de> for WeightVisitor {
+            type Value = Weight;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number s (meaning s·I) or a matrix as a list of rows")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<Weight, E> {
+                Ok(Weight::Scalar(v))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<Weight, E> {
+                Ok(Weight::Scalar(v as f64))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<Weight, E> {
+                Ok(Weight::Scalar(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Weight, A::Error> {
+                let mut rows = Vec::new();
+                while let Some(row) = seq.next_element::<Vec<f64>>()? {
+                    rows.push(row);
+                }
+                Ok(Weight::Matrix(rows))
+            }
+        }
+        deserializer.deserialize_any(WeightVisitor)
+    }
 }
 
 /// Sampling and LQR weights.
@@ -124,28 +157,112 @@ pub enum SearchConfig {
 #[serde(deny_unknown_fields)]
 pub struct ExhaustiveConfig {}
 
-/// Parses a config from JSON text; the error names the JSON path.
-pub fn parse(text: &str) -> Result<Config, ConfigError> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    let config: Config = serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        let path = if path.is_empty() || path == "." {
-            ".".to_string()
-        } else {
-            path
-        };
-        ConfigError::new(path, strip_position(&inner))
-    })?;
-    Ok(config)
+/// [`Config`] with the search settings left as JSON: the first pass of [`parse`].
+///
+/// serde's internally tagged enums buffer their content and so lose the JSON
+/// path of an error inside it (`search` instead of `search.population`);
+/// [`parse_search`] reads that part with its own path tracking.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawConfig {
+    plant: PlantConfig,
+    actuators: ActuatorConfig,
+    control: ControlConfig,
+    simulation: SimulationConfig,
+    criterion: String,
+    search: serde_json::Value,
 }
 
-/// serde_json's message with " at line L column C" kept (it locates
-/// syntax errors) but without repeating it for type errors that have a path.
-fn strip_position(e: &serde_json::Error) -> String {
+/// Parses a config from JSON text; the error names the JSON path.
+pub fn parse(text: &str) -> Result<Config, ConfigError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let raw: RawConfig = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = json_path("", &e.path().to_string());
+        ConfigError::new(path, describe(e.inner()))
+    })?;
+    // Only whitespace may follow the document.
+    de.end().map_err(|e| ConfigError::new(".", describe(&e)))?;
+    Ok(Config {
+        plant: raw.plant,
+        actuators: raw.actuators,
+        control: raw.control,
+        simulation: raw.simulation,
+        criterion: raw.criterion,
+        search: parse_search(raw.search)?,
+    })
+}
+
+/// The strategies, as `"strategy"` names them.
+const STRATEGIES: &str = "`exhaustive`, `random`, `ga`";
+
+/// The `search` object: `"strategy"`, then that strategy's settings.
+fn parse_search(value: serde_json::Value) -> Result<SearchConfig, ConfigError> {
+    let serde_json::Value::Object(mut map) = value else {
+        return Err(ConfigError::new(
+            "search",
+            format!(
+                "must be an object with a \"strategy\" field (one of {STRATEGIES}), got {value}"
+            ),
+        ));
+    };
+    let strategy = match map.remove("strategy") {
+        None => {
+            return Err(ConfigError::new(
+                "search",
+                format!("missing field `strategy` (one of {STRATEGIES})"),
+            ))
+        }
+        Some(serde_json::Value::String(s)) => s,
+        Some(other) => {
+            return Err(ConfigError::new(
+                "search.strategy",
+                format!("must be a string, one of {STRATEGIES}; got {other}"),
+            ))
+        }
+    };
+    let rest = serde_json::Value::Object(map);
+    match strategy.as_str() {
+        "exhaustive" => Ok(SearchConfig::Exhaustive(settings(rest)?)),
+        "random" => Ok(SearchConfig::Random(settings(rest)?)),
+        "ga" => Ok(SearchConfig::Ga(settings(rest)?)),
+        other => Err(ConfigError::new(
+            "search.strategy",
+            format!("unknown strategy `{other}`, expected one of {STRATEGIES}"),
+        )),
+    }
+}
+
+/// One strategy's settings, errors under `search.`.
+fn settings<T: DeserializeOwned>(value: serde_json::Value) -> Result<T, ConfigError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = json_path("search", &e.path().to_string());
+        ConfigError::new(path, describe(e.inner()))
+    })
+}
+
+/// `base` joined with serde_path_to_error's path; `.` for the whole document.
+/// A trailing `?` (a map key not yet read, e.g. in a syntax error) is dropped.
+fn json_path(base: &str, path: &str) -> String {
+    let path = path.trim_end_matches('?').trim_end_matches('.');
+    let path = if path == "." { "" } else { path };
+    match (base.is_empty(), path.is_empty()) {
+        (true, true) => ".".to_string(),
+        (true, false) => path.to_string(),
+        (false, true) => base.to_string(),
+        (false, false) => format!("{base}.{path}"),
+    }
+}
+
+/// serde_json's message, with the rule spelled out: syntax errors keep
+/// " at line L column C" (it locates them) and say "malformed JSON"; type
+/// errors, which have a path, drop the position.
+fn describe(e: &serde_json::Error) -> String {
     let text = e.to_string();
+    if text.starts_with("number out of range") {
+        return format!("a number must be finite, and this one overflows a 64-bit float ({text})");
+    }
     if e.is_syntax() || e.is_eof() {
-        text
+        format!("malformed JSON: {text}")
     } else {
         match text.rfind(" at line ") {
             Some(i) => text[..i].to_string(),
@@ -174,7 +291,10 @@ impl Config {
         let n_loc = system.locations();
         let acts = &self.actuators;
         if acts.candidates.is_empty() {
-            return Err(ConfigError::new("actuators.candidates", "needs at least one location"));
+            return Err(ConfigError::new(
+                "actuators.candidates",
+                "needs at least one location",
+            ));
         }
         for (i, &c) in acts.candidates.iter().enumerate() {
             let path = format!("actuators.candidates[{i}]");
@@ -185,7 +305,10 @@ impl Config {
                 ));
             }
             if acts.candidates[..i].contains(&c) {
-                return Err(ConfigError::new(path, format!("location {c} is listed twice")));
+                return Err(ConfigError::new(
+                    path,
+                    format!("location {c} is listed twice"),
+                ));
             }
         }
         if acts.count == 0 || acts.count > acts.candidates.len() {
@@ -200,7 +323,10 @@ impl Config {
         }
         let ctl = &self.control;
         if !(ctl.dt.is_finite() && ctl.dt > 0.0) {
-            return Err(ConfigError::new("control.dt", format!("must be finite and > 0, got {}", ctl.dt)));
+            return Err(ConfigError::new(
+                "control.dt",
+                format!("must be finite and > 0, got {}", ctl.dt),
+            ));
         }
         let states = system.states();
         let q = weight("control.q", &ctl.q, states, false)?;
@@ -209,7 +335,10 @@ impl Config {
         if !(sim.horizon.is_finite() && sim.horizon >= ctl.dt) {
             return Err(ConfigError::new(
                 "simulation.horizon",
-                format!("must be finite and ≥ control.dt = {}, got {}", ctl.dt, sim.horizon),
+                format!(
+                    "must be finite and ≥ control.dt = {}, got {}",
+                    ctl.dt, sim.horizon
+                ),
             ));
         }
         let samples = quell_sim::samples(sim.horizon, ctl.dt)
@@ -223,7 +352,8 @@ impl Config {
                 ),
             ));
         }
-        quell_criterion::by_name(&self.criterion).map_err(|e| ConfigError::new("criterion", e.to_string()))?;
+        quell_criterion::by_name(&self.criterion)
+            .map_err(|e| ConfigError::new("criterion", e.to_string()))?;
         match &self.search {
             SearchConfig::Exhaustive(_) => {}
             SearchConfig::Random(r) => r.validate().map_err(search_error)?,
@@ -267,7 +397,8 @@ impl PlantConfig {
                 let stiffness = matrix(&format!("{base}.stiffness"), &s.stiffness, n, n)?;
                 let cols = s.influence.first().map_or(0, Vec::len);
                 let influence = matrix(&format!("{base}.influence"), &s.influence, n, cols)?;
-                SecondOrderSystem::new(mass, damping, stiffness, influence).map_err(|e| plant_error(base, e))
+                SecondOrderSystem::new(mass, damping, stiffness, influence)
+                    .map_err(|e| plant_error(base, e))
             }
         }
     }
@@ -280,8 +411,15 @@ fn plant_error(base: &str, e: PlantError) -> ConfigError {
             index,
             rule,
             value,
-        } => ConfigError::new(format!("{base}.{field}[{index}]"), format!("{rule}, got {value}")),
-        PlantError::Length { field, expected, got } => ConfigError::new(
+        } => ConfigError::new(
+            format!("{base}.{field}[{index}]"),
+            format!("{rule}, got {value}"),
+        ),
+        PlantError::Length {
+            field,
+            expected,
+            got,
+        } => ConfigError::new(
             format!("{base}.{field}"),
             format!("needs {expected} entries (one per element, n+1), got {got}"),
         ),
@@ -296,9 +434,17 @@ fn plant_error(base: &str, e: PlantError) -> ConfigError {
 }
 
 /// A rows×cols matrix from a list of rows, each entry finite.
-fn matrix(path: &str, rows_in: &[Vec<f64>], rows: usize, cols: usize) -> Result<Mat<f64>, ConfigError> {
+fn matrix(
+    path: &str,
+    rows_in: &[Vec<f64>],
+    rows: usize,
+    cols: usize,
+) -> Result<Mat<f64>, ConfigError> {
     if rows_in.len() != rows {
-        return Err(ConfigError::new(path, format!("needs {rows} rows, got {}", rows_in.len())));
+        return Err(ConfigError::new(
+            path,
+            format!("needs {rows} rows, got {}", rows_in.len()),
+        ));
     }
     for (i, row) in rows_in.iter().enumerate() {
         if row.len() != cols {
@@ -308,7 +454,10 @@ fn matrix(path: &str, rows_in: &[Vec<f64>], rows: usize, cols: usize) -> Result<
             ));
         }
         if let Some(j) = row.iter().position(|v| !v.is_finite()) {
-            return Err(ConfigError::new(format!("{path}[{i}][{j}]"), "must be finite"));
+            return Err(ConfigError::new(
+                format!("{path}[{i}][{j}]"),
+                format!("a matrix entry must be finite, got {}", row[j]),
+            ));
         }
     }
     Ok(Mat::from_fn(rows, cols, |i, j| rows_in[i][j]))
@@ -316,17 +465,45 @@ fn matrix(path: &str, rows_in: &[Vec<f64>], rows: usize, cols: usize) -> Result<
 
 /// Q or R: a full matrix or s·I, then the definiteness rule of quell-lqr.
 fn weight(path: &str, w: &Weight, size: usize, strict: bool) -> Result<Mat<f64>, ConfigError> {
+    let (what, role) = if strict {
+        (
+            "R",
+            format!("one row and column per actuator, actuators.count = {size}"),
+        )
+    } else {
+        ("Q", format!("one row and column per state, 2n = {size}"))
+    };
     let m = match w {
         Weight::Scalar(s) => {
             if !s.is_finite() {
-                return Err(ConfigError::new(path, "must be finite"));
+                return Err(ConfigError::new(path, format!("must be finite, got {s}")));
             }
             Mat::from_fn(size, size, |i, j| if i == j { *s } else { 0.0 })
         }
-        Weight::Matrix(rows) => matrix(path, rows, size, size)?,
+        Weight::Matrix(rows) => {
+            if rows.len() != size {
+                return Err(ConfigError::new(
+                    path,
+                    format!(
+                        "{what} must be {size}×{size} ({role}), got {} rows",
+                        rows.len()
+                    ),
+                ));
+            }
+            if let Some((i, row)) = rows.iter().enumerate().find(|(_, r)| r.len() != size) {
+                return Err(ConfigError::new(
+                    format!("{path}[{i}]"),
+                    format!(
+                        "{what} must be {size}×{size} ({role}), got a row of {}",
+                        row.len()
+                    ),
+                ));
+            }
+            matrix(path, rows, size, size)?
+        }
     };
-    let what = if strict { "R" } else { "Q" };
-    quell_lqr::check_weight(what, m.as_ref(), strict).map_err(|e| ConfigError::new(path, e.to_string()))?;
+    quell_lqr::check_weight(what, m.as_ref(), strict)
+        .map_err(|e| ConfigError::new(path, e.to_string()))?;
     Ok(m)
 }
 
@@ -355,7 +532,10 @@ mod tests {
     #[test]
     fn errors_name_the_path() {
         let e = err_of(|v| v["plant"]["chain"]["masses"][1] = (-5.0).into());
-        assert_eq!(e.to_string(), "plant.chain.masses[1]: a mass must be finite and > 0, got -5");
+        assert_eq!(
+            e.to_string(),
+            "plant.chain.masses[1]: a mass must be finite and > 0, got -5"
+        );
         let e = err_of(|v| v["plant"]["chain"]["bogus"] = 1.into());
         assert_eq!(e.path, "plant.chain.bogus");
         assert!(e.message.contains("unknown field `bogus`"), "{e}");
@@ -366,9 +546,71 @@ mod tests {
         let e = err_of(|v| v["control"]["r"] = serde_json::json!([[-1.0]]));
         assert_eq!(e.path, "control.r");
         let e = err_of(|v| v["search"] = serde_json::json!({"strategy": "ga", "populaton": 3}));
-        assert_eq!(e.path, "search");
+        assert_eq!(e.path, "search.populaton");
         assert!(e.message.contains("unknown field `populaton`"), "{e}");
+        let e =
+            err_of(|v| v["search"] = serde_json::json!({"strategy": "ga", "population": "ten"}));
+        assert_eq!(e.path, "search.population");
         let e = err_of(|v| v["search"] = serde_json::json!({"strategy": "ga", "elite": 10}));
         assert_eq!(e.path, "search.elite");
+        let e = err_of(|v| v["search"] = serde_json::json!({"strategy": "rand"}));
+        assert_eq!(e.path, "search.strategy");
+        let e = err_of(|v| v["control"]["q"] = "I".into());
+        assert_eq!(e.path, "control.q");
+        assert!(
+            e.message.contains("a number s (meaning s·I) or a matrix"),
+            "{e}"
+        );
+        let e = err_of(|v| v["control"]["q"][2][2] = "x".into());
+        assert_eq!(e.path, "control.q[2][2]");
+        let e = err_of(|v| v["control"]["q"] = serde_json::json!([[1.0]]));
+        assert_eq!(
+            e.to_string(),
+            "control.q: Q must be 4×4 (one row and column per state, 2n = 4), got 1 rows"
+        );
+        let e = parse(&crate::PAPER_CONFIG.replace("[10, 5]", "[10, 1e999]")).unwrap_err();
+        assert_eq!(e.path, "plant.chain.masses[1]");
+        assert!(e.message.contains("must be finite"), "{e}");
+        let e = parse(&crate::PAPER_CONFIG[..60]).unwrap_err();
+        assert!(e.message.starts_with("malformed JSON: EOF"), "{e}");
+        let e = parse(&format!("{} }}", crate::PAPER_CONFIG)).unwrap_err();
+        assert_eq!(e.path, ".");
+        assert!(e.message.contains("trailing characters"), "{e}");
+    }
+
+    /// The two-pass parse reads exactly what the derived `Deserialize` reads.
+    #[test]
+    fn parse_agrees_with_serde() {
+        let searches = [
+            serde_json::json!({"strategy": "exhaustive"}),
+            serde_json::json!({"strategy": "random", "samples": 2}),
+            serde_json::json!({"strategy": "random", "samples": 2, "seed": 7}),
+            serde_json::json!({"strategy": "ga"}),
+            serde_json::json!({"strategy": "ga", "seed": 3, "population": 12, "fitness_limit": null}),
+            serde_json::json!({"population": 12, "strategy": "ga", "fitness_limit": 1.5}),
+        ];
+        for search in searches {
+            for q in [
+                serde_json::json!(1.0),
+                serde_json::json!(2),
+                serde_json::json!(rows_of_identity(4)),
+            ] {
+                let mut v: serde_json::Value = serde_json::from_str(crate::PAPER_CONFIG).unwrap();
+                v["search"] = search.clone();
+                v["control"]["q"] = q;
+                let text = v.to_string();
+                let ours = parse(&text).unwrap();
+                let theirs: Config = serde_json::from_str(&text).unwrap();
+                assert_eq!(ours, theirs, "{text}");
+                let again = parse(&serde_json::to_string(&ours).unwrap()).unwrap();
+                assert_eq!(again, ours);
+            }
+        }
+    }
+
+    fn rows_of_identity(n: usize) -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| (0..n).map(|j| f64::from(u8::from(i == j))).collect())
+            .collect()
     }
 }

@@ -41,9 +41,14 @@ impl Staging {
                 });
             }
         }
-        let parent = dest.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let parent = dest
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         fs::create_dir_all(parent).map_err(io(parent))?;
-        let name = dest.file_name().map_or("out".into(), |n| n.to_string_lossy().into_owned());
+        let name = dest
+            .file_name()
+            .map_or("out".into(), |n| n.to_string_lossy().into_owned());
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
         if tmp.exists() {
             fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
@@ -117,7 +122,10 @@ mod tests {
         let s = Staging::new(&dest).unwrap();
         s.write("results.json", "partial").unwrap();
         drop(s);
-        assert_eq!(fs::read_to_string(dest.join("results.json")).unwrap(), "{\"second\":1}");
+        assert_eq!(
+            fs::read_to_string(dest.join("results.json")).unwrap(),
+            "{\"second\":1}"
+        );
         assert_eq!(fs::read_dir(root.path()).unwrap().count(), 1);
     }
 

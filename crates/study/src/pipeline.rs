@@ -6,9 +6,10 @@ use std::sync::Mutex;
 use faer::Mat;
 use quell_criterion::{Criterion, Design};
 use quell_linalg::{zoh, Discretised};
-use quell_lqr::{dlqr, DareOptions, Dlqr};
+use quell_lqr::{dlqr_with, DareOptions, Dlqr, Weights};
 use quell_search::{
-    Exhaustive, Executor, Ga, Infeasible, Observer, Placement, RandomSearch, SearchReport, SearchSpace,
+    Executor, Exhaustive, Ga, Infeasible, Observer, Placement, RandomSearch, SearchReport,
+    SearchSpace,
 };
 
 use crate::config::{self, Config, SearchConfig, Validated};
@@ -20,6 +21,8 @@ pub struct Study {
     config: Config,
     valid: Validated,
     criterion: Box<dyn Criterion>,
+    /// Q and R, checked once for every placement's design.
+    weights: Weights,
     options: DareOptions,
 }
 
@@ -40,12 +43,16 @@ impl Study {
     /// Validates a config.
     pub fn new(config: Config) -> std::result::Result<Self, ConfigError> {
         let valid = config.validate()?;
-        let criterion =
-            quell_criterion::by_name(&config.criterion).map_err(|e| ConfigError::new("criterion", e.to_string()))?;
+        let criterion = quell_criterion::by_name(&config.criterion)
+            .map_err(|e| ConfigError::new("criterion", e.to_string()))?;
+        // Config validation has checked Q and R already, naming their paths.
+        let weights = Weights::new(valid.q.as_ref(), valid.r.as_ref())
+            .map_err(|e| ConfigError::new("control", e.to_string()))?;
         Ok(Self {
             config,
             valid,
             criterion,
+            weights,
             options: DareOptions::default(),
         })
     }
@@ -66,16 +73,18 @@ impl Study {
     }
 
     /// Designs and scores one placement (locations 1-based, any order).
-    pub fn design(&self, locations: &[usize]) -> std::result::Result<PlacementDesign, PlacementError> {
+    pub fn design(
+        &self,
+        locations: &[usize],
+    ) -> std::result::Result<PlacementDesign, PlacementError> {
         let mut locations = locations.to_vec();
         locations.sort_unstable();
         let ss = self.valid.system.state_space(&locations)?;
         let discrete = zoh(ss.g.as_ref(), ss.h.as_ref(), self.config.control.dt)?;
-        let lqr = dlqr(
+        let lqr = dlqr_with(
             discrete.a.as_ref(),
             discrete.b.as_ref(),
-            self.valid.q.as_ref(),
-            self.valid.r.as_ref(),
+            &self.weights,
             &self.options,
         )?;
         let cost = self.criterion.evaluate(&Design {
@@ -116,7 +125,10 @@ impl Study {
                     let cost = d.cost;
                     let summary = DesignSummary::of(&d);
                     // A poisoned lock means another evaluation panicked; keep its data.
-                    designs.lock().unwrap_or_else(|e| e.into_inner()).insert(locs, summary);
+                    designs
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .insert(locs, summary);
                     Ok(cost)
                 }
                 Err(e) => Err(Infeasible(e.to_string())),

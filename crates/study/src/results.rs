@@ -191,7 +191,10 @@ impl StudyResults {
             rows.sort_by(|a, b| a.locations.cmp(&b.locations));
         } else {
             rows.sort_by(|a, b| {
-                let (x, y) = (a.cost.unwrap_or(f64::INFINITY), b.cost.unwrap_or(f64::INFINITY));
+                let (x, y) = (
+                    a.cost.unwrap_or(f64::INFINITY),
+                    b.cost.unwrap_or(f64::INFINITY),
+                );
                 x.total_cmp(&y).then_with(|| a.locations.cmp(&b.locations))
             });
             rows.truncate(limit);
@@ -209,7 +212,11 @@ impl StudyResults {
         let _ = writeln!(out, "|---|---|---|---|");
         for r in self.table_rows(limit) {
             let locs = placement_label(&r.locations);
-            let mark = if self.best.as_ref().is_some_and(|b| b.locations == r.locations) {
+            let mark = if self
+                .best
+                .as_ref()
+                .is_some_and(|b| b.locations == r.locations)
+            {
                 " (best)"
             } else {
                 ""
@@ -217,16 +224,30 @@ impl StudyResults {
             match (r.cost, &r.gain) {
                 (Some(j), Some(k)) => {
                     let ratio = best.map_or("–".to_string(), |b| format!("{:.2}", j / b));
-                    let _ = writeln!(out, "| {locs}{mark} | {} | {ratio} | {} |", sig3(j), gain_label(k));
+                    let _ = writeln!(
+                        out,
+                        "| {locs}{mark} | {} | {ratio} | {} |",
+                        sig3(j),
+                        gain_label(k)
+                    );
                 }
                 _ => {
                     let reason = r.error.as_deref().unwrap_or("infeasible");
-                    let _ = writeln!(out, "| {locs} | – | – | failed: {} |", reason.replace('|', "\\|"));
+                    let _ = writeln!(
+                        out,
+                        "| {locs} | – | – | failed: {} |",
+                        reason.replace('|', "\\|")
+                    );
                 }
             }
         }
         if self.evaluated.len() > limit {
-            let _ = writeln!(out, "\n{} of {} placements shown, best first.", limit, self.evaluated.len());
+            let _ = writeln!(
+                out,
+                "\n{} of {} placements shown, best first.",
+                limit,
+                self.evaluated.len()
+            );
         }
         out
     }
@@ -272,7 +293,12 @@ impl StudyResults {
             let _ = writeln!(out, "{}", line.join("  ").trim_end());
         }
         if self.evaluated.len() > limit {
-            let _ = writeln!(out, "({} of {} placements shown, best first)", limit, self.evaluated.len());
+            let _ = writeln!(
+                out,
+                "({} of {} placements shown, best first)",
+                limit,
+                self.evaluated.len()
+            );
         }
         out
     }
@@ -293,10 +319,16 @@ impl SearchSpaceSize {
 
 /// "3" or "2+5".
 pub fn placement_label(locations: &[usize]) -> String {
-    locations.iter().map(usize::to_string).collect::<Vec<_>>().join("+")
+    locations
+        .iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join("+")
 }
 
-fn gain_label(k: &[Vec<f64>]) -> String {
+/// A gain K as the table prints it: rows `[k₁, k₂, …]` with four decimals,
+/// separated by `; `.
+pub fn gain_label(k: &[Vec<f64>]) -> String {
     k.iter()
         .map(|row| {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();

@@ -1,0 +1,476 @@
+//! `figures/*.svg`: the paper's figures and two more.
+//!
+//! * `figures/response-<placement>-m<i>.svg`: displacement of mass i (mm)
+//!   against time (s), controlled (u = −Kx) and uncontrolled, for each
+//!   placement shown (see [`crate::shown_placements`]) — the paper's
+//!   Figs 8–13.
+//! * `figures/cost.svg`: J per placement, the best highlighted.
+//! * `figures/convergence.svg` (GA only): best-so-far and mean cost per generation.
+//!
+//! Lines are decimated uniformly to at most [`MAX_POINTS`] points (see
+//! [`decimate`]); the CSV files keep every sample. Text is SVG `<text>` in
+//! the generic `sans-serif` family: no font files are needed to draw or to view.
+
+use plotters::coord::ranged1d::SegmentValue;
+use plotters::prelude::*;
+use quell_study::output::Staging;
+use quell_study::results::{placement_label, sig3, GenerationSummary};
+use quell_study::StudyResults;
+
+use crate::{ReportError, Response, Result, Simulation, CHART_PLACEMENTS};
+
+/// Points per line at most.
+pub const MAX_POINTS: usize = 2000;
+
+/// Width and height of the response and convergence figures (px).
+const SIZE: (u32, u32) = (800, 450);
+
+const FONT: &str = "sans-serif";
+
+/// Uncontrolled line: a muted blue.
+const OPEN: RGBColor = RGBColor(90, 120, 200);
+/// Controlled line and best bar: a red.
+const CONTROLLED: RGBColor = RGBColor(200, 30, 30);
+
+/// One figure: where it goes, what it shows, and the SVG text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Path inside the output folder, e.g. `figures/response-3-m1.svg`.
+    pub file: String,
+    /// The title drawn on the figure.
+    pub title: String,
+    /// A one-sentence caption for the report.
+    pub caption: String,
+    /// The SVG document (no XML prolog, so it can be inlined in HTML).
+    pub svg: String,
+}
+
+/// The samples a line keeps: every s-th of `len`, s = ⌈len / (max − 1)⌉,
+/// plus the last one; all of them when `len` ≤ `max`. At most `max` indices.
+pub fn decimate(len: usize, max: usize) -> Vec<usize> {
+    if len <= max {
+        return (0..len).collect();
+    }
+    if max < 2 {
+        // No room for both ends: the first sample, or nothing.
+        return (0..max).collect();
+    }
+    let stride = len.div_ceil(max - 1);
+    let mut idx: Vec<usize> = (0..len).step_by(stride).collect();
+    if idx.last() != Some(&(len - 1)) {
+        idx.push(len - 1);
+    }
+    idx
+}
+
+/// A tick label with as many decimals as an axis spanning `span` needs
+/// (about ten ticks), and no "-0.0".
+fn tick(v: f64, span: f64) -> String {
+    let decimals = if span > 0.0 && span.is_finite() {
+        (1 - span.log10().floor() as i32).clamp(0, 12) as usize
+    } else {
+        1
+    };
+    let text = format!("{v:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
+/// The J axis label of a criterion, with its unit.
+pub fn criterion_axis(criterion: &str) -> String {
+    match criterion {
+        "sum_abs_displacement" => "J = sum over samples of |q| (m)".to_string(),
+        "sum_squared_displacement" => "J = sum over samples of q^2 (m^2)".to_string(),
+        "quadratic_cost" => "J = x0' P x0 (LQR cost)".to_string(),
+        "expected_quadratic_cost" => "J = trace P (LQR cost)".to_string(),
+        other => format!("J ({other})"),
+    }
+}
+
+fn plot_err<E: std::fmt::Display>(file: String) -> impl Fn(E) -> ReportError {
+    move |e| ReportError::Plot {
+        figure: file.clone(),
+        message: e.to_string(),
+    }
+}
+
+fn actuators_phrase(locations: &[usize]) -> String {
+    if locations.len() == 1 {
+        format!("actuator at location {}", locations[0])
+    } else {
+        format!("actuators at locations {}", placement_label(locations))
+    }
+}
+
+/// The file of mass `mass` (0-based) of a placement.
+pub fn response_file(response: &Response, mass: usize) -> String {
+    format!("figures/response-{}-m{}.svg", response.label, mass + 1)
+}
+
+/// Displacement of mass `mass` (0-based) over time, controlled and uncontrolled.
+pub fn response_figure(sim: &Simulation, response: &Response, mass: usize) -> Result<Figure> {
+    let file = response_file(response, mass);
+    let err = plot_err(file.clone());
+    let n = response.controlled.states.nrows();
+    let dt = sim.dt;
+    // The axis spans the horizon N·dt; the last sample is at (N − 1)·dt.
+    let t_end = n.max(1) as f64 * dt;
+    let mm = |t: &quell_sim::Trajectory, k: usize| 1e3 * t.states[(k, mass)];
+    let peak = (0..n)
+        .map(|k| {
+            mm(&response.controlled, k)
+                .abs()
+                .max(mm(&response.uncontrolled, k).abs())
+        })
+        .filter(|v| v.is_finite())
+        .fold(0.0_f64, f64::max);
+    let y = if peak > 0.0 { 1.08 * peak } else { 1.0 };
+    let idx = decimate(n, MAX_POINTS);
+    let line = |t: &quell_sim::Trajectory| -> Vec<(f64, f64)> {
+        idx.iter().map(|&k| (k as f64 * dt, mm(t, k))).collect()
+    };
+    let title = format!(
+        "Mass M{}: {} (J = {})",
+        mass + 1,
+        actuators_phrase(&response.locations),
+        sig3(response.cost)
+    );
+    let caption = format!(
+        "Controlled and uncontrolled time response of mass M{} when the {}.",
+        mass + 1,
+        actuators_phrase(&response.locations)
+            .replacen("actuator", "actuator is", 1)
+            .replacen("actuators", "actuators are", 1)
+    );
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&title, (FONT, 20))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(0.0..t_end, -y..y)
+            .map_err(&err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc(format!("displacement of M{} (mm)", mass + 1))
+            .y_label_formatter(&|v| tick(*v, 2.0 * y))
+            .axis_desc_style((FONT, 16))
+            .label_style((FONT, 13))
+            .light_line_style(RGBColor(242, 242, 242))
+            .draw()
+            .map_err(&err)?;
+        chart
+            .draw_series(LineSeries::new(
+                line(&response.uncontrolled),
+                OPEN.stroke_width(1),
+            ))
+            .map_err(&err)?
+            .label("uncontrolled")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], OPEN.stroke_width(2)));
+        chart
+            .draw_series(LineSeries::new(
+                line(&response.controlled),
+                CONTROLLED.stroke_width(2),
+            ))
+            .map_err(&err)?
+            .label("controlled (LQR)")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], CONTROLLED.stroke_width(2))
+            });
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(&err)?;
+        root.present().map_err(&err)?;
+    }
+    Ok(Figure {
+        file,
+        title,
+        caption,
+        svg,
+    })
+}
+
+/// J per placement as bars, the best in red; `None` if no placement is feasible.
+///
+/// The placements are those of the table: all in lexicographic order when
+/// there are at most [`CHART_PLACEMENTS`], else that many best by J.
+pub fn cost_figure(results: &StudyResults) -> Result<Option<Figure>> {
+    let file = "figures/cost.svg".to_string();
+    let err = plot_err(file.clone());
+    let best = results.best.as_ref().map(|b| b.locations.clone());
+    let bars: Vec<(String, f64, bool)> = results
+        .table_rows(CHART_PLACEMENTS)
+        .into_iter()
+        .filter_map(|r| {
+            r.cost.map(|c| {
+                (
+                    placement_label(&r.locations),
+                    c,
+                    best.as_ref() == Some(&r.locations),
+                )
+            })
+        })
+        .collect();
+    if bars.is_empty() {
+        return Ok(None);
+    }
+    let n = bars.len();
+    let top = bars.iter().map(|b| b.1).fold(0.0_f64, f64::max);
+    let top = if top > 0.0 { 1.15 * top } else { 1.0 };
+    let width = u32::try_from(120 + 40 * n)
+        .unwrap_or(u32::MAX)
+        .clamp(640, 1600);
+    let title = format!("J per placement ({})", results.criterion);
+    let caption = format!(
+        "The criterion J ({}) of {} placement{}; the best in red.",
+        results.criterion,
+        n,
+        if n == 1 { "" } else { "s" }
+    );
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, SIZE.1)).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&title, (FONT, 20))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d((0..n - 1).into_segmented(), 0.0..top)
+            .map_err(&err)?;
+        let label = |v: &SegmentValue<usize>| match v {
+            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
+                bars.get(*i).map_or(String::new(), |b| b.0.clone())
+            }
+            SegmentValue::Last => String::new(),
+        };
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n)
+            .x_label_formatter(&label)
+            .x_desc("placement (actuator locations)")
+            .y_desc(criterion_axis(&results.criterion))
+            .axis_desc_style((FONT, 16))
+            .label_style((FONT, 13))
+            .light_line_style(RGBColor(242, 242, 242))
+            .draw()
+            .map_err(&err)?;
+        chart
+            .draw_series(bars.iter().enumerate().map(|(i, (_, j, is_best))| {
+                let color = if *is_best { CONTROLLED } else { OPEN };
+                let mut bar = Rectangle::new(
+                    [
+                        (SegmentValue::Exact(i), 0.0),
+                        (SegmentValue::Exact(i + 1), *j),
+                    ],
+                    color.filled(),
+                );
+                bar.set_margin(0, 0, 6, 6);
+                bar
+            }))
+            .map_err(&err)?;
+        if n <= 15 {
+            let style = TextStyle::from((FONT, 13).into_font()).pos(
+                plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Center,
+                    plotters::style::text_anchor::VPos::Bottom,
+                ),
+            );
+            chart
+                .draw_series(bars.iter().enumerate().map(|(i, (_, j, _))| {
+                    Text::new(sig3(*j), (SegmentValue::CenterOf(i), *j), style.clone())
+                }))
+                .map_err(&err)?;
+        }
+        root.present().map_err(&err)?;
+    }
+    Ok(Some(Figure {
+        file,
+        title,
+        caption,
+        svg,
+    }))
+}
+
+/// One statistic of a GA generation.
+type Stat = fn(&GenerationSummary) -> Option<f64>;
+
+/// Best-so-far and mean cost per GA generation; `None` without a history.
+pub fn convergence_figure(results: &StudyResults) -> Result<Option<Figure>> {
+    let history = &results.search.history;
+    if history.is_empty() {
+        return Ok(None);
+    }
+    let file = "figures/convergence.svg".to_string();
+    let err = plot_err(file.clone());
+    let last = history.iter().map(|g| g.generation).max().unwrap_or(0);
+    let x_end = last.max(1) as f64;
+    let values = history
+        .iter()
+        .flat_map(|g| [g.best, g.mean])
+        .flatten()
+        .filter(|v| v.is_finite());
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        let pad = 0.08 * (hi - lo);
+        (lo - pad, hi + pad)
+    } else if lo.is_finite() {
+        (
+            lo - 0.5 * lo.abs().max(1e-12),
+            lo + 0.5 * lo.abs().max(1e-12),
+        )
+    } else {
+        (0.0, 1.0)
+    };
+    // A line per run of generations with a value: a generation with no
+    // feasible individual has no mean.
+    let runs = |f: Stat| {
+        let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for g in history {
+            match f(g).filter(|v| v.is_finite()) {
+                Some(v) => out
+                    .last_mut()
+                    .map_or((), |r| r.push((g.generation as f64, v))),
+                None => out.push(Vec::new()),
+            }
+        }
+        out.retain(|r| !r.is_empty());
+        out
+    };
+    let title = format!("GA convergence ({} generations)", last + 1);
+    let caption = format!(
+        "Best-so-far and mean cost J ({}) of each generation of the genetic algorithm; generation 0 is the initial population.",
+        results.criterion
+    );
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&title, (FONT, 20))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(0.0..x_end, lo..hi)
+            .map_err(&err)?;
+        chart
+            .configure_mesh()
+            .x_desc("generation")
+            .y_desc(criterion_axis(&results.criterion))
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .axis_desc_style((FONT, 16))
+            .label_style((FONT, 13))
+            .light_line_style(RGBColor(242, 242, 242))
+            .draw()
+            .map_err(&err)?;
+        let series: [(&str, RGBColor, Stat); 2] = [
+            ("mean of generation", OPEN, |g| g.mean),
+            ("best so far", CONTROLLED, |g| g.best),
+        ];
+        for (name, color, f) in series {
+            let mut labelled = false;
+            for run in runs(f) {
+                let points = run.clone();
+                let drawn = chart
+                    .draw_series(LineSeries::new(run, color.stroke_width(2)))
+                    .map_err(&err)?;
+                if !labelled {
+                    drawn.label(name).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
+                    });
+                    labelled = true;
+                }
+                chart
+                    .draw_series(
+                        points
+                            .into_iter()
+                            .map(|p| Circle::new(p, 3, color.filled())),
+                    )
+                    .map_err(&err)?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(&err)?;
+        root.present().map_err(&err)?;
+    }
+    Ok(Some(Figure {
+        file,
+        title,
+        caption,
+        svg,
+    }))
+}
+
+/// Every figure: J per placement, convergence (GA), then each placement's
+/// responses, mass by mass.
+pub fn all(sim: &Simulation, results: &StudyResults) -> Result<Vec<Figure>> {
+    let mut figures = Vec::new();
+    figures.extend(cost_figure(results)?);
+    figures.extend(convergence_figure(results)?);
+    for r in &sim.responses {
+        for mass in 0..sim.dof {
+            figures.push(response_figure(sim, r, mass)?);
+        }
+    }
+    Ok(figures)
+}
+
+/// Writes the figures to their files.
+pub fn write(staging: &Staging, figures: &[Figure]) -> Result<()> {
+    for f in figures {
+        staging.write(&f.file, &f.svg)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_at_most_max_points_and_both_ends() {
+        for len in [0, 1, 2, 1999, 2000, 2001, 9999, 10_000, 123_457] {
+            let idx = decimate(len, MAX_POINTS);
+            assert!(idx.len() <= MAX_POINTS, "{len}: {}", idx.len());
+            assert_eq!(idx.len(), len.min(idx.len()));
+            if len > 0 {
+                assert_eq!(idx[0], 0);
+                assert_eq!(*idx.last().unwrap(), len - 1);
+            }
+            assert!(idx.windows(2).all(|w| w[0] < w[1]));
+            if len <= MAX_POINTS {
+                assert_eq!(idx.len(), len);
+            }
+        }
+        assert_eq!(decimate(10_000, MAX_POINTS).len(), 1668);
+    }
+
+    #[test]
+    fn tick_labels() {
+        assert_eq!(tick(-0.0, 2.0), "0.0");
+        assert_eq!(tick(-0.00001, 2.0), "0.0");
+        assert_eq!(tick(-0.4, 2.0), "-0.4");
+        assert_eq!(tick(0.02, 0.1), "0.02");
+        assert_eq!(tick(20.0, 50.0), "20");
+    }
+}

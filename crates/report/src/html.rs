@@ -1,0 +1,322 @@
+//! `report.html`: one self-contained page — the config, the outcome, the
+//! table, and every figure inlined as SVG text (no external files, scripts,
+//! fonts or styles; the trajectory CSVs are linked relatively).
+
+use std::fmt::Write as _;
+
+use quell_study::config::{PlantConfig, Weight};
+use quell_study::results::{gain_label, placement_label, sig3};
+use quell_study::{Study, StudyResults};
+
+use crate::figures::{response_file, Figure};
+use crate::{csv, Simulation, CHART_PLACEMENTS};
+
+/// Escapes text for HTML content and attribute values.
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}\
+table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #ccc;padding:0.25em 0.6em;text-align:left;vertical-align:top}\
+th{background:#f3f3f3}td.num{text-align:right;font-variant-numeric:tabular-nums}tr.best td{font-weight:bold}\
+pre{background:#f7f7f7;padding:0.5em;overflow-x:auto}figure{margin:1em 0}figure svg{max-width:100%;height:auto}\
+figcaption{font-size:0.9em;color:#555}.figs{display:flex;flex-wrap:wrap;gap:1em}.figs figure{flex:1 1 30em}";
+
+fn list(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn matrix(rows: &[Vec<f64>]) -> String {
+    let body: Vec<String> = rows.iter().map(|r| format!("[{}]", list(r))).collect();
+    format!("<pre>{}</pre>", escape(&body.join("\n")))
+}
+
+fn weight(w: &Weight, size: usize) -> String {
+    match w {
+        Weight::Scalar(s) => format!("{s}·I ({size}×{size})"),
+        Weight::Matrix(rows) => matrix(rows),
+    }
+}
+
+fn row(out: &mut String, key: &str, value: &str) {
+    let _ = writeln!(out, "<tr><th>{}</th><td>{value}</td></tr>", escape(key));
+}
+
+/// The config as a table: plant, actuators, control, simulation, criterion, search.
+pub fn config_summary(study: &Study) -> String {
+    let c = study.config();
+    let n = study.validated().system.dof();
+    let mut out = String::from("<table class=\"config\">\n");
+    match &c.plant {
+        PlantConfig::Chain(ch) => {
+            row(
+                &mut out,
+                "plant",
+                &format!(
+                    "chain of {n} mass{} between two walls, {} elements",
+                    if n == 1 { "" } else { "es" },
+                    n + 1
+                ),
+            );
+            row(&mut out, "masses (kg)", &escape(&list(&ch.masses)));
+            row(&mut out, "stiffness (N/m)", &escape(&list(&ch.stiffness)));
+            row(&mut out, "damping (N·s/m)", &escape(&list(&ch.damping)));
+        }
+        PlantConfig::SecondOrder(s) => {
+            row(
+                &mut out,
+                "plant",
+                &format!(
+                    "second-order system M q̈ + C q̇ + K q = F u, {n} degrees of freedom, {} locations",
+                    study.validated().system.locations()
+                ),
+            );
+            row(&mut out, "M (kg)", &matrix(&s.mass));
+            row(&mut out, "C (N·s/m)", &matrix(&s.damping));
+            row(&mut out, "K (N/m)", &matrix(&s.stiffness));
+            row(&mut out, "F", &matrix(&s.influence));
+        }
+    }
+    let a = &c.actuators;
+    let cands: Vec<String> = a.candidates.iter().map(usize::to_string).collect();
+    row(&mut out, "candidate locations", &escape(&cands.join(", ")));
+    row(&mut out, "actuators", &a.count.to_string());
+    row(&mut out, "sample time dt (s)", &c.control.dt.to_string());
+    row(&mut out, "state weight Q", &weight(&c.control.q, 2 * n));
+    row(&mut out, "input weight R", &weight(&c.control.r, a.count));
+    row(
+        &mut out,
+        "horizon (s)",
+        &format!(
+            "{} (N = {} samples, k = 0 … N−1)",
+            c.simulation.horizon,
+            study.samples()
+        ),
+    );
+    let x0 = &c.simulation.initial_state;
+    let (q0, v0) = x0.split_at(n.min(x0.len()));
+    row(
+        &mut out,
+        "initial state",
+        &escape(&format!(
+            "q(0) = [{}] m, q̇(0) = [{}] m/s",
+            list(q0),
+            list(v0)
+        )),
+    );
+    row(&mut out, "criterion", &escape(&c.criterion));
+    let search = serde_json::to_value(&c.search).unwrap_or_default();
+    let settings: Vec<String> = search
+        .as_object()
+        .map(|m| {
+            m.iter()
+                .filter(|(k, _)| k.as_str() != "strategy")
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect()
+        })
+        .unwrap_or_default();
+    let strategy = search
+        .get("strategy")
+        .and_then(|s| s.as_str())
+        .unwrap_or("?");
+    let text = if settings.is_empty() {
+        strategy.to_string()
+    } else {
+        format!("{strategy}: {}", settings.join(", "))
+    };
+    row(&mut out, "search", &escape(&text));
+    out.push_str("</table>\n");
+    out
+}
+
+/// The outcome: best placement, evaluations, termination.
+pub fn outcome_summary(results: &StudyResults) -> String {
+    let mut out = String::from("<table class=\"outcome\">\n");
+    let best = match &results.best {
+        Some(b) => format!(
+            "{} (J = {}, {:.6})",
+            placement_label(&b.locations),
+            sig3(b.cost),
+            b.cost
+        ),
+        None => "none: no placement is feasible".to_string(),
+    };
+    row(&mut out, "best placement", &escape(&best));
+    let s = &results.search;
+    let space = s
+        .space_size
+        .map_or("more than 2⁶⁴".to_string(), |n| n.to_string());
+    row(
+        &mut out,
+        "evaluations",
+        &escape(&format!(
+            "{} asked, {} distinct, of {space} placements",
+            s.evaluations, s.unique_evaluations
+        )),
+    );
+    row(&mut out, "termination", &escape(&s.termination));
+    if let Some(seed) = s.seed {
+        row(&mut out, "seed", &seed.to_string());
+    }
+    row(&mut out, "quell version", &escape(&results.quell_version));
+    out.push_str("</table>\n");
+    out
+}
+
+/// The paper's Table 1 as HTML: placement, J, J / J_best, gain K (or why it failed).
+pub fn table(results: &StudyResults) -> String {
+    let best = results.best.as_ref();
+    let mut out = String::from(
+        "<table class=\"results\">\n<tr><th>placement</th><th>J</th><th>J / J_best</th><th>gain K (u = −Kx)</th></tr>\n",
+    );
+    for r in results.table_rows(CHART_PLACEMENTS) {
+        let label = placement_label(&r.locations);
+        let is_best = best.is_some_and(|b| b.locations == r.locations);
+        let class = if is_best { " class=\"best\"" } else { "" };
+        match (r.cost, &r.gain) {
+            (Some(j), Some(k)) => {
+                let ratio = best.map_or("–".to_string(), |b| format!("{:.2}", j / b.cost));
+                let _ = writeln!(
+                    out,
+                    "<tr{class}><td>{}{}</td><td class=\"num\">{}</td><td class=\"num\">{ratio}</td><td>{}</td></tr>",
+                    escape(&label),
+                    if is_best { " (best)" } else { "" },
+                    sig3(j),
+                    escape(&gain_label(k))
+                );
+            }
+            _ => {
+                let reason = r.error.as_deref().unwrap_or("infeasible");
+                let _ = writeln!(
+                    out,
+                    "<tr><td>{}</td><td>–</td><td>–</td><td>failed: {}</td></tr>",
+                    escape(&label),
+                    escape(reason)
+                );
+            }
+        }
+    }
+    out.push_str("</table>\n");
+    if results.evaluated.len() > CHART_PLACEMENTS {
+        let _ = writeln!(
+            out,
+            "<p>{CHART_PLACEMENTS} of {} placements shown, best first; results.json has them all.</p>",
+            results.evaluated.len()
+        );
+    }
+    out
+}
+
+fn figure(out: &mut String, f: &Figure) {
+    let _ = writeln!(
+        out,
+        "<figure id=\"{}\">\n{}<figcaption>{} <a href=\"{}\">{}</a></figcaption>\n</figure>",
+        escape(&f.file),
+        f.svg,
+        escape(&f.caption),
+        escape(&f.file),
+        escape(&f.file)
+    );
+}
+
+/// The whole page.
+pub fn report(
+    study: &Study,
+    results: &StudyResults,
+    sim: &Simulation,
+    figures: &[Figure],
+) -> String {
+    let best = results
+        .best
+        .as_ref()
+        .map_or("no feasible placement".to_string(), |b| {
+            format!("best {}", placement_label(&b.locations))
+        });
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>quell study: {}</title>\n<style>{STYLE}</style>\n</head>\n<body>",
+        escape(&best)
+    );
+    out.push_str("<h1>Actuator placement study</h1>\n");
+    out.push_str("<h2>Outcome</h2>\n");
+    out.push_str(&outcome_summary(results));
+    out.push_str("<h2>Configuration</h2>\n");
+    out.push_str(&config_summary(study));
+    out.push_str("<h2>Placements</h2>\n");
+    out.push_str(&table(results));
+    let by_file = |file: &str| figures.iter().find(|f| f.file == file);
+    for f in figures
+        .iter()
+        .filter(|f| !f.file.starts_with("figures/response-"))
+    {
+        figure(&mut out, f);
+    }
+    if !sim.responses.is_empty() {
+        out.push_str("<h2>Time responses</h2>\n");
+        let _ = writeln!(
+            out,
+            "<p>Displacement of each mass from x(0), with the LQR controller (u = −Kx) and without (u = 0); \
+             {} of {} feasible placements, best first. Every sample is in the linked CSV.</p>",
+            sim.responses.len(),
+            results.evaluated.iter().filter(|e| e.cost.is_some()).count()
+        );
+    }
+    for r in &sim.responses {
+        let mark = if results
+            .best
+            .as_ref()
+            .is_some_and(|b| b.locations == r.locations)
+        {
+            " (best)"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            out,
+            "<h3>Placement {}{mark}: J = {}</h3>\n<p>Trajectories: <a href=\"{}\">{}</a></p>\n<div class=\"figs\">",
+            escape(&r.label),
+            sig3(r.cost),
+            escape(&csv::file_name(r)),
+            escape(&csv::file_name(r))
+        );
+        for mass in 0..sim.dof {
+            if let Some(f) = by_file(&response_file(r, mass)) {
+                figure(&mut out, f);
+            }
+        }
+        out.push_str("</div>\n");
+    }
+    let config = serde_json::to_string_pretty(&results.config).unwrap_or_default();
+    let _ = writeln!(
+        out,
+        "<details><summary>The config as read (JSON)</summary><pre>{}</pre></details>\n</body>\n</html>",
+        escape(&config)
+    );
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escapes_markup() {
+        assert_eq!(escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
+    }
+}

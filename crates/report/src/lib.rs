@@ -1,0 +1,65 @@
+//! What a study shows a vibration engineer, besides results.json and table.md:
+//! the transients of the placements, as CSV and as the paper's figures, and
+//! one self-contained HTML page with everything.
+//!
+//! * [`simulate`] computes the controlled and uncontrolled transients of the placements shown.
+//! * [`csv`] writes `trajectories/<placement>.csv`.
+//! * [`figures`] draws `figures/*.svg`: responses (the paper's Figs 8–13),
+//!   J per placement, GA convergence.
+//! * [`html`] builds `report.html`, with the config, the table and every figure inline.
+//!
+//! Every writer takes the [`Study`](quell_study::Study) and its
+//! [`StudyResults`](quell_study::StudyResults) (or what was computed from
+//! them) and writes through [`Staging::write`](quell_study::output::Staging::write),
+//! so a failed run leaves nothing behind. The file layout is documented in
+//! `docs/results.md`.
+
+pub mod csv;
+pub mod figures;
+pub mod html;
+mod simulate;
+
+pub use simulate::{shown_placements, simulate, Response, Simulation};
+
+/// Placements that get trajectories and response figures: all feasible ones
+/// when there are at most this many, else this many best by J.
+pub const SHOWN_PLACEMENTS: usize = 6;
+
+/// Placements in the J bar chart (and the report's table): all when there
+/// are at most this many, else this many best by J.
+pub const CHART_PLACEMENTS: usize = 30;
+
+/// Errors while producing the report.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// Re-designing a placement that the search had found feasible failed.
+    #[error("placement {placement}: {source}")]
+    Placement {
+        /// The placement's label, e.g. `2+5`.
+        placement: String,
+        /// The cause.
+        source: quell_study::PlacementError,
+    },
+    /// Simulating a transient failed.
+    #[error("simulating placement {placement}: {source}")]
+    Sim {
+        /// The placement's label.
+        placement: String,
+        /// The cause.
+        source: quell_sim::SimError,
+    },
+    /// Drawing a figure failed.
+    #[error("drawing {figure}: {message}")]
+    Plot {
+        /// The figure's file.
+        figure: String,
+        /// What plotters reported.
+        message: String,
+    },
+    /// Writing a file failed.
+    #[error(transparent)]
+    Study(#[from] quell_study::StudyError),
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = ReportError> = std::result::Result<T, E>;

@@ -1,0 +1,100 @@
+//! Every config in docs/examples runs through the study and gives sane
+//! results, and its report can be drawn.
+
+// Test helpers may panic: clippy.toml allows it in #[test] functions only.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::PathBuf;
+
+use quell_study::Study;
+
+fn examples() -> Vec<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/examples");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn the_paper_example_is_the_embedded_config() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/examples");
+    let shipped = std::fs::read_to_string(dir.join("paper.json")).unwrap();
+    assert_eq!(shipped, quell_study::PAPER_CONFIG);
+}
+
+#[test]
+fn every_example_runs_and_is_sane() {
+    let files = examples();
+    assert!(files.len() >= 3, "{files:?}");
+    let mut two_actuators = false;
+    for file in files {
+        let name = file.display().to_string();
+        let text = std::fs::read_to_string(&file).unwrap();
+        let study = Study::from_json(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let started = std::time::Instant::now();
+        let results = study.run(None).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let elapsed = started.elapsed();
+        let n = study.validated().system.dof();
+        let count = study.config().actuators.count;
+        two_actuators |= count == 2;
+
+        let best = results
+            .best
+            .as_ref()
+            .unwrap_or_else(|| panic!("{name}: no feasible placement"));
+        let entry = results
+            .evaluated
+            .iter()
+            .find(|e| e.locations == best.locations)
+            .unwrap_or_else(|| panic!("{name}: best was not evaluated"));
+        assert_eq!(
+            entry.cost,
+            Some(best.cost),
+            "{name}: best is feasible, same J"
+        );
+        let min = results
+            .evaluated
+            .iter()
+            .filter_map(|e| e.cost)
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(best.cost, min, "{name}: best has the least J");
+        assert!(best.cost.is_finite() && best.cost > 0.0, "{name}");
+        for e in &results.evaluated {
+            assert_eq!(e.locations.len(), count, "{name}");
+            if let Some(k) = &e.gain {
+                assert_eq!(k.len(), count, "{name}: K has count rows");
+                assert!(
+                    k.iter().all(|row| row.len() == 2 * n),
+                    "{name}: K has 2n columns"
+                );
+                let rho = e.spectral_radius.unwrap();
+                assert!(rho < 1.0, "{name}: closed loop stable, ρ = {rho}");
+            }
+        }
+
+        // The report draws for every example (n masses, one or two actuators).
+        let sim = quell_report::simulate(&study, &results, quell_report::SHOWN_PLACEMENTS).unwrap();
+        assert!(!sim.responses.is_empty(), "{name}");
+        assert_eq!(
+            sim.responses[0].locations, best.locations,
+            "{name}: best first"
+        );
+        let figures = quell_report::figures::all(&sim, &results).unwrap();
+        assert_eq!(
+            figures.len(),
+            1 + usize::from(!results.search.history.is_empty()) + sim.responses.len() * n,
+            "{name}"
+        );
+        let html = quell_report::html::report(&study, &results, &sim, &figures);
+        assert_eq!(html.matches("<svg").count(), figures.len(), "{name}");
+        eprintln!(
+            "{name}: {} placements in {elapsed:?}",
+            results.evaluated.len()
+        );
+    }
+    assert!(two_actuators, "an example places two actuators");
+}
