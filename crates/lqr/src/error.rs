@@ -74,11 +74,13 @@ pub enum LqrError {
         /// Smallest eigenvalue of P.
         min_eigenvalue: f64,
     },
-    /// The closed loop A − BK is not Schur stable.
-    #[error("the closed loop is not stable: spectral radius of A − BK is {spectral_radius}")]
+    /// The closed loop A − BK is not Schur stable with the required margin.
+    #[error("the closed loop is not asymptotically stable: ρ(A − BK) = {spectral_radius} is not below 1 − {margin:e} (a mode on or outside the unit circle that the actuators cannot reach?)")]
     Unstable {
         /// ρ(A − BK).
         spectral_radius: f64,
+        /// The required margin below 1.
+        margin: f64,
     },
     /// A tuning option is out of range.
     #[error("option {what} must be {rule}, got {value}")]

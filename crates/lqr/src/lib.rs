@@ -19,6 +19,7 @@
 //! before it is returned: the relative residual, the symmetry and positive
 //! semidefiniteness of P, and the spectral radius of A − BK.
 
+mod doubling;
 mod error;
 pub mod riccati;
 

@@ -18,10 +18,11 @@
 //! stabilising solution does not exist.
 
 use faer::linalg::solvers::Solve;
+
+use crate::doubling::doubling;
 use faer::{Mat, MatMut, MatRef, Side};
 use quell_linalg::dense::{
-    from_col_major, gemm, lu_in_place, lu_solve_in_place, norm_1_slice, symmetrise_slice,
-    to_col_major, Op, SMALL,
+    from_col_major, gemm, lu_in_place, lu_solve_in_place, symmetrise_slice, to_col_major, Op, SMALL,
 };
 use quell_linalg::{asymmetry, norm_fro, spectral_radius};
 
@@ -36,6 +37,10 @@ pub struct DareOptions {
     pub tolerance: f64,
     /// Reject a solution whose relative residual exceeds this.
     pub residual_tolerance: f64,
+    /// Require ρ(A − BK) < 1 − `stability_margin`. A mode that no actuator
+    /// reaches and that has no damping stays on the unit circle, where
+    /// rounding puts ρ a few ε either side of 1; such a loop never settles.
+    pub stability_margin: f64,
 }
 
 impl Default for DareOptions {
@@ -44,6 +49,7 @@ impl Default for DareOptions {
             max_iterations: 64,
             tolerance: 1e-14,
             residual_tolerance: 1e-8,
+            stability_margin: 1e-10,
         }
     }
 }
@@ -61,6 +67,7 @@ impl DareOptions {
         for (what, value) in [
             ("tolerance", self.tolerance),
             ("residual_tolerance", self.residual_tolerance),
+            ("stability_margin", self.stability_margin),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(LqrError::Option {
@@ -196,7 +203,7 @@ pub fn dare_with(
     let mut g0 = vec![0.0; n * n];
     gemm(&mut g0, false, &sys.b, Op::N, &r_inv_bt, Op::N, (n, m, n));
     symmetrise_slice(&mut g0, n);
-    let (p, iterations) = doubling(sys.a.clone(), g0, sys.q.clone(), n, options)?;
+    let (p, iterations) = doubling(&sys.a, &g0, &sys.q, n, options)?;
     certify(&sys, p, iterations, options)
 }
 
@@ -236,87 +243,6 @@ fn solve_in_place(a: &mut [f64], n: usize, perm: &mut [usize], b: &mut [f64], nr
     b.iter().all(|v| v.is_finite())
 }
 
-/// The SDA loop on column-major buffers allocated once: no allocation per
-/// step, and the small-matrix kernels of `quell_linalg::dense` at 4×4,
-/// compiled for the best instruction set the CPU has (pulp's runtime dispatch).
-/// Returns (P, steps).
-fn doubling(
-    ak: Vec<f64>,
-    g: Vec<f64>,
-    h: Vec<f64>,
-    n: usize,
-    options: &DareOptions,
-) -> Result<(Vec<f64>, usize)> {
-    pulp::Arch::new().dispatch(|| doubling_body(ak, g, h, n, options))
-}
-
-#[inline(always)]
-fn doubling_body(
-    mut ak: Vec<f64>,
-    mut g: Vec<f64>,
-    mut h: Vec<f64>,
-    n: usize,
-    options: &DareOptions,
-) -> Result<(Vec<f64>, usize)> {
-    let nn = n * n;
-    let mut w = vec![0.0; nn];
-    let mut w_inv_a = vec![0.0; nn];
-    let mut w_inv_g = vec![0.0; nn];
-    let mut t = vec![0.0; nn];
-    let mut delta = vec![0.0; nn];
-    let mut rhs = vec![0.0; 2 * nn];
-    let mut perm = vec![0usize; n];
-    let mut change = f64::INFINITY;
-    let dims = (n, n, n);
-    for iteration in 1..=options.max_iterations {
-        // W = I + G H
-        gemm(&mut w, false, &g, Op::N, &h, Op::N, dims);
-        for i in 0..n {
-            w[i + i * n] += 1.0;
-        }
-        // [W⁻¹Aₖ, W⁻¹Gₖ] in one solve.
-        rhs[..nn].copy_from_slice(&ak);
-        rhs[nn..].copy_from_slice(&g);
-        if !solve_in_place(&mut w, n, &mut perm, &mut rhs, 2 * n) {
-            return Err(LqrError::Breakdown {
-                iteration,
-                reason: "I + GH is singular",
-            });
-        }
-        w_inv_a.copy_from_slice(&rhs[..nn]);
-        w_inv_g.copy_from_slice(&rhs[nn..]);
-        // ΔH = Aₖᵀ Hₖ W⁻¹Aₖ
-        gemm(&mut t, false, &h, Op::N, &w_inv_a, Op::N, dims);
-        gemm(&mut delta, false, &ak, Op::T, &t, Op::N, dims);
-        // Gₖ₊₁ = Gₖ + Aₖ (W⁻¹Gₖ) Aₖᵀ
-        gemm(&mut t, false, &w_inv_g, Op::N, &ak, Op::T, dims);
-        gemm(&mut g, true, &ak, Op::N, &t, Op::N, dims);
-        symmetrise_slice(&mut g, n);
-        // Aₖ₊₁ = Aₖ W⁻¹Aₖ
-        gemm(&mut t, false, &ak, Op::N, &w_inv_a, Op::N, dims);
-        std::mem::swap(&mut ak, &mut t);
-        for (hi, di) in h.iter_mut().zip(&delta) {
-            *hi += di;
-        }
-        symmetrise_slice(&mut h, n);
-        let h_norm = norm_1_slice(&h, n);
-        if !h_norm.is_finite() || !g.iter().all(|v| v.is_finite()) {
-            return Err(LqrError::Breakdown {
-                iteration,
-                reason: "the iterates overflowed",
-            });
-        }
-        change = norm_1_slice(&delta, n) / h_norm.max(f64::MIN_POSITIVE);
-        if change <= options.tolerance {
-            return Ok((h, iteration));
-        }
-    }
-    Err(LqrError::NoConvergence {
-        iterations: options.max_iterations,
-        change,
-    })
-}
-
 /// The checks every returned P passes; computes K on the way.
 fn certify(
     sys: &Columns,
@@ -334,12 +260,17 @@ fn certify(
     }
     let (n, m) = (sys.n, sys.m);
     let p = from_col_major(&p, n, n);
-    let min_eig = min_eigenvalue("P", p.as_ref())?;
-    let p_norm = norm_fro(p.as_ref());
-    if min_eig < -1e3 * f64::EPSILON * n as f64 * p_norm {
-        return Err(LqrError::NotStabilising {
-            min_eigenvalue: min_eig,
-        });
+    // P ⪰ −τI to rounding, τ = 10³·n·ε·‖P‖_F: P + τI must admit a Cholesky
+    // factor. Cheaper than eigenvalues; those are computed only to report a failure.
+    let tau = 1e3 * f64::EPSILON * n as f64 * norm_fro(p.as_ref());
+    let shifted = Mat::from_fn(n, n, |i, j| p[(i, j)] + if i == j { tau } else { 0.0 });
+    if shifted.llt(Side::Lower).is_err() {
+        let min_eig = min_eigenvalue("P", p.as_ref())?;
+        if min_eig < -tau {
+            return Err(LqrError::NotStabilising {
+                min_eigenvalue: min_eig,
+            });
+        }
     }
     Ok(DareSolution {
         p,
@@ -395,8 +326,8 @@ pub fn riccati_residual(
 
 /// Discrete LQR: solves the DARE and returns K = (R + BᵀPB)⁻¹BᵀPA for u = −Kx.
 ///
-/// Fails with [`LqrError::Unstable`] if ρ(A − BK) ≥ 1, so a returned gain
-/// always stabilises the model it was designed on.
+/// Fails with [`LqrError::Unstable`] if ρ(A − BK) ≥ 1 − `stability_margin`,
+/// so a returned gain always stabilises the model it was designed on.
 pub fn dlqr(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -417,9 +348,10 @@ pub fn dlqr_with(
     let sol = dare_with(a, b, weights, options)?;
     let closed_loop = a - b * &sol.k;
     let rho = spectral_radius("A − BK", closed_loop.as_ref())?;
-    if rho.is_nan() || rho >= 1.0 {
+    if rho.is_nan() || rho >= 1.0 - options.stability_margin {
         return Err(LqrError::Unstable {
             spectral_radius: rho,
+            margin: options.stability_margin,
         });
     }
     Ok(Dlqr {

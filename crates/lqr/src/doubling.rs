@@ -1,0 +1,319 @@
+//! The SDA loop, written once over a [`Kernel`] with two implementations:
+//! [`Fixed`] keeps n×n matrices in stack arrays of a compile-time size (n ≤ 8:
+//! fully unrolled, no allocation, no bounds checks), [`Dyn`] works on
+//! column-major buffers with `quell_linalg::dense` (faer above 8 rows).
+
+use faer::linalg::solvers::Solve;
+use faer::{MatMut, MatRef};
+use quell_linalg::dense::{
+    gemm, lu_in_place, lu_solve_in_place, norm_1_slice, symmetrise_slice, Op, SMALL,
+};
+
+use crate::{DareOptions, LqrError, Result};
+
+/// The n×n operations the doubling step needs.
+trait Kernel {
+    /// An n×n matrix.
+    type M: Clone;
+    fn load(&self, v: &[f64]) -> Self::M;
+    fn store(&self, m: &Self::M) -> Vec<f64>;
+    /// c ← op(a)·op(b), or c + op(a)·op(b) when `acc`.
+    fn gemm(&self, c: &mut Self::M, acc: bool, a: &Self::M, ta: Op, b: &Self::M, tb: Op);
+    fn add_identity(&self, m: &mut Self::M);
+    fn add_assign(&self, m: &mut Self::M, d: &Self::M);
+    fn symmetrise(&self, m: &mut Self::M);
+    fn norm_1(&self, m: &Self::M) -> f64;
+    fn finite(&self, m: &Self::M) -> bool;
+    /// Solves W X = B for the two right-hand sides in place (W is destroyed); `false` if singular.
+    fn solve2(&self, w: &mut Self::M, b1: &mut Self::M, b2: &mut Self::M) -> bool;
+}
+
+/// Stack matrices of compile-time size N, column-major: `m[j][i]` is (i, j).
+struct Fixed<const N: usize>;
+
+impl<const N: usize> Kernel for Fixed<N> {
+    type M = [[f64; N]; N];
+
+    #[inline(always)]
+    fn load(&self, v: &[f64]) -> Self::M {
+        let mut m = [[0.0; N]; N];
+        for (j, col) in m.iter_mut().enumerate() {
+            col.copy_from_slice(&v[j * N..(j + 1) * N]);
+        }
+        m
+    }
+
+    #[inline(always)]
+    fn store(&self, m: &Self::M) -> Vec<f64> {
+        m.iter().flatten().copied().collect()
+    }
+
+    #[inline(always)]
+    fn gemm(&self, c: &mut Self::M, acc: bool, a: &Self::M, ta: Op, b: &Self::M, tb: Op) {
+        let mut out = if acc { *c } else { [[0.0; N]; N] };
+        for j in 0..N {
+            for p in 0..N {
+                let bpj = if tb == Op::N { b[j][p] } else { b[p][j] };
+                for i in 0..N {
+                    let aip = if ta == Op::N { a[p][i] } else { a[i][p] };
+                    out[j][i] += aip * bpj;
+                }
+            }
+        }
+        *c = out;
+    }
+
+    #[inline(always)]
+    fn add_identity(&self, m: &mut Self::M) {
+        for (i, col) in m.iter_mut().enumerate() {
+            col[i] += 1.0;
+        }
+    }
+
+    #[inline(always)]
+    fn add_assign(&self, m: &mut Self::M, d: &Self::M) {
+        for (mc, dc) in m.iter_mut().zip(d) {
+            for (x, y) in mc.iter_mut().zip(dc) {
+                *x += y;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn symmetrise(&self, m: &mut Self::M) {
+        for j in 0..N {
+            for i in 0..j {
+                let s = 0.5 * (m[j][i] + m[i][j]);
+                m[j][i] = s;
+                m[i][j] = s;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn norm_1(&self, m: &Self::M) -> f64 {
+        m.iter()
+            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
+    #[inline(always)]
+    fn finite(&self, m: &Self::M) -> bool {
+        m.iter().flatten().all(|v| v.is_finite())
+    }
+
+    #[inline(always)]
+    fn solve2(&self, w: &mut Self::M, b1: &mut Self::M, b2: &mut Self::M) -> bool {
+        // LU with partial pivoting, the row swaps applied to both right-hand sides.
+        for k in 0..N {
+            let mut p = k;
+            for i in k + 1..N {
+                if w[k][i].abs() > w[k][p].abs() {
+                    p = i;
+                }
+            }
+            let pivot = w[k][p];
+            if !(pivot.is_finite() && pivot != 0.0) {
+                return false;
+            }
+            if p != k {
+                for col in w.iter_mut().chain(b1.iter_mut()).chain(b2.iter_mut()) {
+                    col.swap(k, p);
+                }
+            }
+            let inv = 1.0 / pivot;
+            for i in k + 1..N {
+                let l = w[k][i] * inv;
+                w[k][i] = l;
+                for j in k + 1..N {
+                    w[j][i] -= l * w[j][k];
+                }
+                for col in b1.iter_mut().chain(b2.iter_mut()) {
+                    col[i] -= l * col[k];
+                }
+            }
+        }
+        for col in b1.iter_mut().chain(b2.iter_mut()) {
+            for k in (0..N).rev() {
+                let mut x = col[k];
+                for j in k + 1..N {
+                    x -= w[j][k] * col[j];
+                }
+                col[k] = x / w[k][k];
+            }
+        }
+        true
+    }
+}
+
+/// Column-major buffers of run-time size n.
+struct Dyn(usize);
+
+impl Kernel for Dyn {
+    type M = Vec<f64>;
+
+    fn load(&self, v: &[f64]) -> Self::M {
+        v.to_vec()
+    }
+
+    fn store(&self, m: &Self::M) -> Vec<f64> {
+        m.clone()
+    }
+
+    fn gemm(&self, c: &mut Self::M, acc: bool, a: &Self::M, ta: Op, b: &Self::M, tb: Op) {
+        let n = self.0;
+        gemm(c, acc, a, ta, b, tb, (n, n, n));
+    }
+
+    fn add_identity(&self, m: &mut Self::M) {
+        for i in 0..self.0 {
+            m[i + i * self.0] += 1.0;
+        }
+    }
+
+    fn add_assign(&self, m: &mut Self::M, d: &Self::M) {
+        for (x, y) in m.iter_mut().zip(d) {
+            *x += y;
+        }
+    }
+
+    fn symmetrise(&self, m: &mut Self::M) {
+        symmetrise_slice(m, self.0);
+    }
+
+    fn norm_1(&self, m: &Self::M) -> f64 {
+        norm_1_slice(m, self.0)
+    }
+
+    fn finite(&self, m: &Self::M) -> bool {
+        m.iter().all(|v| v.is_finite())
+    }
+
+    fn solve2(&self, w: &mut Self::M, b1: &mut Self::M, b2: &mut Self::M) -> bool {
+        let n = self.0;
+        if n <= SMALL {
+            let mut perm = vec![0usize; n];
+            if !lu_in_place(w, n, &mut perm) {
+                return false;
+            }
+            lu_solve_in_place(w, n, &perm, b1, n);
+            lu_solve_in_place(w, n, &perm, b2, n);
+        } else {
+            let lu = MatRef::from_column_major_slice(w, n, n).partial_piv_lu();
+            lu.solve_in_place(MatMut::from_column_major_slice_mut(b1, n, n));
+            lu.solve_in_place(MatMut::from_column_major_slice_mut(b2, n, n));
+        }
+        self.finite(b1) && self.finite(b2)
+    }
+}
+
+/// Runs SDA from A₀ = `a`, G₀ = `g`, H₀ = `h` (column-major n×n); returns (P, steps).
+///
+/// Compiled for the best instruction set the CPU has (pulp's runtime
+/// dispatch), with the stack kernel for n ∈ {2, 4, 6, 8}.
+pub(crate) fn doubling(
+    a: &[f64],
+    g: &[f64],
+    h: &[f64],
+    n: usize,
+    options: &DareOptions,
+) -> Result<(Vec<f64>, usize)> {
+    pulp::Arch::new().dispatch(Sda {
+        a,
+        g,
+        h,
+        n,
+        options,
+    })
+}
+
+struct Sda<'a> {
+    a: &'a [f64],
+    g: &'a [f64],
+    h: &'a [f64],
+    n: usize,
+    options: &'a DareOptions,
+}
+
+impl pulp::WithSimd for Sda<'_> {
+    type Output = Result<(Vec<f64>, usize)>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        let Self {
+            a,
+            g,
+            h,
+            n,
+            options,
+        } = self;
+        match n {
+            2 => run(&Fixed::<2>, a, g, h, options),
+            4 => run(&Fixed::<4>, a, g, h, options),
+            6 => run(&Fixed::<6>, a, g, h, options),
+            8 => run(&Fixed::<8>, a, g, h, options),
+            _ => run(&Dyn(n), a, g, h, options),
+        }
+    }
+}
+
+/// The doubling iteration (see the module docs of `riccati`).
+#[inline(always)]
+fn run<K: Kernel>(
+    k: &K,
+    a: &[f64],
+    g: &[f64],
+    h: &[f64],
+    options: &DareOptions,
+) -> Result<(Vec<f64>, usize)> {
+    let mut ak = k.load(a);
+    let mut g = k.load(g);
+    let mut h = k.load(h);
+    let mut w = k.load(a);
+    let mut w_inv_a = k.load(a);
+    let mut w_inv_g = k.load(a);
+    let mut t = k.load(a);
+    let mut delta = k.load(a);
+    let mut change = f64::INFINITY;
+    for iteration in 1..=options.max_iterations {
+        // W = I + G H
+        k.gemm(&mut w, false, &g, Op::N, &h, Op::N);
+        k.add_identity(&mut w);
+        // W⁻¹Aₖ and W⁻¹Gₖ from one factorisation.
+        w_inv_a.clone_from(&ak);
+        w_inv_g.clone_from(&g);
+        if !k.solve2(&mut w, &mut w_inv_a, &mut w_inv_g) {
+            return Err(LqrError::Breakdown {
+                iteration,
+                reason: "I + GH is singular",
+            });
+        }
+        // ΔH = Aₖᵀ Hₖ W⁻¹Aₖ
+        k.gemm(&mut t, false, &h, Op::N, &w_inv_a, Op::N);
+        k.gemm(&mut delta, false, &ak, Op::T, &t, Op::N);
+        // Gₖ₊₁ = Gₖ + Aₖ (W⁻¹Gₖ) Aₖᵀ
+        k.gemm(&mut t, false, &w_inv_g, Op::N, &ak, Op::T);
+        k.gemm(&mut g, true, &ak, Op::N, &t, Op::N);
+        k.symmetrise(&mut g);
+        // Aₖ₊₁ = Aₖ W⁻¹Aₖ
+        k.gemm(&mut t, false, &ak, Op::N, &w_inv_a, Op::N);
+        std::mem::swap(&mut ak, &mut t);
+        k.add_assign(&mut h, &delta);
+        k.symmetrise(&mut h);
+        let h_norm = k.norm_1(&h);
+        if !h_norm.is_finite() || !k.finite(&g) {
+            return Err(LqrError::Breakdown {
+                iteration,
+                reason: "the iterates overflowed",
+            });
+        }
+        change = k.norm_1(&delta) / h_norm.max(f64::MIN_POSITIVE);
+        if change <= options.tolerance {
+            return Ok((k.store(&h), iteration));
+        }
+    }
+    Err(LqrError::NoConvergence {
+        iterations: options.max_iterations,
+        change,
+    })
+}
