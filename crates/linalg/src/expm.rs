@@ -15,8 +15,11 @@
 //! for the non-negative |A|, in O(p n²).
 
 use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 
+use crate::dense::{
+    from_col_major, gemm, lu_in_place, lu_solve_in_place, norm_1_slice, to_col_major, Op, SMALL,
+};
 use crate::norm::{ensure_finite, ensure_square, norm_1};
 use crate::{LinalgError, Result};
 
@@ -92,50 +95,86 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     if n == 0 {
         return Ok(Mat::zeros(0, 0));
     }
-    let a = a.to_owned();
-    let a_norm = norm_1(a.as_ref());
+    let a_norm = norm_1(a);
     if a_norm == 0.0 {
         return Ok(Mat::identity(n, n));
     }
+    // Column-major buffers and the size-dispatched kernels of `dense`: at the
+    // 5×5 of a ZOH this avoids faer's per-operation allocation.
+    let x = expm_columns(&to_col_major(a), n, a_norm)?;
+    Ok(from_col_major(&x, n, n))
+}
 
-    let a2 = &a * &a;
-    let a4 = &a2 * &a2;
-    let a6 = &a2 * &a4;
-    let d4 = norm_1(a4.as_ref()).powf(0.25);
-    let d6 = norm_1(a6.as_ref()).powf(1.0 / 6.0);
-    let eye = Mat::<f64>::identity(n, n);
+/// Square matrices as column-major buffers of one size n.
+struct Sq(usize);
+
+impl Sq {
+    fn mul(&self, x: &[f64], y: &[f64]) -> Vec<f64> {
+        let n = self.0;
+        let mut c = vec![0.0; n * n];
+        gemm(&mut c, false, x, Op::N, y, Op::N, (n, n, n));
+        c
+    }
+
+    /// c₀·I + Σ cᵢ·Xᵢ.
+    fn combine(&self, identity: f64, terms: &[(f64, &[f64])]) -> Vec<f64> {
+        let n = self.0;
+        let mut out = vec![0.0; n * n];
+        for (c, x) in terms {
+            for (o, v) in out.iter_mut().zip(x.iter()) {
+                *o += c * v;
+            }
+        }
+        for i in 0..n {
+            out[i + i * n] += identity;
+        }
+        out
+    }
+
+    fn scale(&self, x: &[f64], c: f64) -> Vec<f64> {
+        x.iter().map(|v| v * c).collect()
+    }
+}
+
+fn expm_columns(a: &[f64], n: usize, a_norm: f64) -> Result<Vec<f64>> {
+    let sq = Sq(n);
+    let a2 = sq.mul(a, a);
+    let a4 = sq.mul(&a2, &a2);
+    let a6 = sq.mul(&a2, &a4);
+    let d4 = norm_1_slice(&a4, n).powf(0.25);
+    let d6 = norm_1_slice(&a6, n).powf(1.0 / 6.0);
 
     let eta1 = d4.max(d6);
-    if eta1 <= THETA_3 && ell(a.as_ref(), a_norm, 3) == 0 {
-        let (u, v) = pade_low(&a, &eye, &[&a2], &B3);
-        return solve_pq(u, v, a_norm);
+    if eta1 <= THETA_3 && ell(a, n, a_norm, 3) == 0 {
+        let (u, v) = pade_low(&sq, a, &[&a2], &B3);
+        return solve_pq(&u, &v, n, a_norm);
     }
-    if eta1 <= THETA_5 && ell(a.as_ref(), a_norm, 5) == 0 {
-        let (u, v) = pade_low(&a, &eye, &[&a2, &a4], &B5);
-        return solve_pq(u, v, a_norm);
+    if eta1 <= THETA_5 && ell(a, n, a_norm, 5) == 0 {
+        let (u, v) = pade_low(&sq, a, &[&a2, &a4], &B5);
+        return solve_pq(&u, &v, n, a_norm);
     }
-    let a8 = &a4 * &a4;
-    let d8 = norm_1(a8.as_ref()).powf(0.125);
+    let a8 = sq.mul(&a4, &a4);
+    let d8 = norm_1_slice(&a8, n).powf(0.125);
     let eta3 = d6.max(d8);
-    if eta3 <= THETA_7 && ell(a.as_ref(), a_norm, 7) == 0 {
-        let (u, v) = pade_low(&a, &eye, &[&a2, &a4, &a6], &B7);
-        return solve_pq(u, v, a_norm);
+    if eta3 <= THETA_7 && ell(a, n, a_norm, 7) == 0 {
+        let (u, v) = pade_low(&sq, a, &[&a2, &a4, &a6], &B7);
+        return solve_pq(&u, &v, n, a_norm);
     }
-    if eta3 <= THETA_9 && ell(a.as_ref(), a_norm, 9) == 0 {
-        let (u, v) = pade_low(&a, &eye, &[&a2, &a4, &a6, &a8], &B9);
-        return solve_pq(u, v, a_norm);
+    if eta3 <= THETA_9 && ell(a, n, a_norm, 9) == 0 {
+        let (u, v) = pade_low(&sq, a, &[&a2, &a4, &a6, &a8], &B9);
+        return solve_pq(&u, &v, n, a_norm);
     }
 
     // Degree 13 with scaling.
-    let d10 = norm_1((&a4 * &a6).as_ref()).powf(0.1);
+    let d10 = norm_1_slice(&sq.mul(&a4, &a6), n).powf(0.1);
     let eta5 = eta3.min(d8.max(d10));
     let mut s: i32 = if eta5 == 0.0 {
         0
     } else {
         ((eta5 / THETA_13).log2().ceil() as i32).max(0)
     };
-    let scaled = &a * faer::Scale(2f64.powi(-s));
-    s += ell(scaled.as_ref(), norm_1(scaled.as_ref()), 13) as i32;
+    let scaled = sq.scale(a, 2f64.powi(-s));
+    s += ell(&scaled, n, norm_1_slice(&scaled, n), 13) as i32;
     // Guard against absurd scalings: e^A would overflow long before this.
     if s > 1100 {
         return Err(LinalgError::Overflow {
@@ -144,29 +183,37 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         });
     }
     let c1 = 2f64.powi(-s);
-    let (c2, c4, c6) = (c1 * c1, c1.powi(4), c1.powi(6));
-    let a1 = &a * faer::Scale(c1);
-    let a2 = &a2 * faer::Scale(c2);
-    let a4 = &a4 * faer::Scale(c4);
-    let a6 = &a6 * faer::Scale(c6);
+    let a1 = sq.scale(a, c1);
+    let a2 = sq.scale(&a2, c1 * c1);
+    let a4 = sq.scale(&a4, c1.powi(4));
+    let a6 = sq.scale(&a6, c1.powi(6));
     let b = &B13;
-    let u_inner = &a6
-        * (&a6 * faer::Scale(b[13]) + &a4 * faer::Scale(b[11]) + &a2 * faer::Scale(b[9]))
-        + &a6 * faer::Scale(b[7])
-        + &a4 * faer::Scale(b[5])
-        + &a2 * faer::Scale(b[3])
-        + &eye * faer::Scale(b[1]);
-    let u = &a1 * &u_inner;
-    let v = &a6 * (&a6 * faer::Scale(b[12]) + &a4 * faer::Scale(b[10]) + &a2 * faer::Scale(b[8]))
-        + &a6 * faer::Scale(b[6])
-        + &a4 * faer::Scale(b[4])
-        + &a2 * faer::Scale(b[2])
-        + &eye * faer::Scale(b[0]);
-    let mut x = solve_pq(u, v, a_norm)?;
+    let u_high = sq.combine(0.0, &[(b[13], &a6), (b[11], &a4), (b[9], &a2)]);
+    let u_inner = sq.combine(
+        b[1],
+        &[
+            (1.0, &sq.mul(&a6, &u_high)),
+            (b[7], &a6),
+            (b[5], &a4),
+            (b[3], &a2),
+        ],
+    );
+    let u = sq.mul(&a1, &u_inner);
+    let v_high = sq.combine(0.0, &[(b[12], &a6), (b[10], &a4), (b[8], &a2)]);
+    let v = sq.combine(
+        b[0],
+        &[
+            (1.0, &sq.mul(&a6, &v_high)),
+            (b[6], &a6),
+            (b[4], &a4),
+            (b[2], &a2),
+        ],
+    );
+    let mut x = solve_pq(&u, &v, n, a_norm)?;
     for _ in 0..s {
-        x = &x * &x;
+        x = sq.mul(&x, &x);
     }
-    if !crate::is_finite(x.as_ref()) {
+    if !x.iter().all(|v| v.is_finite()) {
         return Err(LinalgError::Overflow {
             what: "expm",
             norm: a_norm,
@@ -177,25 +224,40 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
 
 /// U = A·Σ b₂ₖ₊₁ A²ᵏ and V = Σ b₂ₖ A²ᵏ for the Padé degrees 3 … 9, from the
 /// even powers `evens` = [A², A⁴, …].
-fn pade_low(a: &Mat<f64>, eye: &Mat<f64>, evens: &[&Mat<f64>], b: &[f64]) -> (Mat<f64>, Mat<f64>) {
-    let mut u_inner = eye * faer::Scale(b[1]);
-    let mut v = eye * faer::Scale(b[0]);
-    for (k, p) in evens.iter().enumerate() {
-        u_inner += *p * faer::Scale(b[2 * k + 3]);
-        v += *p * faer::Scale(b[2 * k + 2]);
-    }
-    (a * &u_inner, v)
+fn pade_low(sq: &Sq, a: &[f64], evens: &[&Vec<f64>], b: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let odd: Vec<(f64, &[f64])> = evens
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (b[2 * k + 3], p.as_slice()))
+        .collect();
+    let even: Vec<(f64, &[f64])> = evens
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (b[2 * k + 2], p.as_slice()))
+        .collect();
+    let u_inner = sq.combine(b[1], &odd);
+    (sq.mul(a, &u_inner), sq.combine(b[0], &even))
 }
 
 /// r(A) = (V − U)⁻¹ (V + U), the Padé approximant from its odd and even parts.
-fn solve_pq(u: Mat<f64>, v: Mat<f64>, a_norm: f64) -> Result<Mat<f64>> {
-    let p = &v + &u;
-    let q = &v - &u;
-    let lu = q.partial_piv_lu();
-    let x = lu.solve(&p);
-    if !crate::is_finite(x.as_ref()) {
+fn solve_pq(u: &[f64], v: &[f64], n: usize, a_norm: f64) -> Result<Vec<f64>> {
+    let mut p: Vec<f64> = v.iter().zip(u).map(|(v, u)| v + u).collect();
+    let mut q: Vec<f64> = v.iter().zip(u).map(|(v, u)| v - u).collect();
+    let solved = if n <= SMALL {
+        let mut perm = vec![0usize; n];
+        let ok = lu_in_place(&mut q, n, &mut perm);
+        if ok {
+            lu_solve_in_place(&q, n, &perm, &mut p, n);
+        }
+        ok
+    } else {
+        let lu = MatRef::from_column_major_slice(&q, n, n).partial_piv_lu();
+        lu.solve_in_place(MatMut::from_column_major_slice_mut(&mut p, n, n));
+        true
+    };
+    if !solved || !p.iter().all(|v| v.is_finite()) {
         // q(A) is well conditioned for every ‖A‖ the degree selection admits;
-        // a non-finite solve means the input was beyond double range.
+        // a failed solve means the input was beyond double range.
         return Err(if a_norm > 700.0 {
             LinalgError::Overflow {
                 what: "expm",
@@ -205,20 +267,23 @@ fn solve_pq(u: Mat<f64>, v: Mat<f64>, a_norm: f64) -> Result<Mat<f64>> {
             LinalgError::PadeSingular { rcond: 0.0 }
         });
     }
-    Ok(x)
+    Ok(p)
 }
 
 /// ℓ(A, m) of Al-Mohy & Higham (2009), eq. (3.11)-(3.13): the extra squarings
 /// that keep |c₂ₘ₊₁| ‖|A|²ᵐ⁺¹‖₁ / ‖A‖₁ below the unit roundoff.
-fn ell(a: MatRef<'_, f64>, a_norm: f64, m: u32) -> u32 {
+fn ell(a: &[f64], n: usize, a_norm: f64, m: u32) -> u32 {
     let p = 2 * m + 1;
-    let n = a.nrows();
     // 1ᵀ|A|ᵖ by p vector–matrix products; its largest entry is ‖|A|ᵖ‖₁.
     let mut row = vec![1.0f64; n];
     let mut next = vec![0.0f64; n];
     for _ in 0..p {
-        for j in 0..n {
-            next[j] = (0..n).map(|i| row[i] * a[(i, j)].abs()).sum();
+        for (j, out) in next.iter_mut().enumerate() {
+            *out = a[j * n..(j + 1) * n]
+                .iter()
+                .zip(&row)
+                .map(|(x, r)| r * x.abs())
+                .sum();
         }
         std::mem::swap(&mut row, &mut next);
     }
