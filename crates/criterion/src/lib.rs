@@ -121,6 +121,14 @@ impl Criterion for QuadraticCost {
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
         let p = d.riccati;
         let x = d.initial_state;
+        if p.ncols() != p.nrows() {
+            return Err(quell_sim::SimError::Dimension {
+                what: "Riccati solution",
+                expected: "square".into(),
+                got: format!("{}×{}", p.nrows(), p.ncols()),
+            }
+            .into());
+        }
         if x.len() != p.nrows() {
             return Err(quell_sim::SimError::Dimension {
                 what: "initial state",

@@ -77,6 +77,22 @@ impl SecondOrderSystem {
         let minv_k = llt.solve(&stiffness);
         let minv_c = llt.solve(&damping);
         let minv_f = llt.solve(&influence);
+        // Finite M, K, C, F can still give an M⁻¹K (…) beyond double range
+        // (a mass of 1e-320 kg): the state space would not be finite.
+        for (field, name, m) in [
+            ("stiffness", "K", &minv_k),
+            ("damping", "C", &minv_c),
+            ("influence", "F", &minv_f),
+        ] {
+            if !quell_linalg::is_finite(m.as_ref()) {
+                return Err(PlantError::Matrix {
+                    field,
+                    rule: format!(
+                        "M⁻¹{name} overflows (the masses are too small for these values)"
+                    ),
+                });
+            }
+        }
         Ok(Self {
             mass,
             damping,

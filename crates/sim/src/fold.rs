@@ -98,21 +98,7 @@ pub fn fold(
     if steps < 4 * BLOCK || n == 0 {
         return fold_naive(phi, x0, steps, f);
     }
-    let a = dense(phi);
-    // The first block, x(0) … x(7), column j = x(j), by plain steps.
-    let mut block = vec![0.0; n * BLOCK];
-    block[..n].copy_from_slice(x0);
-    for j in 1..BLOCK {
-        let (done, rest) = block.split_at_mut(j * n);
-        mat_vec(&a, n, &done[(j - 1) * n..], &mut rest[..n]);
-    }
-    // Φ⁸ by three squarings.
-    let mut power = a;
-    let mut tmp = vec![0.0; n * n];
-    for _ in 0..3 {
-        mat_mat(&power, n, &power, n, &mut tmp);
-        std::mem::swap(&mut power, &mut tmp);
-    }
+    let (block, power) = prepare(phi, x0);
     Ok(pulp::Arch::new().dispatch(Blocked {
         power: &power,
         first: &block,
@@ -276,19 +262,7 @@ pub fn fold_entries(
     if steps < 4 * BLOCK || n == 0 || !matches!(n, 2 | 4 | 6 | 8 | 12 | 16) {
         return fold(phi, x0, steps, sum);
     }
-    let a = dense(phi);
-    let mut first = vec![0.0; n * BLOCK];
-    first[..n].copy_from_slice(x0);
-    for j in 1..BLOCK {
-        let (done, rest) = first.split_at_mut(j * n);
-        mat_vec(&a, n, &done[(j - 1) * n..], &mut rest[..n]);
-    }
-    let mut power = a;
-    let mut tmp = vec![0.0; n * n];
-    for _ in 0..3 {
-        mat_mat(&power, n, &power, n, &mut tmp);
-        std::mem::swap(&mut power, &mut tmp);
-    }
+    let (first, power) = prepare(phi, x0);
     Ok(pulp::Arch::new().dispatch(Rows {
         power: &power,
         first: &first,
@@ -394,6 +368,61 @@ fn rows_fixed<const N: usize, const FUSED: bool, H: Fn(f64) -> f64>(
     acc.iter().sum()
 }
 
+/// The first block x(0) … x(7) (column j = x(j), by plain steps) and Φ⁸.
+///
+/// Φ⁸ is applied N/8 times, so its rounding error accumulates: it is
+/// computed in double-double arithmetic (three squarings with error-free
+/// products and sums) and rounded once, which keeps the blocked fold as
+/// accurate as the naive loop even for non-normal Φ.
+fn prepare(phi: MatRef<'_, f64>, x0: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = x0.len();
+    let a = dense(phi);
+    let mut block = vec![0.0; n * BLOCK];
+    block[..n].copy_from_slice(x0);
+    for j in 1..BLOCK {
+        let (done, rest) = block.split_at_mut(j * n);
+        mat_vec(&a, n, &done[(j - 1) * n..], &mut rest[..n]);
+    }
+    let mut hi = a;
+    let mut lo = vec![0.0; n * n];
+    for _ in 0..3 {
+        (hi, lo) = dd_square(&hi, &lo, n);
+    }
+    (block, hi)
+}
+
+/// (hi + lo)² for column-major n×n double-double matrices.
+fn dd_square(hi: &[f64], lo: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut out_hi = vec![0.0; n * n];
+    let mut out_lo = vec![0.0; n * n];
+    for j in 0..n {
+        for i in 0..n {
+            let (mut s, mut e) = (0.0, 0.0);
+            for p in 0..n {
+                let (a_hi, a_lo) = (hi[i + p * n], lo[i + p * n]);
+                let (b_hi, b_lo) = (hi[p + j * n], lo[p + j * n]);
+                // Error-free a_hi·b_hi = x + y, then the cross terms in the tail.
+                let x = a_hi * b_hi;
+                let y = a_hi.mul_add(b_hi, -x);
+                let (t, r) = two_sum(s, x);
+                s = t;
+                e += r + y + a_hi * b_lo + a_lo * b_hi;
+            }
+            let (t, r) = two_sum(s, e);
+            out_hi[i + j * n] = t;
+            out_lo[i + j * n] = r;
+        }
+    }
+    (out_hi, out_lo)
+}
+
+/// Knuth's TwoSum: a + b = s + e exactly.
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
 /// Column-major copy of Φ.
 fn dense(phi: MatRef<'_, f64>) -> Vec<f64> {
     let n = phi.nrows();
@@ -410,18 +439,11 @@ fn dense(phi: MatRef<'_, f64>) -> Vec<f64> {
 #[inline]
 fn mat_vec(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
     y[..n].fill(0.0);
-    for (col, &xj) in a.chunks_exact(n).zip(x) {
+    // n = 0: nothing to do (and chunks_exact needs a non-zero size).
+    for (col, &xj) in a.chunks_exact(n.max(1)).zip(x) {
         for (yi, &aij) in y[..n].iter_mut().zip(col) {
             *yi += aij * xj;
         }
-    }
-}
-
-/// C = A X for column-major n×n A and n×cols X.
-#[inline]
-fn mat_mat(a: &[f64], n: usize, x: &[f64], cols: usize, c: &mut [f64]) {
-    for j in 0..cols {
-        mat_vec(a, n, &x[j * n..(j + 1) * n], &mut c[j * n..(j + 1) * n]);
     }
 }
 

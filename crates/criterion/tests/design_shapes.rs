@@ -1,0 +1,89 @@
+//! A criterion given an inconsistent `Design` returns a typed error, never panics.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use faer::Mat;
+use quell_criterion::{by_name, Design, BUILT_IN};
+
+fn evaluate_all(d: &Design<'_>) -> Vec<(&'static str, bool)> {
+    BUILT_IN
+        .iter()
+        .map(|name| {
+            let c = by_name(name).unwrap();
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| c.evaluate(d)));
+            assert!(r.is_ok(), "{name} panicked on {d:?}");
+            (c.name(), r.unwrap().is_ok())
+        })
+        .collect()
+}
+
+#[test]
+fn inconsistent_designs_are_errors() {
+    let phi = Mat::<f64>::identity(4, 4) * faer::Scale(0.5);
+    let p4 = Mat::<f64>::identity(4, 4);
+    let p_rect = Mat::<f64>::zeros(4, 6);
+    let p_tall = Mat::<f64>::zeros(6, 4);
+    let x4 = [1.0, 0.0, 0.0, 0.0];
+    // dof larger than the state: the displacement criteria must refuse.
+    let d = Design {
+        closed_loop: phi.as_ref(),
+        riccati: p4.as_ref(),
+        initial_state: &x4,
+        samples: 100,
+        dof: 5,
+    };
+    for (name, ok) in evaluate_all(&d) {
+        if name.ends_with("displacement") {
+            assert!(!ok, "{name} accepted dof 5 of 4 states");
+        }
+    }
+    // A non-square P: the quadratic cost must refuse (it used to index x out of range).
+    for p in [&p_rect, &p_tall] {
+        let d = Design {
+            closed_loop: phi.as_ref(),
+            riccati: p.as_ref(),
+            initial_state: &x4,
+            samples: 100,
+            dof: 2,
+        };
+        let results = evaluate_all(&d);
+        assert!(
+            results.iter().any(|&(n, ok)| n == "quadratic_cost" && !ok),
+            "{results:?}"
+        );
+    }
+    // x(0) of the wrong length.
+    let d = Design {
+        closed_loop: phi.as_ref(),
+        riccati: p4.as_ref(),
+        initial_state: &[1.0, 0.0],
+        samples: 100,
+        dof: 2,
+    };
+    for (name, ok) in evaluate_all(&d) {
+        if name != "expected_quadratic_cost" {
+            assert!(!ok, "{name} accepted a 2-entry x(0) for 4 states");
+        }
+    }
+}
+
+#[test]
+fn consistent_design_evaluates() {
+    let phi = Mat::<f64>::identity(4, 4) * faer::Scale(0.5);
+    let p = Mat::<f64>::identity(4, 4);
+    let d = Design {
+        closed_loop: phi.as_ref(),
+        riccati: p.as_ref(),
+        initial_state: &[1.0, -1.0, 0.0, 0.0],
+        samples: 60,
+        dof: 2,
+    };
+    for (name, ok) in evaluate_all(&d) {
+        assert!(ok, "{name}");
+    }
+    // Σₖ (|1| + |−1|)·0.5ᵏ over 60 samples ≈ 4.
+    let j = by_name("sum_abs_displacement")
+        .unwrap()
+        .evaluate(&d)
+        .unwrap();
+    assert!((j - 4.0 * (1.0 - 0.5f64.powi(60))).abs() < 1e-14, "{j}");
+}
