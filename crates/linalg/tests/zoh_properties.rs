@@ -24,7 +24,6 @@ use std::cell::Cell;
 
 use faer::Mat;
 use proptest::prelude::*;
-use proptest::test_runner::TestRunner;
 use quell_linalg::{expm, norm_1, zoh, MatRef};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -22,7 +22,8 @@ use faer::linalg::solvers::Solve;
 use crate::doubling::doubling;
 use faer::{Mat, MatMut, MatRef, Side};
 use quell_linalg::dense::{
-    from_col_major, gemm, lu_in_place, lu_solve_in_place, symmetrise_slice, to_col_major, Op, SMALL,
+    from_col_major, gemm, lu_in_place, lu_solve_in_place, norm_1_slice, symmetrise_slice,
+    to_col_major, Op, SMALL,
 };
 use quell_linalg::{asymmetry, norm_fro, spectral_radius};
 
@@ -250,7 +251,7 @@ fn certify(
     iterations: usize,
     options: &DareOptions,
 ) -> Result<DareSolution> {
-    let (residual, k) = residual_and_gain(sys, &p);
+    let (p, residual, k) = refine(sys, p);
     // NaN fails too.
     if residual.is_nan() || residual > options.residual_tolerance {
         return Err(LqrError::Residual {
@@ -282,6 +283,12 @@ fn certify(
 
 /// (‖AᵀPA − P − AᵀPB K + Q‖_F / ‖P‖_F, K) with K = (R + BᵀPB)⁻¹BᵀPA.
 fn residual_and_gain(sys: &Columns, p: &[f64]) -> (f64, Vec<f64>) {
+    let (rel, k, _) = residual_gain_matrix(sys, p);
+    (rel, k)
+}
+
+/// As [`residual_and_gain`], with the residual matrix itself.
+fn residual_gain_matrix(sys: &Columns, p: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
     let (n, m) = (sys.n, sys.m);
     let mut pa = vec![0.0; n * n];
     gemm(&mut pa, false, p, Op::N, &sys.a, Op::N, (n, n, n));
@@ -292,7 +299,7 @@ fn residual_and_gain(sys: &Columns, p: &[f64]) -> (f64, Vec<f64>) {
     let mut k = vec![0.0; m * n];
     gemm(&mut k, false, &sys.b, Op::T, &pa, Op::N, (m, n, n));
     if !solve_in_place(&mut s, m, &mut vec![0; m], &mut k, n) {
-        return (f64::NAN, k);
+        return (f64::NAN, k, Vec::new());
     }
     // Res = Q − P + AᵀPA − (AᵀPB) K
     let mut res: Vec<f64> = sys.q.iter().zip(p).map(|(q, p)| q - p).collect();
@@ -302,7 +309,69 @@ fn residual_and_gain(sys: &Columns, p: &[f64]) -> (f64, Vec<f64>) {
     let neg: Vec<f64> = at_pb.iter().map(|v| -v).collect();
     gemm(&mut res, true, &neg, Op::N, &k, Op::N, (n, m, n));
     let fro = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
-    (fro(&res) / fro(p).max(f64::MIN_POSITIVE), k)
+    (fro(&res) / fro(p).max(f64::MIN_POSITIVE), k, res)
+}
+
+/// Residuals above this get Newton refinement.
+const REFINE_ABOVE: f64 = 1e-12;
+
+/// Newton–Hewer steps on a converged SDA solution (a no-op when it is
+/// already accurate to 1e-12). When ‖P‖ is large (10⁵–10⁸, lightly damped
+/// or badly scaled plants) SDA's last doublings lose digits; one Newton step
+/// in defect-correction form, ΔP = Φᵀ ΔP Φ + Res(P) with Φ = A − BK(P),
+/// restores them. The Stein equation is solved by Smith's doubling,
+/// ΔP = Σₖ Φᵀᵏ Res Φᵏ. Returns the most accurate (P, residual, K) seen.
+fn refine(sys: &Columns, p: Vec<f64>) -> (Vec<f64>, f64, Vec<f64>) {
+    let n = sys.n;
+    let (mut rel, mut k, mut res) = residual_gain_matrix(sys, &p);
+    let mut p = p;
+    for _ in 0..3 {
+        if !(rel > REFINE_ABOVE) || res.is_empty() {
+            break;
+        }
+        // Φ = A − B K
+        let mut phi = sys.a.clone();
+        let neg_b: Vec<f64> = sys.b.iter().map(|v| -v).collect();
+        gemm(&mut phi, true, &neg_b, Op::N, &k, Op::N, (n, sys.m, n));
+        let Some(delta) = stein(phi, res, n) else {
+            break;
+        };
+        let candidate: Vec<f64> = p.iter().zip(&delta).map(|(a, b)| a + b).collect();
+        let mut candidate = candidate;
+        symmetrise_slice(&mut candidate, n);
+        let (rel2, k2, res2) = residual_gain_matrix(sys, &candidate);
+        if !(rel2 < rel) {
+            break;
+        }
+        (p, rel, k, res) = (candidate, rel2, k2, res2);
+    }
+    (p, rel, k)
+}
+
+/// X = Φᵀ X Φ + W by Smith's doubling (needs ρ(Φ) < 1); `None` if it diverges.
+fn stein(mut phi: Vec<f64>, w: Vec<f64>, n: usize) -> Option<Vec<f64>> {
+    let dims = (n, n, n);
+    let mut x = w;
+    let mut t = vec![0.0; n * n];
+    let mut term = vec![0.0; n * n];
+    for _ in 0..64 {
+        // X ← X + Φᵀ X Φ, Φ ← Φ².
+        gemm(&mut t, false, &x, Op::N, &phi, Op::N, dims);
+        gemm(&mut term, false, &phi, Op::T, &t, Op::N, dims);
+        let add = norm_1_slice(&term, n);
+        for (xi, ti) in x.iter_mut().zip(&term) {
+            *xi += ti;
+        }
+        if !add.is_finite() {
+            return None;
+        }
+        if add <= f64::EPSILON * norm_1_slice(&x, n) {
+            return Some(x);
+        }
+        gemm(&mut t, false, &phi, Op::N, &phi, Op::N, dims);
+        std::mem::swap(&mut phi, &mut t);
+    }
+    None
 }
 
 /// The relative residual ‖AᵀPA − P − AᵀPB(R+BᵀPB)⁻¹BᵀPA + Q‖_F / ‖P‖_F of a candidate P.
