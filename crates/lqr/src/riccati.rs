@@ -326,7 +326,8 @@ fn refine(sys: &Columns, p: Vec<f64>) -> (Vec<f64>, f64, Vec<f64>) {
     let (mut rel, mut k, mut res) = residual_gain_matrix(sys, &p);
     let mut p = p;
     for _ in 0..3 {
-        if !(rel > REFINE_ABOVE) || res.is_empty() {
+        // NaN stops too.
+        if rel.is_nan() || rel <= REFINE_ABOVE || res.is_empty() {
             break;
         }
         // Φ = A − B K
@@ -340,7 +341,7 @@ fn refine(sys: &Columns, p: Vec<f64>) -> (Vec<f64>, f64, Vec<f64>) {
         let mut candidate = candidate;
         symmetrise_slice(&mut candidate, n);
         let (rel2, k2, res2) = residual_gain_matrix(sys, &candidate);
-        if !(rel2 < rel) {
+        if rel2.is_nan() || rel2 >= rel {
             break;
         }
         (p, rel, k, res) = (candidate, rel2, k2, res2);
