@@ -2,7 +2,10 @@
 //! `.cargo/config.toml` (built with optimisations).
 //!
 //! * `cargo xtask study [--config FILE] [--out DIR] [--quiet]`: a placement study.
+//! * `cargo xtask bench-compare [--quick] [--python PATH] [--venv DIR]`: the paper's
+//!   study timed in quell, python-control and SciPy, with a check that J agrees.
 
+mod bench_compare;
 mod progress;
 mod study;
 
@@ -21,11 +24,14 @@ struct Cli {
 enum Command {
     /// Run a placement study: without --config, the paper's.
     Study(study::Args),
+    /// Time the paper's study in quell, python-control and SciPy; check they agree on J.
+    BenchCompare(bench_compare::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Study(args) => study::run(&args),
+        Command::BenchCompare(args) => bench_compare::run(&args),
     }
 }

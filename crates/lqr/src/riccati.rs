@@ -375,23 +375,31 @@ fn stein(mut phi: Vec<f64>, w: Vec<f64>, n: usize) -> Option<Vec<f64>> {
     None
 }
 
-/// The relative residual ‖AᵀPA − P − AᵀPB(R+BᵀPB)⁻¹BᵀPA + Q‖_F / ‖P‖_F of a candidate P.
+/// The relative residual ‖AᵀPA − P − AᵀPB(R+BᵀPB)⁻¹BᵀPA + Q‖_F / ‖P‖_F of
+/// a candidate P (e.g. one from another solver). Shapes are checked; a
+/// singular R + BᵀPB gives NaN.
 pub fn riccati_residual(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
     p: MatRef<'_, f64>,
-) -> f64 {
+) -> Result<f64> {
+    let (n, m) = (a.nrows(), b.ncols());
+    check_shape("A", a, n, n)?;
+    check_shape("B", b, n, m)?;
+    check_shape("Q", q, n, n)?;
+    check_shape("R", r, m, m)?;
+    check_shape("P", p, n, n)?;
     let sys = Columns {
-        n: a.nrows(),
-        m: b.ncols(),
+        n,
+        m,
         a: to_col_major(a),
         b: to_col_major(b),
         q: to_col_major(q),
         r: to_col_major(r),
     };
-    residual_and_gain(&sys, &to_col_major(p)).0
+    Ok(residual_and_gain(&sys, &to_col_major(p)).0)
 }
 
 /// Discrete LQR: solves the DARE and returns K = (R + BᵀPB)⁻¹BᵀPA for u = −Kx.

@@ -49,6 +49,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Ask, Placement, Result, SearchError, SearchSpace, Strategy, Termination, Told};
 
+/// Upper bounds that keep a typo from exhausting memory or time.
+const MAX_POPULATION: usize = 100_000;
+const MAX_GENERATIONS: usize = 1_000_000;
+const MAX_RETRIES: usize = 100;
+
 /// Parameters of [`Ga`]; the defaults are the paper's (MATLAB's) settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -104,14 +109,33 @@ impl GaParams {
     /// Checks every parameter; the error names it.
     pub fn validate(&self) -> Result<()> {
         let bad = |field, rule, value: String| Err(SearchError::Parameter { field, rule, value });
-        if self.population < 2 {
-            return bad("population", "must be ≥ 2", self.population.to_string());
+        if !(2..=MAX_POPULATION).contains(&self.population) {
+            return bad(
+                "population",
+                "must be in 2 … 100000",
+                self.population.to_string(),
+            );
         }
-        if self.generations == 0 {
-            return bad("generations", "must be ≥ 1", "0".into());
+        if !(1..=MAX_GENERATIONS).contains(&self.generations) {
+            return bad(
+                "generations",
+                "must be in 1 … 1000000",
+                self.generations.to_string(),
+            );
         }
-        if self.stall_generations == 0 {
-            return bad("stall_generations", "must be ≥ 1", "0".into());
+        if !(1..=MAX_GENERATIONS).contains(&self.stall_generations) {
+            return bad(
+                "stall_generations",
+                "must be in 1 … 1000000",
+                self.stall_generations.to_string(),
+            );
+        }
+        if self.duplicate_retries > MAX_RETRIES {
+            return bad(
+                "duplicate_retries",
+                "must be ≤ 100",
+                self.duplicate_retries.to_string(),
+            );
         }
         if self.elite >= self.population {
             return bad("elite", "must be < population", self.elite.to_string());

@@ -29,11 +29,12 @@ pub struct RandomParams {
 impl RandomParams {
     /// `samples` ≥ 1.
     pub fn validate(&self) -> Result<()> {
-        if self.samples == 0 {
+        // The upper bound keeps a typo from exhausting memory: every sample is kept in results.
+        if !(1..=10_000_000).contains(&self.samples) {
             return Err(SearchError::Parameter {
                 field: "samples",
-                rule: "must be ≥ 1",
-                value: "0".into(),
+                rule: "must be in 1 … 10000000",
+                value: self.samples.to_string(),
             });
         }
         Ok(())

@@ -12,6 +12,13 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::ConfigError;
 
+/// Most degrees of freedom a plant may have (2000 states: a ZOH and a
+/// Riccati solve of that size take minutes per placement already).
+pub const MAX_DOF: usize = 1000;
+
+/// Most samples a transient may have.
+pub const MAX_SAMPLES: usize = 10_000_000;
+
 /// A placement study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -343,6 +350,15 @@ impl Config {
         }
         let samples = quell_sim::samples(sim.horizon, ctl.dt)
             .map_err(|e| ConfigError::new("simulation.horizon", e.to_string()))?;
+        // Trajectories of the best placements are kept in memory for the outputs.
+        if samples > MAX_SAMPLES {
+            return Err(ConfigError::new(
+                "simulation.horizon",
+                format!(
+                    "gives {samples} samples (horizon / dt); at most {MAX_SAMPLES} are supported"
+                ),
+            ));
+        }
         if sim.initial_state.len() != states {
             return Err(ConfigError::new(
                 "simulation.initial_state",
@@ -380,6 +396,17 @@ fn search_error(e: quell_search::SearchError) -> ConfigError {
 impl PlantConfig {
     /// Builds the plant; errors carry the JSON path.
     pub fn build(&self) -> Result<SecondOrderSystem, ConfigError> {
+        // Checked before anything n×n is allocated.
+        let (path, dof) = match self {
+            PlantConfig::Chain(c) => ("plant.chain.masses", c.masses.len()),
+            PlantConfig::SecondOrder(s) => ("plant.second_order.mass", s.mass.len()),
+        };
+        if dof > MAX_DOF {
+            return Err(ConfigError::new(
+                path,
+                format!("{dof} degrees of freedom; at most {MAX_DOF} are supported"),
+            ));
+        }
         match self {
             PlantConfig::Chain(c) => {
                 let chain = Chain {

@@ -105,7 +105,13 @@ impl Study {
     /// Locations of a search placement (indices into the candidate list), ascending.
     pub fn locations_of(&self, placement: &Placement) -> Vec<usize> {
         let cand = &self.config.actuators.candidates;
-        let mut locs: Vec<usize> = placement.indices().iter().map(|&i| cand[i]).collect();
+        // The executor only passes placements of the space, whose indices are
+        // in range; `get` keeps a foreign placement from panicking.
+        let mut locs: Vec<usize> = placement
+            .indices()
+            .iter()
+            .filter_map(|&i| cand.get(i).copied())
+            .collect();
         locs.sort_unstable();
         locs
     }

@@ -693,11 +693,9 @@ fn edge_cases_never_panic() {
 }
 
 /// A config that validates must also run without panicking. A GA population
-/// of 2⁶⁴ − 1 passes `validate` (only ≥ 2 is required) and the first
-/// generation then asks `Vec` for 2⁶⁴ − 1 placements.
+/// of 2⁶⁴ − 1 once passed `validate` (only ≥ 2 was required) and the first
+/// generation asked `Vec` for 2⁶⁴ − 1 placements; populations are now capped.
 #[test]
-#[ignore = "BUG in quell-search/quell-study: a huge GA population validates, then Study::run \\
-            panics (capacity overflow); see docs/robustness.md"]
 fn huge_population_is_rejected_or_runs() {
     let mut doc: Value = serde_json::from_str(quell_study::PAPER_CONFIG).unwrap();
     doc["search"] = serde_json::json!({"strategy": "ga", "population": u64::MAX, "elite": 2});
