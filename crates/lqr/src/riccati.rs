@@ -174,24 +174,13 @@ pub fn dare_with(
     options: &DareOptions,
 ) -> Result<DareSolution> {
     options.validate()?;
-    let (n, m) = (a.nrows(), b.ncols());
-    check_shape("A", a, n, n)?;
-    check_shape("B", b, n, m)?;
-    check_shape("Q", weights.q(), n, n)?;
-    check_shape("R", weights.r(), m, m)?;
     for (what, x) in [("A", a), ("B", b)] {
         if !quell_linalg::is_finite(x) {
             return Err(LqrError::NonFinite { what });
         }
     }
-    let sys = Columns {
-        n,
-        m,
-        a: to_col_major(a),
-        b: to_col_major(b),
-        q: to_col_major(weights.q()),
-        r: to_col_major(weights.r()),
-    };
+    let sys = Columns::new(a, b, weights.q(), weights.r())?;
+    let (n, m) = (sys.n, sys.m);
     // G₀ = B R⁻¹ Bᵀ
     let mut r_inv_bt = transpose(&sys.b, n, m);
     if !solve_in_place(&mut sys.r.clone(), m, &mut vec![0; m], &mut r_inv_bt, n) {
@@ -216,6 +205,30 @@ struct Columns {
     b: Vec<f64>,
     q: Vec<f64>,
     r: Vec<f64>,
+}
+
+impl Columns {
+    /// Checks the shapes (A n×n, B n×m, Q n×n, R m×m) and copies.
+    fn new(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+    ) -> Result<Self> {
+        let (n, m) = (a.nrows(), b.ncols());
+        check_shape("A", a, n, n)?;
+        check_shape("B", b, n, m)?;
+        check_shape("Q", q, n, n)?;
+        check_shape("R", r, m, m)?;
+        Ok(Self {
+            n,
+            m,
+            a: to_col_major(a),
+            b: to_col_major(b),
+            q: to_col_major(q),
+            r: to_col_major(r),
+        })
+    }
 }
 
 fn transpose(x: &[f64], rows: usize, cols: usize) -> Vec<f64> {
@@ -385,20 +398,8 @@ pub fn riccati_residual(
     r: MatRef<'_, f64>,
     p: MatRef<'_, f64>,
 ) -> Result<f64> {
-    let (n, m) = (a.nrows(), b.ncols());
-    check_shape("A", a, n, n)?;
-    check_shape("B", b, n, m)?;
-    check_shape("Q", q, n, n)?;
-    check_shape("R", r, m, m)?;
-    check_shape("P", p, n, n)?;
-    let sys = Columns {
-        n,
-        m,
-        a: to_col_major(a),
-        b: to_col_major(b),
-        q: to_col_major(q),
-        r: to_col_major(r),
-    };
+    let sys = Columns::new(a, b, q, r)?;
+    check_shape("P", p, sys.n, sys.n)?;
     Ok(residual_and_gain(&sys, &to_col_major(p)).0)
 }
 

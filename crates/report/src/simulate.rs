@@ -43,13 +43,7 @@ pub fn shown_placements(results: &StudyResults, limit: usize) -> Vec<&EvaluatedP
         .iter()
         .filter(|e| e.cost.is_some() && e.gain.is_some())
         .collect();
-    rows.sort_by(|a, b| {
-        let (x, y) = (
-            a.cost.unwrap_or(f64::INFINITY),
-            b.cost.unwrap_or(f64::INFINITY),
-        );
-        x.total_cmp(&y).then_with(|| a.locations.cmp(&b.locations))
-    });
+    rows.sort_by(|a, b| quell_study::results::by_cost(a, b));
     rows.truncate(limit);
     rows
 }

@@ -5,6 +5,28 @@ use quell_linalg::dense::{gemm, Op};
 
 use crate::{Result, SimError};
 
+/// Calls `$kernel::<N, FUSED>(args…)` for the compile-time sizes N ∈ {2, 4,
+/// 6, 8, 12, 16} of the state, `$fallback` for any other n.
+macro_rules! by_size {
+    ($n:expr, $fused:expr, $kernel:ident, ($($arg:expr),*), $fallback:expr) => {
+        match ($n, $fused) {
+            (2, true) => $kernel::<2, true>($($arg),*),
+            (2, false) => $kernel::<2, false>($($arg),*),
+            (4, true) => $kernel::<4, true>($($arg),*),
+            (4, false) => $kernel::<4, false>($($arg),*),
+            (6, true) => $kernel::<6, true>($($arg),*),
+            (6, false) => $kernel::<6, false>($($arg),*),
+            (8, true) => $kernel::<8, true>($($arg),*),
+            (8, false) => $kernel::<8, false>($($arg),*),
+            (12, true) => $kernel::<12, true>($($arg),*),
+            (12, false) => $kernel::<12, false>($($arg),*),
+            (16, true) => $kernel::<16, true>($($arg),*),
+            (16, false) => $kernel::<16, false>($($arg),*),
+            _ => $fallback,
+        }
+    };
+}
+
 /// Samples per block in [`fold`]. Eight independent columns give the CPU
 /// enough independent multiply–adds to hide their latency.
 const BLOCK: usize = 8;
@@ -133,21 +155,13 @@ impl<F: Fn(&[f64]) -> f64> pulp::WithSimd for Blocked<'_, F> {
             fused,
             f,
         } = self;
-        match (n, fused) {
-            (2, true) => blocked_fixed::<2, true>(power, block, steps, f),
-            (2, false) => blocked_fixed::<2, false>(power, block, steps, f),
-            (4, true) => blocked_fixed::<4, true>(power, block, steps, f),
-            (4, false) => blocked_fixed::<4, false>(power, block, steps, f),
-            (6, true) => blocked_fixed::<6, true>(power, block, steps, f),
-            (6, false) => blocked_fixed::<6, false>(power, block, steps, f),
-            (8, true) => blocked_fixed::<8, true>(power, block, steps, f),
-            (8, false) => blocked_fixed::<8, false>(power, block, steps, f),
-            (12, true) => blocked_fixed::<12, true>(power, block, steps, f),
-            (12, false) => blocked_fixed::<12, false>(power, block, steps, f),
-            (16, true) => blocked_fixed::<16, true>(power, block, steps, f),
-            (16, false) => blocked_fixed::<16, false>(power, block, steps, f),
-            _ => blocked_dyn(power, block, n, steps, f),
-        }
+        by_size!(
+            n,
+            fused,
+            blocked_fixed,
+            (power, block, steps, f),
+            blocked_dyn(power, block, n, steps, f)
+        )
     }
 }
 
@@ -299,29 +313,21 @@ impl<H: Fn(f64) -> f64> pulp::WithSimd for Rows<'_, H> {
             fused,
             h,
         } = self;
-        let args = (power, first, steps, entries, h);
-        match (n, fused) {
-            (2, true) => rows_fixed::<2, true, H>(args),
-            (2, false) => rows_fixed::<2, false, H>(args),
-            (4, true) => rows_fixed::<4, true, H>(args),
-            (4, false) => rows_fixed::<4, false, H>(args),
-            (6, true) => rows_fixed::<6, true, H>(args),
-            (6, false) => rows_fixed::<6, false, H>(args),
-            (8, true) => rows_fixed::<8, true, H>(args),
-            (8, false) => rows_fixed::<8, false, H>(args),
-            (12, true) => rows_fixed::<12, true, H>(args),
-            (12, false) => rows_fixed::<12, false, H>(args),
-            (16, true) => rows_fixed::<16, true, H>(args),
-            // fold_entries only dispatches the sizes above.
-            _ => rows_fixed::<16, false, H>(args),
-        }
+        // fold_entries only dispatches the sizes by_size! knows.
+        by_size!(
+            n,
+            fused,
+            rows_fixed,
+            ((power, first, steps, entries, h)),
+            0.0
+        )
     }
 }
 
 /// x[i][c] = state i of sample start + c; next = Φ⁸ x, row by row.
 #[inline(always)]
-fn rows_fixed<const N: usize, const FUSED: bool, H: Fn(f64) -> f64>(
-    (power, first, steps, entries, h): (&[f64], &[f64], usize, usize, &H),
+fn rows_fixed<const N: usize, const FUSED: bool>(
+    (power, first, steps, entries, h): (&[f64], &[f64], usize, usize, &impl Fn(f64) -> f64),
 ) -> f64 {
     // p[i][j] = Φ⁸(i, j), from column-major storage.
     let mut p = [[0.0; N]; N];

@@ -190,13 +190,7 @@ impl StudyResults {
         if rows.len() <= limit {
             rows.sort_by(|a, b| a.locations.cmp(&b.locations));
         } else {
-            rows.sort_by(|a, b| {
-                let (x, y) = (
-                    a.cost.unwrap_or(f64::INFINITY),
-                    b.cost.unwrap_or(f64::INFINITY),
-                );
-                x.total_cmp(&y).then_with(|| a.locations.cmp(&b.locations))
-            });
+            rows.sort_by(|a, b| by_cost(a, b));
             rows.truncate(limit);
         }
         rows
@@ -315,6 +309,15 @@ impl SearchSpaceSize {
             .and_then(|s| u64::try_from(s).ok());
         Self(size)
     }
+}
+
+/// Orders placements by J (infeasible last), ties by location.
+pub fn by_cost(a: &EvaluatedPlacement, b: &EvaluatedPlacement) -> std::cmp::Ordering {
+    let (x, y) = (
+        a.cost.unwrap_or(f64::INFINITY),
+        b.cost.unwrap_or(f64::INFINITY),
+    );
+    x.total_cmp(&y).then_with(|| a.locations.cmp(&b.locations))
 }
 
 /// "3" or "2+5".
