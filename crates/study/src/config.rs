@@ -182,6 +182,12 @@ struct RawConfig {
 
 /// Parses a config from JSON text; the error names the JSON path.
 pub fn parse(text: &str) -> Result<Config, ConfigError> {
+    // Well-formed JSON is first checked for objects where the schema has
+    // them; text that is not JSON gets its error (and path) from the typed
+    // parse below.
+    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text) {
+        require_objects(&value)?;
+    }
     let mut de = serde_json::Deserializer::from_str(text);
     let raw: RawConfig = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = json_path("", &e.path().to_string());
@@ -197,6 +203,47 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
         criterion: raw.criterion,
         search: parse_search(raw.search)?,
     })
+}
+
+/// The places of the schema that hold an object. serde also reads a struct
+/// from an array of its fields in order (`"actuators": [[1, 2, 3], 1]`),
+/// which would make configs depend on field order; they are refused here.
+/// (`search` is checked by `parse_search`, with its own message.)
+const OBJECTS: [&str; 7] = [
+    "",
+    "/plant",
+    "/plant/chain",
+    "/plant/second_order",
+    "/actuators",
+    "/control",
+    "/simulation",
+];
+
+fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {
+    for pointer in OBJECTS {
+        if let Some(v) = value.pointer(pointer) {
+            if !v.is_object() {
+                let path = if pointer.is_empty() {
+                    ".".to_string()
+                } else {
+                    pointer[1..].replace('/', ".")
+                };
+                let kind = match v {
+                    serde_json::Value::Null => "null",
+                    serde_json::Value::Bool(_) => "a boolean",
+                    serde_json::Value::Number(_) => "a number",
+                    serde_json::Value::String(_) => "a string",
+                    serde_json::Value::Array(_) => "an array",
+                    serde_json::Value::Object(_) => "an object",
+                };
+                return Err(ConfigError::new(
+                    path,
+                    format!("must be an object, got {kind}"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The strategies, as `"strategy"` names them.
@@ -554,6 +601,21 @@ mod tests {
             Err(e) => e,
             Ok(c) => c.validate().err().unwrap(),
         }
+    }
+
+    #[test]
+    fn arrays_and_nulls_in_place_of_objects_are_refused() {
+        let e = err_of(|v| v["actuators"] = serde_json::json!([[1, 2, 3], 1]));
+        assert_eq!(e.to_string(), "actuators: must be an object, got an array");
+        let e = err_of(|v| v["plant"] = serde_json::Value::Null);
+        assert_eq!(e.to_string(), "plant: must be an object, got null");
+        let e =
+            err_of(|v| v["plant"]["chain"] = serde_json::json!([[10, 5], [1, 2, 3], [0, 0, 0]]));
+        assert_eq!(e.path, "plant.chain");
+        assert!(parse("{\"plant\": ")
+            .unwrap_err()
+            .message
+            .starts_with("malformed JSON"));
     }
 
     #[test]
