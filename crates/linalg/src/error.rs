@@ -47,11 +47,11 @@ pub enum LinalgError {
         /// The value given.
         value: f64,
     },
-    /// The Padé denominator `q(A)` is numerically singular; the result would be meaningless.
-    #[error("the Padé denominator of expm is singular (reciprocal condition ≈ {rcond:e})")]
+    /// The Padé denominator `q(A)` could not be solved: numerically singular.
+    #[error("the Padé denominator of expm is singular (‖A‖₁ = {norm:e})")]
     PadeSingular {
-        /// An estimate of the reciprocal condition number of the denominator.
-        rcond: f64,
+        /// The 1-norm of the argument.
+        norm: f64,
     },
     /// The eigenvalue iteration did not converge.
     #[error("the eigenvalue iteration did not converge for {what}")]

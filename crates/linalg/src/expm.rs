@@ -264,7 +264,7 @@ fn solve_pq(u: &[f64], v: &[f64], n: usize, a_norm: f64) -> Result<Vec<f64>> {
                 norm: a_norm,
             }
         } else {
-            LinalgError::PadeSingular { rcond: 0.0 }
+            LinalgError::PadeSingular { norm: a_norm }
         });
     }
     Ok(p)
