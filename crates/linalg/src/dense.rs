@@ -8,7 +8,14 @@
 //!
 //! Every matrix is a column-major slice: entry (i, j) of an m×n matrix is
 //! `a[i + j·m]`. Sizes are checked with `debug_assert!` only: these are
-//! internal building blocks whose callers own the shapes.
+//! building blocks for the other quell crates, whose callers own (and have
+//! validated) the shapes.
+//!
+//! # Panics
+//!
+//! Like faer's low-level kernels, these panic (index out of bounds) when a
+//! slice is shorter than the sizes passed say. The typed-error APIs —
+//! [`crate::expm`], [`crate::zoh`], `quell_lqr::dare` — check shapes first.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
