@@ -15,7 +15,7 @@
 //!
 //! Like faer's low-level kernels, these panic (index out of bounds) when a
 //! slice is shorter than the sizes passed say. The typed-error APIs —
-//! [`crate::expm`], [`crate::zoh`], `quell_lqr::dare` — check shapes first.
+//! [`crate::expm()`], [`crate::zoh()`], `quell_lqr::dare` — check shapes first.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};

@@ -1,9 +1,9 @@
 //! Dense linear-algebra helpers that faer 0.24 does not provide.
 //!
-//! * [`expm`]: the matrix exponential by Padé approximation with scaling and
+//! * [`expm()`]: the matrix exponential by Padé approximation with scaling and
 //!   squaring (Higham 2005, with the sharper norm bounds and the overscaling
 //!   guard of Al-Mohy & Higham 2009).
-//! * [`zoh`]: zero-order-hold discretisation through the exponential of the
+//! * [`zoh()`]: zero-order-hold discretisation through the exponential of the
 //!   augmented matrix `[[G, H], [0, 0]]·dt`.
 //! * [`norm`]: induced 1- and ∞-norms, the Frobenius norm, spectral radius,
 //!   symmetry helpers.
