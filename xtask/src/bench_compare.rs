@@ -540,7 +540,7 @@ fn ratio(x: f64) -> String {
     }
 }
 
-/// The table; rows[0] is quell.
+/// The table; `rows[0]` is quell.
 fn table(rows: &[Row], locations: &[usize]) -> String {
     let base = rows.first().map_or(f64::NAN, |r| r.median_ns);
     let mut s = String::from(
@@ -588,7 +588,7 @@ fn relative(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The largest relative difference in J of any row to rows[0].
+/// The largest relative difference in J of any row to `rows[0]`.
 fn largest_difference(rows: &[Row]) -> f64 {
     let Some((base, rest)) = rows.split_first() else {
         return 0.0;
@@ -598,7 +598,7 @@ fn largest_difference(rows: &[Row]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Every disagreement of a row with rows[0] (quell): J beyond the tolerance
+/// Every disagreement of a row with `rows[0]` (quell): J beyond the tolerance
 /// (or not finite), or another best location.
 fn disagreements(rows: &[Row], locations: &[usize]) -> Vec<String> {
     let Some((base, rest)) = rows.split_first() else {
