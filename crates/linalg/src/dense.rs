@@ -18,6 +18,7 @@
 //! [`crate::expm()`], [`crate::zoh()`], `quell_lqr::dare` — check shapes first.
 
 use faer::linalg::matmul::matmul;
+use faer::linalg::solvers::Solve;
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// Up to this many rows the hand-written loops beat faer (measured: at 4×4
@@ -220,6 +221,32 @@ fn lu_solve_impl(lu: &[f64], n: usize, perm: &[usize], b: &mut [f64], nrhs: usiz
             }
         }
     }
+}
+
+/// Solves A X = B in place for each right-hand side block in `rhs` (each
+/// n×k, column-major, overwritten by X), factoring A once: [`lu_in_place`]
+/// up to [`SMALL`] rows, faer's blocked LU above. A is overwritten. Returns
+/// `false` if A is singular or a solution is not finite.
+pub fn solve_in_place(a: &mut [f64], n: usize, rhs: &mut [&mut [f64]]) -> bool {
+    debug_assert_eq!(a.len(), n * n);
+    if n <= SMALL {
+        let mut perm = [0usize; SMALL];
+        let perm = &mut perm[..n];
+        if !lu_in_place(a, n, perm) {
+            return false;
+        }
+        for b in rhs.iter_mut() {
+            let k = b.len() / n.max(1);
+            lu_solve_in_place(a, n, perm, b, k);
+        }
+    } else {
+        let lu = MatRef::from_column_major_slice(a, n, n).partial_piv_lu();
+        for b in rhs.iter_mut() {
+            let k = b.len() / n;
+            lu.solve_in_place(MatMut::from_column_major_slice_mut(b, n, k));
+        }
+    }
+    rhs.iter().all(|b| b.iter().all(|v| v.is_finite()))
 }
 
 /// ‖A‖₁ (largest absolute column sum) of an m×n column-major matrix.

@@ -14,12 +14,9 @@
 //! squaring costs accuracy. ℓ is computed exactly too: ‖|A|ᵖ‖₁ = max(1ᵀ|A|ᵖ)
 //! for the non-negative |A|, in O(p n²).
 
-use faer::linalg::solvers::Solve;
-use faer::{Mat, MatMut, MatRef};
+use faer::{Mat, MatRef};
 
-use crate::dense::{
-    from_col_major, gemm, lu_in_place, lu_solve_in_place, norm_1_slice, to_col_major, Op, SMALL,
-};
+use crate::dense::{from_col_major, gemm, norm_1_slice, solve_in_place, to_col_major, Op};
 use crate::norm::{ensure_finite, ensure_square, norm_1};
 use crate::{LinalgError, Result};
 
@@ -243,19 +240,8 @@ fn pade_low(sq: &Sq, a: &[f64], evens: &[&Vec<f64>], b: &[f64]) -> (Vec<f64>, Ve
 fn solve_pq(u: &[f64], v: &[f64], n: usize, a_norm: f64) -> Result<Vec<f64>> {
     let mut p: Vec<f64> = v.iter().zip(u).map(|(v, u)| v + u).collect();
     let mut q: Vec<f64> = v.iter().zip(u).map(|(v, u)| v - u).collect();
-    let solved = if n <= SMALL {
-        let mut perm = vec![0usize; n];
-        let ok = lu_in_place(&mut q, n, &mut perm);
-        if ok {
-            lu_solve_in_place(&q, n, &perm, &mut p, n);
-        }
-        ok
-    } else {
-        let lu = MatRef::from_column_major_slice(&q, n, n).partial_piv_lu();
-        lu.solve_in_place(MatMut::from_column_major_slice_mut(&mut p, n, n));
-        true
-    };
-    if !solved || !p.iter().all(|v| v.is_finite()) {
+    let solved = solve_in_place(&mut q, n, &mut [&mut p]);
+    if !solved {
         // q(A) is well conditioned for every ‖A‖ the degree selection admits;
         // a failed solve means the input was beyond double range.
         return Err(if a_norm > 700.0 {

@@ -3,11 +3,7 @@
 //! fully unrolled, no allocation, no bounds checks), [`Dyn`] works on
 //! column-major buffers with `quell_linalg::dense` (faer above 8 rows).
 
-use faer::linalg::solvers::Solve;
-use faer::{MatMut, MatRef};
-use quell_linalg::dense::{
-    gemm, lu_in_place, lu_solve_in_place, norm_1_slice, symmetrise_slice, Op, SMALL,
-};
+use quell_linalg::dense::{gemm, norm_1_slice, solve_in_place, symmetrise_slice, Op};
 
 use crate::{DareOptions, LqrError, Result};
 
@@ -190,20 +186,7 @@ impl Kernel for Dyn {
     }
 
     fn solve2(&self, w: &mut Self::M, b1: &mut Self::M, b2: &mut Self::M) -> bool {
-        let n = self.0;
-        if n <= SMALL {
-            let mut perm = vec![0usize; n];
-            if !lu_in_place(w, n, &mut perm) {
-                return false;
-            }
-            lu_solve_in_place(w, n, &perm, b1, n);
-            lu_solve_in_place(w, n, &perm, b2, n);
-        } else {
-            let lu = MatRef::from_column_major_slice(w, n, n).partial_piv_lu();
-            lu.solve_in_place(MatMut::from_column_major_slice_mut(b1, n, n));
-            lu.solve_in_place(MatMut::from_column_major_slice_mut(b2, n, n));
-        }
-        self.finite(b1) && self.finite(b2)
+        solve_in_place(w, self.0, &mut [b1, b2])
     }
 }
 

@@ -17,14 +17,12 @@
 //! Hₖ against rounding). Breakdown (a singular Wₖ, or Hₖ blowing up) means the
 //! stabilising solution does not exist.
 
-use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef, Side};
+use quell_linalg::dense::{
+    from_col_major, gemm, norm_1_slice, solve_in_place, symmetrise_slice, to_col_major, Op,
+};
 
 use crate::doubling::doubling;
-use faer::{Mat, MatMut, MatRef, Side};
-use quell_linalg::dense::{
-    from_col_major, gemm, lu_in_place, lu_solve_in_place, norm_1_slice, symmetrise_slice,
-    to_col_major, Op, SMALL,
-};
 use quell_linalg::{asymmetry, norm_fro, spectral_radius};
 
 use crate::{LqrError, Result};
@@ -183,7 +181,7 @@ pub fn dare_with(
     let (n, m) = (sys.n, sys.m);
     // G₀ = B R⁻¹ Bᵀ
     let mut r_inv_bt = transpose(&sys.b, n, m);
-    if !solve_in_place(&mut sys.r.clone(), m, &mut vec![0; m], &mut r_inv_bt, n) {
+    if !solve_in_place(&mut sys.r.clone(), m, &mut [&mut r_inv_bt]) {
         return Err(LqrError::NotDefinite {
             what: "R",
             kind: "definite",
@@ -241,22 +239,6 @@ fn transpose(x: &[f64], rows: usize, cols: usize) -> Vec<f64> {
     t
 }
 
-/// Solves A X = B in place (A n×n is overwritten by its LU factors, `perm`
-/// has n entries); `false` if A is singular.
-#[inline(always)]
-fn solve_in_place(a: &mut [f64], n: usize, perm: &mut [usize], b: &mut [f64], nrhs: usize) -> bool {
-    if n <= SMALL {
-        if !lu_in_place(a, n, perm) {
-            return false;
-        }
-        lu_solve_in_place(a, n, perm, b, nrhs);
-    } else {
-        let lu = MatRef::from_column_major_slice(a, n, n).partial_piv_lu();
-        lu.solve_in_place(MatMut::from_column_major_slice_mut(b, n, nrhs));
-    }
-    b.iter().all(|v| v.is_finite())
-}
-
 /// The checks every returned P passes; computes K on the way.
 fn certify(
     sys: &Columns,
@@ -311,7 +293,7 @@ fn residual_gain_matrix(sys: &Columns, p: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
     gemm(&mut s, true, &sys.b, Op::T, &pb, Op::N, (m, n, m));
     let mut k = vec![0.0; m * n];
     gemm(&mut k, false, &sys.b, Op::T, &pa, Op::N, (m, n, n));
-    if !solve_in_place(&mut s, m, &mut vec![0; m], &mut k, n) {
+    if !solve_in_place(&mut s, m, &mut [&mut k]) {
         return (f64::NAN, k, Vec::new());
     }
     // Res = Q − P + AᵀPA − (AᵀPB) K
