@@ -252,10 +252,13 @@ fn blocked_dyn(
 /// the first `entries` = m states, e.g. h = |·| over the displacements for
 /// the paper's J. Nothing is stored.
 ///
-/// This is the fastest path: the block of 8 samples is kept as n rows of 8
-/// (state i of samples k … k+7 side by side), so the product by Φ⁸ is
-/// broadcast-from-memory FMAs on full SIMD rows and h is applied to whole
-/// rows. Agrees with [`fold_naive`] to rounding (tested to 1e-12 relative).
+/// This is the fastest path. A block of B = C·L consecutive samples (L SIMD
+/// lanes, C independent chains) is kept as C sets of n SIMD rows: row i of
+/// chain c holds state i of samples k + cL … k + cL + L − 1. The block
+/// advances by x ← Φᴮ x, one broadcast multiply–add per entry of Φᴮ and row,
+/// and h is applied to whole rows. The C chains are independent, so the
+/// multiply–add latency of one row product (n deep) overlaps with the
+/// others'. Agrees with [`fold_naive`] to rounding (tested to 1e-12 relative).
 pub fn fold_entries(
     phi: MatRef<'_, f64>,
     x0: &[f64],
@@ -273,29 +276,29 @@ pub fn fold_entries(
         });
     }
     let sum = |x: &[f64]| x[..entries].iter().map(|&v| h(v)).sum::<f64>();
-    if steps < 4 * BLOCK || n == 0 || !matches!(n, 2 | 4 | 6 | 8 | 12 | 16) {
+    if steps < 4 * MAX_ROW_BLOCK || !matches!(n, 2 | 4 | 6 | 8 | 12 | 16) {
         return fold(phi, x0, steps, sum);
     }
-    let (first, power) = prepare(phi, x0);
     Ok(pulp::Arch::new().dispatch(Rows {
-        power: &power,
-        first: &first,
-        n,
+        phi: &dense(phi),
+        x0,
         steps,
         entries,
-        fused: has_fma(),
         h: &h,
     }))
 }
 
-/// The row-layout blocked loop as a pulp operation.
+/// The largest block [`fold_entries`] uses: 8 lanes × 4 chains.
+const MAX_ROW_BLOCK: usize = 32;
+
+/// The row-layout blocked loop as a pulp operation, compiled for the
+/// instruction set found at run time; the preparation (Φᴮ in double-double)
+/// runs inside it too, so its fused multiply–adds are single instructions.
 struct Rows<'a, H> {
-    power: &'a [f64],
-    first: &'a [f64],
-    n: usize,
+    phi: &'a [f64],
+    x0: &'a [f64],
     steps: usize,
     entries: usize,
-    fused: bool,
     h: &'a H,
 }
 
@@ -303,83 +306,138 @@ impl<H: Fn(f64) -> f64> pulp::WithSimd for Rows<'_, H> {
     type Output = f64;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
-        let Self {
-            power,
-            first,
-            n,
-            steps,
-            entries,
-            fused,
-            h,
-        } = self;
-        // fold_entries only dispatches the sizes by_size! knows.
-        by_size!(
-            n,
-            fused,
-            rows_fixed,
-            ((power, first, steps, entries, h)),
-            0.0
-        )
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> f64 {
+        // Chains per size: enough independent rows to cover the n-deep
+        // multiply–add latency, few enough to stay in the 16/32 registers.
+        match self.x0.len() {
+            2 => rows_simd::<S, 2, 4>(simd, self),
+            4 => rows_simd::<S, 4, 2>(simd, self),
+            6 => rows_simd::<S, 6, 2>(simd, self),
+            8 => rows_simd::<S, 8, 1>(simd, self),
+            12 => rows_simd::<S, 12, 1>(simd, self),
+            16 => rows_simd::<S, 16, 1>(simd, self),
+            // fold_entries dispatches only the sizes above.
+            _ => f64::NAN,
+        }
     }
 }
 
-/// x[i][c] = state i of sample start + c; next = Φ⁸ x, row by row.
+/// The row-layout loop for n = N states and C chains of L = `S::F64_LANES`.
 #[inline(always)]
-fn rows_fixed<const N: usize, const FUSED: bool>(
-    (power, first, steps, entries, h): (&[f64], &[f64], usize, usize, &impl Fn(f64) -> f64),
+fn rows_simd<S: pulp::Simd, const N: usize, const C: usize>(
+    simd: S,
+    Rows {
+        phi,
+        x0,
+        steps,
+        entries,
+        h,
+    }: Rows<'_, impl Fn(f64) -> f64>,
 ) -> f64 {
-    // p[i][j] = Φ⁸(i, j), from column-major storage.
+    let lanes = S::F64_LANES;
+    let block = C * lanes;
+    // x(0) … x(B−1) by plain steps, laid out as rows: first[(c·N + i)·L + l]
+    // = state i of sample c·L + l.
+    let mut first = [0.0; MAX_ROW_BLOCK * 16];
+    let mut x = [0.0; N];
+    x.copy_from_slice(x0);
+    for k in 0..block {
+        let (c, l) = (k / lanes, k % lanes);
+        for (i, &xi) in x.iter().enumerate() {
+            first[(c * N + i) * lanes + l] = xi;
+        }
+        let mut next = [0.0; N];
+        mat_vec(phi, N, &x, &mut next);
+        x = next;
+    }
+    // p[i][j] = Φᴮ(i, j).
+    let power = power_dd::<N>(phi, block.trailing_zeros());
     let mut p = [[0.0; N]; N];
     for (i, row) in p.iter_mut().enumerate() {
         for (j, v) in row.iter_mut().enumerate() {
             *v = power[i + j * N];
         }
     }
-    let mut x = [[0.0; BLOCK]; N];
-    for c in 0..BLOCK {
-        for i in 0..N {
-            x[i][c] = first[i + c * N];
-        }
+
+    let zero = simd.splat_f64s(0.0);
+    let (rows_in, _) = S::as_simd_f64s(&first[..block * N]);
+    let mut x = [[zero; N]; C];
+    for (c, chain) in x.iter_mut().enumerate() {
+        chain.copy_from_slice(&rows_in[c * N..(c + 1) * N]);
     }
-    let mut acc = [0.0; BLOCK];
+    // One accumulator per row: the sums' add chains stay short.
+    let mut acc = [zero; N];
     let mut start = 0;
-    while start + BLOCK <= steps {
-        for row in &x[..entries] {
-            for c in 0..BLOCK {
-                acc[c] += h(row[c]);
-            }
-        }
-        let mut next = [[0.0; BLOCK]; N];
-        for i in 0..N {
-            for j in 0..N {
-                let pij = p[i][j];
-                for c in 0..BLOCK {
-                    next[i][c] = if FUSED {
-                        pij.mul_add(x[j][c], next[i][c])
-                    } else {
-                        next[i][c] + pij * x[j][c]
-                    };
+    while start + block <= steps {
+        for chain in &x {
+            for i in 0..N {
+                if i < entries {
+                    acc[i] = simd.add_f64s(acc[i], mapped::<S>(chain[i], h));
                 }
             }
         }
+        let mut next = [[zero; N]; C];
+        for (out, chain) in next.iter_mut().zip(&x) {
+            for (o, p_row) in out.iter_mut().zip(&p) {
+                let mut s = simd.mul_f64s(simd.splat_f64s(p_row[0]), chain[0]);
+                for j in 1..N {
+                    s = simd.mul_add_e_f64s(simd.splat_f64s(p_row[j]), chain[j], s);
+                }
+                *o = s;
+            }
+        }
         x = next;
-        start += BLOCK;
+        start += block;
     }
-    for row in &x[..entries] {
-        for c in 0..steps - start {
-            acc[c] += h(row[c]);
+    let mut total: f64 = acc[..entries]
+        .iter()
+        .map(|&a| simd.reduce_sum_f64s(a))
+        .sum();
+    // The last, partial block: samples start … steps − 1.
+    for (c, chain) in x.iter().enumerate() {
+        for row in &chain[..entries] {
+            let row: &[f64] = pulp::bytemuck::cast_slice(std::slice::from_ref(row));
+            for (l, &v) in row.iter().enumerate() {
+                if start + c * lanes + l < steps {
+                    total += h(v);
+                }
+            }
         }
     }
-    acc.iter().sum()
+    total
 }
 
-/// The first block x(0) … x(7) (column j = x(j), by plain steps) and Φ⁸.
+/// h(x), lane by lane.
+#[inline(always)]
+fn mapped<S: pulp::Simd>(mut x: S::f64s, h: &impl Fn(f64) -> f64) -> S::f64s {
+    let lanes: &mut [f64] = pulp::bytemuck::cast_slice_mut(std::slice::from_mut(&mut x));
+    for v in lanes {
+        *v = h(*v);
+    }
+    x
+}
+
+/// Φ^(2^squarings) for a column-major N×N Φ, rounded once from double-double.
 ///
-/// Φ⁸ is applied N/8 times, so its rounding error accumulates: it is
-/// computed in double-double arithmetic (three squarings with error-free
-/// products and sums) and rounded once, which keeps the blocked fold as
-/// accurate as the naive loop even for non-normal Φ.
+/// The power is applied N/B times, so its rounding error accumulates: it is
+/// computed in double-double arithmetic (squarings with error-free products
+/// and sums) and rounded once, which keeps the blocked folds as accurate as
+/// the naive loop even for non-normal Φ.
+#[inline(always)]
+fn power_dd<const N: usize>(phi: &[f64], squarings: u32) -> [f64; 256] {
+    let mut hi = [0.0; 256];
+    hi[..N * N].copy_from_slice(phi);
+    let mut lo = [0.0; 256];
+    for _ in 0..squarings {
+        let (mut h2, mut l2) = ([0.0; 256], [0.0; 256]);
+        dd_square(&hi, &lo, &mut h2, &mut l2, N);
+        (hi, lo) = (h2, l2);
+    }
+    hi
+}
+
+/// The first block x(0) … x(7) (column j = x(j), by plain steps) and Φ⁸,
+/// for [`fold`] at any n (see [`power_dd`] for why Φ⁸ is double-double).
 fn prepare(phi: MatRef<'_, f64>, x0: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = x0.len();
     let a = dense(phi);
@@ -391,16 +449,18 @@ fn prepare(phi: MatRef<'_, f64>, x0: &[f64]) -> (Vec<f64>, Vec<f64>) {
     }
     let mut hi = a;
     let mut lo = vec![0.0; n * n];
-    for _ in 0..3 {
-        (hi, lo) = dd_square(&hi, &lo, n);
+    let (mut h2, mut l2) = (vec![0.0; n * n], vec![0.0; n * n]);
+    for _ in 0..BLOCK.trailing_zeros() {
+        dd_square(&hi, &lo, &mut h2, &mut l2, n);
+        std::mem::swap(&mut hi, &mut h2);
+        std::mem::swap(&mut lo, &mut l2);
     }
     (block, hi)
 }
 
-/// (hi + lo)² for column-major n×n double-double matrices.
-fn dd_square(hi: &[f64], lo: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut out_hi = vec![0.0; n * n];
-    let mut out_lo = vec![0.0; n * n];
+/// (out_hi + out_lo) = (hi + lo)² for column-major n×n double-double matrices.
+#[inline(always)]
+fn dd_square(hi: &[f64], lo: &[f64], out_hi: &mut [f64], out_lo: &mut [f64], n: usize) {
     for j in 0..n {
         for i in 0..n {
             let (mut s, mut e) = (0.0, 0.0);
@@ -419,7 +479,6 @@ fn dd_square(hi: &[f64], lo: &[f64], n: usize) -> (Vec<f64>, Vec<f64>) {
             out_lo[i + j * n] = r;
         }
     }
-    (out_hi, out_lo)
 }
 
 /// Knuth's TwoSum: a + b = s + e exactly.
@@ -508,7 +567,7 @@ mod tests {
             });
             let x0: Vec<f64> = (0..n).map(|i| 1.0 - 0.1 * i as f64).collect();
             let f = |x: &[f64]| x[..n / 2].iter().map(|v| v.abs()).sum::<f64>();
-            for steps in [32, 37, 10_000] {
+            for steps in [32, 37, 128, 161, 1003, 10_000] {
                 let a = fold(phi.as_ref(), &x0, steps, f).unwrap();
                 let b = fold_naive(phi.as_ref(), &x0, steps, f).unwrap();
                 let c = fold_entries(phi.as_ref(), &x0, steps, n / 2, f64::abs).unwrap();

@@ -298,14 +298,15 @@ fn naive_loop_matches_double_double_reference() {
     );
 }
 
-/// Around the block boundaries (steps = 0 … 80): every partial block.
+/// Around the block boundaries (steps = 0 … 200): every partial block of
+/// `fold` (8 samples) and of `fold_entries` (up to 32 samples, from 128 on).
 #[test]
 fn fold_agrees_with_naive_at_every_short_horizon() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for n in [1, 2, 3, 4, 5, 8, 12, 16, 17] {
         let phi = stable(&mut rng, Kind::LightlyDamped, n);
         let x = vector(&mut rng, n);
-        for steps in 0..=80 {
+        for steps in 0..=200 {
             let a = fold(phi.as_ref(), &x, steps, sum_abs).unwrap();
             let b = fold_naive(phi.as_ref(), &x, steps, sum_abs).unwrap();
             assert!(
