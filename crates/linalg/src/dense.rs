@@ -249,6 +249,57 @@ pub fn solve_in_place(a: &mut [f64], n: usize, rhs: &mut [&mut [f64]]) -> bool {
     rhs.iter().all(|b| b.iter().all(|v| v.is_finite()))
 }
 
+/// Cholesky factorisation A = L Lᵀ in place (L in the lower triangle; the
+/// strict upper triangle is left as it was), for a symmetric n×n A whose
+/// lower triangle is read. Hand loops up to [`SMALL`] rows, faer's blocked
+/// factorisation above. Returns `false` unless A is positive definite to
+/// working precision (a pivot ≤ 0 or not finite).
+pub fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+    debug_assert_eq!(a.len(), n * n);
+    if n > SMALL {
+        let Ok(llt) = MatRef::from_column_major_slice(a, n, n).llt(faer::Side::Lower) else {
+            return false;
+        };
+        let l = llt.L();
+        for j in 0..n {
+            for i in j..n {
+                a[i + j * n] = l[(i, j)];
+            }
+        }
+        return true;
+    }
+    // Left-looking: column j from the columns before it.
+    for j in 0..n {
+        let mut d = a[j + j * n];
+        for k in 0..j {
+            d -= a[j + k * n] * a[j + k * n];
+        }
+        if !(d.is_finite() && d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j + j * n] = d;
+        for i in j + 1..n {
+            let mut s = a[i + j * n];
+            for k in 0..j {
+                s -= a[i + k * n] * a[j + k * n];
+            }
+            a[i + j * n] = s / d;
+        }
+    }
+    true
+}
+
+/// ‖A‖_F of a matrix stored as a slice (any layout), scaled against overflow.
+pub fn norm_fro_slice(a: &[f64]) -> f64 {
+    let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if scale == 0.0 || !scale.is_finite() {
+        return scale;
+    }
+    let inv = 1.0 / scale;
+    scale * a.iter().map(|v| (v * inv) * (v * inv)).sum::<f64>().sqrt()
+}
+
 /// ‖A‖₁ (largest absolute column sum) of an m×n column-major matrix.
 #[inline(always)]
 pub fn norm_1_slice(a: &[f64], m: usize) -> f64 {

@@ -7,6 +7,9 @@
 //!   augmented matrix `[[G, H], [0, 0]]·dt`.
 //! * [`norm`]: induced 1- and ∞-norms, the Frobenius norm, spectral radius,
 //!   symmetry helpers.
+//! * [`eigen`]: eigenvalues of small dense real matrices in place, without
+//!   allocation (balancing, Householder–Hessenberg, Francis double-shift QR
+//!   as in LAPACK `dlahqr`); the spectral radius uses it up to 16×16.
 //!
 //! * [`dense`]: allocation-free column-major kernels (gemm, LU) that pick
 //!   their path by size, for the hot iterations of the other crates.
@@ -15,6 +18,7 @@
 //! a typed [`LinalgError`]; none panics on input.
 
 pub mod dense;
+pub mod eigen;
 mod error;
 pub mod expm;
 pub mod norm;

@@ -19,7 +19,8 @@
 
 use faer::{Mat, MatRef, Side};
 use quell_linalg::dense::{
-    from_col_major, gemm, norm_1_slice, solve_in_place, symmetrise_slice, to_col_major, Op,
+    cholesky_in_place, from_col_major, gemm, norm_1_slice, norm_fro_slice, solve_in_place,
+    symmetrise_slice, to_col_major, Op,
 };
 
 use crate::doubling::doubling;
@@ -255,12 +256,15 @@ fn certify(
         });
     }
     let (n, m) = (sys.n, sys.m);
-    let p = from_col_major(&p, n, n);
     // P ⪰ −τI to rounding, τ = 10³·n·ε·‖P‖_F: P + τI must admit a Cholesky
     // factor. Cheaper than eigenvalues; those are computed only to report a failure.
-    let tau = 1e3 * f64::EPSILON * n as f64 * norm_fro(p.as_ref());
-    let shifted = Mat::from_fn(n, n, |i, j| p[(i, j)] + if i == j { tau } else { 0.0 });
-    if shifted.llt(Side::Lower).is_err() {
+    let tau = 1e3 * f64::EPSILON * n as f64 * norm_fro_slice(&p);
+    let mut shifted = p.clone();
+    for i in 0..n {
+        shifted[i + i * n] += tau;
+    }
+    let p = from_col_major(&p, n, n);
+    if !cholesky_in_place(&mut shifted, n) {
         let min_eig = min_eigenvalue("P", p.as_ref())?;
         if min_eig < -tau {
             return Err(LqrError::NotStabilising {
@@ -303,8 +307,11 @@ fn residual_gain_matrix(sys: &Columns, p: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
     gemm(&mut at_pb, false, &sys.a, Op::T, &pb, Op::N, (n, n, m));
     let neg: Vec<f64> = at_pb.iter().map(|v| -v).collect();
     gemm(&mut res, true, &neg, Op::N, &k, Op::N, (n, m, n));
-    let fro = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
-    (fro(&res) / fro(p).max(f64::MIN_POSITIVE), k, res)
+    (
+        norm_fro_slice(&res) / norm_fro_slice(p).max(f64::MIN_POSITIVE),
+        k,
+        res,
+    )
 }
 
 /// Residuals above this get Newton refinement.
@@ -407,7 +414,21 @@ pub fn dlqr_with(
     options: &DareOptions,
 ) -> Result<Dlqr> {
     let sol = dare_with(a, b, weights, options)?;
-    let closed_loop = a - b * &sol.k;
+    // A − BK on column-major buffers (faer's operators allocate and dispatch
+    // more than the 4×4 arithmetic costs).
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut phi = to_col_major(a);
+    let neg_b: Vec<f64> = to_col_major(b).iter().map(|v| -v).collect();
+    gemm(
+        &mut phi,
+        true,
+        &neg_b,
+        Op::N,
+        &to_col_major(sol.k.as_ref()),
+        Op::N,
+        (n, m, n),
+    );
+    let closed_loop = from_col_major(&phi, n, n);
     let rho = spectral_radius("A − BK", closed_loop.as_ref())?;
     if rho.is_nan() || rho >= 1.0 - options.stability_margin {
         return Err(LqrError::Unstable {

@@ -223,6 +223,8 @@ struct Check {
     rho: f64,
     /// ‖K − K_ours‖_F over its rounding-error scale (see `check`), in units of 1.
     gain_mismatch: f64,
+    /// See [`rho_sensitivity`].
+    rho_sensitivity: f64,
 }
 
 fn check(p: &Problem, sol_p: MatRef<'_, f64>, k: MatRef<'_, f64>) -> Check {
@@ -242,12 +244,7 @@ fn check(p: &Problem, sol_p: MatRef<'_, f64>, k: MatRef<'_, f64>) -> Check {
         .fold(f64::INFINITY, f64::min);
     let asym = fro((sol_p - sol_p.transpose()).as_ref()) / p_norm;
     let cl = a - b * k;
-    let rho = cl
-        .eigenvalues()
-        .unwrap()
-        .iter()
-        .map(|z| z.re.hypot(z.im))
-        .fold(0.0, f64::max);
+    let rho = faer_rho(cl.as_ref());
     let s_eig = s.self_adjoint_eigenvalues(Side::Lower).unwrap();
     let s_min = s_eig.iter().copied().fold(f64::INFINITY, f64::min);
     let s_cond = s_eig.iter().copied().fold(0.0, f64::max) / s_min;
@@ -261,7 +258,32 @@ fn check(p: &Problem, sol_p: MatRef<'_, f64>, k: MatRef<'_, f64>) -> Check {
         asymmetry: asym,
         rho,
         gain_mismatch,
+        rho_sensitivity: rho_sensitivity(cl.as_ref(), rho),
     }
+}
+
+fn faer_rho(m: MatRef<'_, f64>) -> f64 {
+    m.eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|z| z.re.hypot(z.im))
+        .fold(0.0, f64::max)
+}
+
+/// How far ρ moves under perturbations of rounding size, ‖E‖_F = ε‖M‖_F
+/// (the backward error of any stable eigen solver): the scale on which two
+/// correct solvers may disagree. Near-defective closed loops move by
+/// ~√(ε‖M‖), well-conditioned ones by ~ε‖M‖.
+fn rho_sensitivity(m: MatRef<'_, f64>, rho: f64) -> f64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let n = m.nrows();
+    (0..4)
+        .map(|_| {
+            let e = uniform(&mut rng, n, n);
+            let scale = f64::EPSILON * fro(m) / fro(e.as_ref());
+            (faer_rho((m + e * scale).as_ref()) - rho).abs()
+        })
+        .fold(0.0, f64::max)
 }
 
 fn assert_certified(p: &Problem) -> Check {
@@ -290,8 +312,17 @@ fn assert_certified(p: &Problem) -> Check {
         c.gain_mismatch <= 64.0 * n * f64::EPSILON,
         "K ≠ (R + BᵀPB)⁻¹BᵀPA: {c:?}"
     );
-    // The returned certificate fields agree with ours (to rounding).
-    assert!((sol.spectral_radius - c.rho).abs() <= 1e-12, "{c:?}");
+    // The returned ρ agrees with faer's to rounding, measured on the scale
+    // on which ρ of this closed loop moves under rounding-size perturbations
+    // (both solvers are backward stable; some of these closed loops are
+    // near-defective, where ρ moves by ~1e-8 and a fixed 1e-12 would only
+    // hold by luck).
+    assert!(
+        (sol.spectral_radius - c.rho).abs() <= 1e-13 + 100.0 * c.rho_sensitivity,
+        "ρ {} vs {}: {c:?}",
+        sol.spectral_radius,
+        c.rho
+    );
     c
 }
 
