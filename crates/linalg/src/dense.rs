@@ -125,6 +125,24 @@ fn gemm_small(
     }
 }
 
+/// Whether `f64::mul_add` compiles to one instruction on this CPU (inside
+/// code compiled for its instruction set, e.g. under pulp's dispatch). Where
+/// it does not, `mul_add` is a slow library call and the kernels that pick a
+/// path by this use a plain multiply and add.
+#[cfg(target_arch = "x86_64")]
+pub fn has_fma() -> bool {
+    std::arch::is_x86_feature_detected!("fma")
+}
+
+/// Whether `f64::mul_add` compiles to one instruction on this CPU (inside
+/// code compiled for its instruction set, e.g. under pulp's dispatch). Where
+/// it does not, `mul_add` is a slow library call and the kernels that pick a
+/// path by this use a plain multiply and add.
+#[cfg(not(target_arch = "x86_64"))]
+pub fn has_fma() -> bool {
+    false
+}
+
 /// LU factorisation with partial pivoting, in place: on return `a` holds L
 /// (unit lower, below the diagonal) and U, and `perm[i]` is the row swapped
 /// with row i at step i. Returns `false` if a pivot is exactly zero or not
@@ -411,5 +429,51 @@ mod tests {
         }
         let mut singular = vec![1.0, 2.0, 2.0, 4.0];
         assert!(!lu_in_place(&mut singular, 2, &mut [0, 0]));
+    }
+
+    #[test]
+    fn cholesky_reconstructs_spd_and_rejects_indefinite() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        // Both paths: hand loops to SMALL rows, faer above.
+        for n in [1usize, 2, 3, 4, 7, 8, 9, 16, 33] {
+            // A = MᵀM + n·I: symmetric positive definite, well conditioned.
+            let m = random(&mut rng, n, n);
+            let mut a = vec![0.0; n * n];
+            gemm(&mut a, false, &m, Op::T, &m, Op::N, (n, n, n));
+            for i in 0..n {
+                a[i + i * n] += n as f64;
+            }
+            let mut l = a.clone();
+            assert!(cholesky_in_place(&mut l, n), "n = {n}");
+            for j in 0..n {
+                for i in 0..j {
+                    l[i + j * n] = 0.0;
+                }
+            }
+            let mut llt = vec![0.0; n * n];
+            gemm(&mut llt, false, &l, Op::N, &l, Op::T, (n, n, n));
+            let err: f64 = llt.iter().zip(&a).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            let scale = norm_fro_slice(&a);
+            assert!(err <= 10.0 * n as f64 * f64::EPSILON * scale, "n = {n}: {err:e}");
+            // A − 2λ_max·e₁e₁ᵀ is indefinite.
+            let mut bad = a.clone();
+            bad[0] -= 2.0 * scale;
+            assert!(!cholesky_in_place(&mut bad, n), "n = {n}");
+        }
+        assert!(!cholesky_in_place(&mut [f64::NAN], 1));
+        assert!(!cholesky_in_place(&mut [0.0], 1));
+    }
+
+    #[test]
+    fn frobenius_norm_is_scaled_against_overflow() {
+        let a = [3.0, -4.0, 0.0, 12.0];
+        assert!((norm_fro_slice(&a) - 13.0).abs() <= 4.0 * f64::EPSILON * 13.0);
+        let huge = [3e300, 4e300];
+        assert!((norm_fro_slice(&huge) / 5e300 - 1.0).abs() <= 4.0 * f64::EPSILON);
+        let tiny = [3e-300, 4e-300];
+        assert!((norm_fro_slice(&tiny) / 5e-300 - 1.0).abs() <= 4.0 * f64::EPSILON);
+        assert_eq!(norm_fro_slice(&[]), 0.0);
+        assert!(norm_fro_slice(&[1.0, f64::INFINITY]).is_infinite());
+        assert!(norm_fro_slice(&[1.0, f64::NAN]).is_nan());
     }
 }

@@ -1,9 +1,10 @@
 //! The SDA loop, written once over a [`Kernel`] with two implementations:
 //! [`Fixed`] keeps n×n matrices in stack arrays of a compile-time size (n ≤ 8:
-//! fully unrolled, no allocation, no bounds checks), [`Dyn`] works on
+//! fully unrolled, no allocation, no bounds checks, fused multiply–adds where
+//! the CPU has them), [`Dyn`] works on
 //! column-major buffers with `quell_linalg::dense` (faer above 8 rows).
 
-use quell_linalg::dense::{gemm, norm_1_slice, solve_in_place, symmetrise_slice, Op};
+use quell_linalg::dense::{gemm, has_fma, norm_1_slice, solve_in_place, symmetrise_slice, Op};
 
 use crate::{DareOptions, LqrError, Result};
 
@@ -25,9 +26,9 @@ trait Kernel {
 }
 
 /// Stack matrices of compile-time size N, column-major: `m[j][i]` is (i, j).
-struct Fixed<const N: usize>;
+struct Fixed<const N: usize, const FUSED: bool>;
 
-impl<const N: usize> Kernel for Fixed<N> {
+impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
     type M = [[f64; N]; N];
 
     #[inline(always)]
@@ -52,7 +53,7 @@ impl<const N: usize> Kernel for Fixed<N> {
                 let bpj = if tb == Op::N { b[j][p] } else { b[p][j] };
                 for i in 0..N {
                     let aip = if ta == Op::N { a[p][i] } else { a[i][p] };
-                    out[j][i] += aip * bpj;
+                    out[j][i] = mul_add::<FUSED>(aip, bpj, out[j][i]);
                 }
             }
         }
@@ -100,7 +101,12 @@ impl<const N: usize> Kernel for Fixed<N> {
 
     #[inline(always)]
     fn solve2(&self, w: &mut Self::M, b1: &mut Self::M, b2: &mut Self::M) -> bool {
-        // LU with partial pivoting, the row swaps applied to both right-hand sides.
+        // LU with partial pivoting of W alone; `order[i]` is the original row
+        // now at position i. The pivot indices are only known at run time,
+        // so the right-hand sides are permuted once afterwards instead of
+        // swapped at every step: the substitutions below then use only
+        // compile-time indices and stay in registers.
+        let mut order: [usize; N] = std::array::from_fn(|i| i);
         for k in 0..N {
             let mut p = k;
             for i in k + 1..N {
@@ -113,32 +119,72 @@ impl<const N: usize> Kernel for Fixed<N> {
                 return false;
             }
             if p != k {
-                for col in w.iter_mut().chain(b1.iter_mut()).chain(b2.iter_mut()) {
+                for col in w.iter_mut() {
                     col.swap(k, p);
                 }
+                order.swap(k, p);
             }
             let inv = 1.0 / pivot;
             for i in k + 1..N {
                 let l = w[k][i] * inv;
                 w[k][i] = l;
                 for j in k + 1..N {
-                    w[j][i] -= l * w[j][k];
-                }
-                for col in b1.iter_mut().chain(b2.iter_mut()) {
-                    col[i] -= l * col[k];
+                    w[j][i] = mul_add::<FUSED>(-l, w[j][k], w[j][i]);
                 }
             }
         }
-        for col in b1.iter_mut().chain(b2.iter_mut()) {
-            for k in (0..N).rev() {
-                let mut x = col[k];
-                for j in k + 1..N {
-                    x -= w[j][k] * col[j];
+        // Row-major copies of P·B: the row operations of the substitutions
+        // are then SIMD operations across the 2N right-hand sides.
+        let mut x1 = [[0.0; N]; N];
+        let mut x2 = [[0.0; N]; N];
+        for (i, &r) in order.iter().enumerate() {
+            for c in 0..N {
+                x1[i][c] = b1[c][r];
+                x2[i][c] = b2[c][r];
+            }
+        }
+        // L Y = P B (unit lower).
+        for k in 0..N {
+            for i in k + 1..N {
+                let l = w[k][i];
+                for c in 0..N {
+                    x1[i][c] = mul_add::<FUSED>(-l, x1[k][c], x1[i][c]);
+                    x2[i][c] = mul_add::<FUSED>(-l, x2[k][c], x2[i][c]);
                 }
-                col[k] = x / w[k][k];
+            }
+        }
+        // U X = Y, one reciprocal per pivot (N divisions instead of 2N²).
+        for k in (0..N).rev() {
+            for j in k + 1..N {
+                let u = w[j][k];
+                for c in 0..N {
+                    x1[k][c] = mul_add::<FUSED>(-u, x1[j][c], x1[k][c]);
+                    x2[k][c] = mul_add::<FUSED>(-u, x2[j][c], x2[k][c]);
+                }
+            }
+            let inv = 1.0 / w[k][k];
+            for c in 0..N {
+                x1[k][c] *= inv;
+                x2[k][c] *= inv;
+            }
+        }
+        for c in 0..N {
+            for i in 0..N {
+                b1[c][i] = x1[i][c];
+                b2[c][i] = x2[i][c];
             }
         }
         true
+    }
+}
+
+/// a·b + c, fused (one rounding, one instruction) when the CPU has FMA.
+#[inline(always)]
+fn mul_add<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FUSED {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
     }
 }
 
@@ -230,11 +276,15 @@ impl pulp::WithSimd for Sda<'_> {
             n,
             options,
         } = self;
-        match n {
-            2 => run(&Fixed::<2>, a, g, h, options),
-            4 => run(&Fixed::<4>, a, g, h, options),
-            6 => run(&Fixed::<6>, a, g, h, options),
-            8 => run(&Fixed::<8>, a, g, h, options),
+        match (n, has_fma()) {
+            (2, true) => run(&Fixed::<2, true>, a, g, h, options),
+            (2, false) => run(&Fixed::<2, false>, a, g, h, options),
+            (4, true) => run(&Fixed::<4, true>, a, g, h, options),
+            (4, false) => run(&Fixed::<4, false>, a, g, h, options),
+            (6, true) => run(&Fixed::<6, true>, a, g, h, options),
+            (6, false) => run(&Fixed::<6, false>, a, g, h, options),
+            (8, true) => run(&Fixed::<8, true>, a, g, h, options),
+            (8, false) => run(&Fixed::<8, false>, a, g, h, options),
             _ => run(&Dyn(n), a, g, h, options),
         }
     }

@@ -1,7 +1,7 @@
 //! The folding hot path.
 
 use faer::MatRef;
-use quell_linalg::dense::{gemm, Op};
+use quell_linalg::dense::{gemm, has_fma, Op};
 
 use crate::{Result, SimError};
 
@@ -163,18 +163,6 @@ impl<F: Fn(&[f64]) -> f64> pulp::WithSimd for Blocked<'_, F> {
             blocked_dyn(power, block, n, steps, f)
         )
     }
-}
-
-/// Whether `f64::mul_add` compiles to one instruction here (else it is a
-/// slow library call and plain multiply–add is used).
-#[cfg(target_arch = "x86_64")]
-fn has_fma() -> bool {
-    std::arch::is_x86_feature_detected!("fma")
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-fn has_fma() -> bool {
-    false
 }
 
 /// The blocked loop for a compile-time size N: the block lives in registers.
@@ -459,29 +447,39 @@ fn prepare(phi: MatRef<'_, f64>, x0: &[f64]) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// (out_hi + out_lo) = (hi + lo)² for column-major n×n double-double matrices.
+///
+/// Column j of the product accumulates over p = 0 … n−1 for all rows i at
+/// once (the inner loop runs down contiguous columns), so the n TwoSum
+/// chains of a column are independent and vectorise instead of waiting on
+/// each other.
 #[inline(always)]
 fn dd_square(hi: &[f64], lo: &[f64], out_hi: &mut [f64], out_lo: &mut [f64], n: usize) {
     for j in 0..n {
-        for i in 0..n {
-            let (mut s, mut e) = (0.0, 0.0);
-            for p in 0..n {
-                let (a_hi, a_lo) = (hi[i + p * n], lo[i + p * n]);
-                let (b_hi, b_lo) = (hi[p + j * n], lo[p + j * n]);
+        let s = &mut out_hi[j * n..(j + 1) * n];
+        let e = &mut out_lo[j * n..(j + 1) * n];
+        s.fill(0.0);
+        e.fill(0.0);
+        for p in 0..n {
+            let (b_hi, b_lo) = (hi[p + j * n], lo[p + j * n]);
+            let a_hi = &hi[p * n..(p + 1) * n];
+            let a_lo = &lo[p * n..(p + 1) * n];
+            for i in 0..n {
                 // Error-free a_hi·b_hi = x + y, then the cross terms in the tail.
-                let x = a_hi * b_hi;
-                let y = a_hi.mul_add(b_hi, -x);
-                let (t, r) = two_sum(s, x);
-                s = t;
-                e += r + y + a_hi * b_lo + a_lo * b_hi;
+                let x = a_hi[i] * b_hi;
+                let y = a_hi[i].mul_add(b_hi, -x);
+                let (t, r) = two_sum(s[i], x);
+                s[i] = t;
+                e[i] += r + y + a_hi[i] * b_lo + a_lo[i] * b_hi;
             }
-            let (t, r) = two_sum(s, e);
-            out_hi[i + j * n] = t;
-            out_lo[i + j * n] = r;
+        }
+        for i in 0..n {
+            (s[i], e[i]) = two_sum(s[i], e[i]);
         }
     }
 }
 
 /// Knuth's TwoSum: a + b = s + e exactly.
+#[inline(always)]
 fn two_sum(a: f64, b: f64) -> (f64, f64) {
     let s = a + b;
     let bb = s - a;
