@@ -452,9 +452,16 @@ mod tests {
             }
             let mut llt = vec![0.0; n * n];
             gemm(&mut llt, false, &l, Op::N, &l, Op::T, (n, n, n));
-            let err: f64 = llt.iter().zip(&a).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            let err: f64 = llt
+                .iter()
+                .zip(&a)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
             let scale = norm_fro_slice(&a);
-            assert!(err <= 10.0 * n as f64 * f64::EPSILON * scale, "n = {n}: {err:e}");
+            assert!(
+                err <= 10.0 * n as f64 * f64::EPSILON * scale,
+                "n = {n}: {err:e}"
+            );
             // A − 2λ_max·e₁e₁ᵀ is indefinite.
             let mut bad = a.clone();
             bad[0] -= 2.0 * scale;

@@ -350,3 +350,70 @@ fn run<K: Kernel>(
         change,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every kernel (stack arrays with and without FMA, buffers) gives the
+    /// same P to rounding, whichever the CPU running the tests would pick.
+    #[test]
+    fn every_kernel_agrees() {
+        for n in [2usize, 4, 6, 8] {
+            // A lightly damped rotation per 2×2 block, one input on the first state.
+            let mut a = vec![0.0; n * n];
+            for b in 0..n / 2 {
+                let (s, c) = (0.05 * (1 + b) as f64).sin_cos();
+                let (i, r) = (2 * b, 0.999);
+                a[i + i * n] = r * c;
+                a[i + 1 + (i + 1) * n] = r * c;
+                a[i + (i + 1) * n] = -r * s;
+                a[i + 1 + i * n] = r * s;
+                if i + 2 < n {
+                    a[i + (i + 2) * n] = 0.01;
+                }
+            }
+            // G = b bᵀ / r with b = (0, …, 0, 1): R = 0.01; H = Q = I.
+            let mut g = vec![0.0; n * n];
+            g[n * n - 1] = 100.0;
+            let mut h = vec![0.0; n * n];
+            for i in 0..n {
+                h[i + i * n] = 1.0;
+            }
+            let o = DareOptions::default();
+            let (p_dyn, _) = run(&Dyn(n), &a, &g, &h, &o).unwrap();
+            let results = match n {
+                2 => [
+                    run(&Fixed::<2, true>, &a, &g, &h, &o),
+                    run(&Fixed::<2, false>, &a, &g, &h, &o),
+                ],
+                4 => [
+                    run(&Fixed::<4, true>, &a, &g, &h, &o),
+                    run(&Fixed::<4, false>, &a, &g, &h, &o),
+                ],
+                6 => [
+                    run(&Fixed::<6, true>, &a, &g, &h, &o),
+                    run(&Fixed::<6, false>, &a, &g, &h, &o),
+                ],
+                _ => [
+                    run(&Fixed::<8, true>, &a, &g, &h, &o),
+                    run(&Fixed::<8, false>, &a, &g, &h, &o),
+                ],
+            };
+            let norm = p_dyn.iter().map(|v| v * v).sum::<f64>().sqrt();
+            for (fused, r) in [true, false].into_iter().zip(results) {
+                let (p, _) = r.unwrap();
+                let diff = p
+                    .iter()
+                    .zip(&p_dyn)
+                    .map(|(x, y)| (x - y).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(
+                    diff <= 1e-11 * norm,
+                    "n = {n}, fused = {fused}: {diff:e} vs ‖P‖ {norm:e}"
+                );
+            }
+        }
+    }
+}

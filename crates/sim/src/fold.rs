@@ -581,6 +581,60 @@ mod tests {
         }
     }
 
+    /// The row kernel on every instruction set this CPU can run, not only
+    /// the one `Arch::new()` picks: the scalar fallback (1 lane), AVX2 (4)
+    /// and AVX-512 (8) have different block sizes and tails.
+    #[test]
+    fn row_kernel_agrees_with_naive_on_every_instruction_set() {
+        for n in [2usize, 4, 6, 8, 12, 16] {
+            let phi = faer::Mat::from_fn(n, n, |i, j| {
+                let (s, c) = (0.02 * (1 + i / 2) as f64).sin_cos();
+                let r = 0.999;
+                match (i / 2 == j / 2, i % 2, j % 2) {
+                    (true, 0, 0) | (true, 1, 1) => r * c,
+                    (true, 0, 1) => -r * s,
+                    (true, 1, 0) => r * s,
+                    _ if j == i + 2 => 2e-3,
+                    _ => 0.0,
+                }
+            });
+            let x0: Vec<f64> = (0..n).map(|i| 0.5 - 0.07 * i as f64).collect();
+            let a = dense(phi.as_ref());
+            for steps in [128, 129, 1000, 4099] {
+                for entries in [1, n / 2, n] {
+                    let want = fold_naive(phi.as_ref(), &x0, steps, |x: &[f64]| {
+                        x[..entries].iter().map(|v| v.abs()).sum()
+                    })
+                    .unwrap();
+                    let op = || Rows {
+                        phi: &a,
+                        x0: &x0,
+                        steps,
+                        entries,
+                        h: &f64::abs,
+                    };
+                    let mut got =
+                        vec![("scalar", pulp::Simd::vectorize(pulp::Scalar::new(), op()))];
+                    #[cfg(target_arch = "x86_64")]
+                    {
+                        if let Some(v3) = pulp::x86::V3::try_new() {
+                            got.push(("avx2", pulp::Simd::vectorize(v3, op())));
+                        }
+                        if let Some(v4) = pulp::x86::V4::try_new() {
+                            got.push(("avx512", pulp::Simd::vectorize(v4, op())));
+                        }
+                    }
+                    for (isa, g) in got {
+                        assert!(
+                            (g - want).abs() <= 1e-12 * want,
+                            "{isa}, n = {n}, {steps} steps, {entries} entries: {g} vs {want}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn rejects_bad_shapes() {
         let phi = mat![[0.5, 0.0], [0.0, 0.5]];
