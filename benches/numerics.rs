@@ -5,7 +5,7 @@
 mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use quell::linalg::zoh;
+use quell::linalg::{spectral_radius, zoh};
 use quell::lqr::{dare_with, DareOptions, Weights};
 use quell::plant::Chain;
 use quell::sim::{fold, fold_entries, fold_naive};
@@ -81,5 +81,29 @@ fn simulate(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, riccati, discretise, simulate);
+/// ρ(A − BK), the stability certificate of every design: our small-n QR
+/// up to `eigen::SMALL_MAX`, faer's solver above.
+fn closed_loop_spectral_radius(c: &mut Criterion) {
+    let mut g = c.benchmark_group("spectral_radius");
+    for (name, chain) in [
+        ("paper".to_string(), Chain::paper()),
+        ("chain_8".to_string(), common::chain(8)),
+        ("chain_12".to_string(), common::chain(12)),
+        ("chain_16".to_string(), common::chain(16)),
+    ] {
+        let lqr = common::design(&common::discrete(&chain, 1));
+        g.bench_function(BenchmarkId::from_parameter(&name), |b| {
+            b.iter(|| spectral_radius("A − BK", black_box(lqr.closed_loop.as_ref())))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    riccati,
+    discretise,
+    simulate,
+    closed_loop_spectral_radius
+);
 criterion_main!(benches);

@@ -56,7 +56,7 @@
 /// Largest order for which [`crate::spectral_radius`] uses
 /// [`eigenvalues_small_in_place`] on a stack copy; faer's solver takes over
 /// above, where its blocked algorithms pay for their setup.
-pub const SMALL_MAX: usize = 16;
+pub const SMALL_MAX: usize = 32;
 
 /// LAPACK's ε = `dlamch('P')` = 2⁻⁵² (relative spacing of the doubles).
 const ULP: f64 = f64::EPSILON;

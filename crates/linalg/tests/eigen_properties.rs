@@ -1,7 +1,7 @@
 //! `eigen::eigenvalues_small_in_place` and `spectral_radius` against faer's
 //! general eigenvalue solver on seeded random matrices.
 //!
-//! * **Random dense**, sizes 1–16 (and 17, past [`SMALL_MAX`]): entries
+//! * **Random dense**, sizes 1–32 (and 33 and 48, past [`SMALL_MAX`]): entries
 //!   uniform in [−1, 1]. Both solvers are backward stable, so each returns
 //!   the eigenvalues of A + E with ‖E‖ ≲ c·n·ε‖A‖_F, and a simple
 //!   eigenvalue λ moves by at most κ(λ)‖E‖ (κ = 1/|yᴴx|, unit left and
@@ -159,19 +159,19 @@ fn compare(sizes: impl Iterator<Item = usize>, seed: u64, scaled: bool) -> Worst
 
 #[test]
 fn random_matrices_match_faer() {
-    eprintln!("random 1..=16: {}", compare(1..=SMALL_MAX, 1, false));
+    eprintln!("random 1..=32: {}", compare(1..=SMALL_MAX, 1, false));
 }
 
 #[test]
 fn badly_scaled_matrices_match_faer_on_the_unscaled() {
     // ‖A‖_F of the unscaled A in the units.
-    eprintln!("scaled 2..=16: {}", compare(2..=SMALL_MAX, 2, true));
+    eprintln!("scaled 2..=32: {}", compare(2..=SMALL_MAX, 2, true));
 }
 
 #[test]
 fn past_small_max_spectral_radius_is_faer_and_ours_still_agrees() {
-    let w = compare([SMALL_MAX + 1, 24].into_iter(), 3, false);
-    eprintln!("random 17, 24: {w}");
+    let w = compare([SMALL_MAX + 1, 48].into_iter(), 3, false);
+    eprintln!("random 33, 48: {w}");
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let a = random(SMALL_MAX + 1, &mut rng);
     let faer_rho = rho_of(a.eigenvalues().unwrap().iter().map(|z| (z.re, z.im)));

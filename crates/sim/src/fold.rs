@@ -120,11 +120,9 @@ pub fn fold(
     if steps < 4 * BLOCK || n == 0 {
         return fold_naive(phi, x0, steps, f);
     }
-    let (block, power) = prepare(phi, x0);
     Ok(pulp::Arch::new().dispatch(Blocked {
-        power: &power,
-        first: &block,
-        n,
+        phi,
+        x0,
         steps,
         fused: has_fma(),
         f: &f,
@@ -132,11 +130,12 @@ pub fn fold(
 }
 
 /// The blocked loop as a pulp operation, so that it is compiled for the
-/// instruction set found at run time (AVX2 and FMA where available).
+/// instruction set found at run time (AVX2 and FMA where available); the
+/// preparation (Φ⁸ in double-double) runs inside it too, so that its fused
+/// multiply–adds are single instructions rather than library calls.
 struct Blocked<'a, F> {
-    power: &'a [f64],
-    first: &'a [f64],
-    n: usize,
+    phi: MatRef<'a, f64>,
+    x0: &'a [f64],
     steps: usize,
     fused: bool,
     f: &'a F,
@@ -148,13 +147,15 @@ impl<F: Fn(&[f64]) -> f64> pulp::WithSimd for Blocked<'_, F> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
         let Self {
-            power,
-            first: block,
-            n,
+            phi,
+            x0,
             steps,
             fused,
             f,
         } = self;
+        let n = x0.len();
+        let (first, power) = prepare(phi, x0);
+        let (power, block) = (&power[..], &first[..]);
         by_size!(
             n,
             fused,
@@ -426,6 +427,7 @@ fn power_dd<const N: usize>(phi: &[f64], squarings: u32) -> [f64; 256] {
 
 /// The first block x(0) … x(7) (column j = x(j), by plain steps) and Φ⁸,
 /// for [`fold`] at any n (see [`power_dd`] for why Φ⁸ is double-double).
+#[inline(always)]
 fn prepare(phi: MatRef<'_, f64>, x0: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = x0.len();
     let a = dense(phi);
