@@ -265,17 +265,34 @@ pub fn fold_entries(
         });
     }
     let sum = |x: &[f64]| x[..entries].iter().map(|&v| h(v)).sum::<f64>();
-    if steps < 4 * MAX_ROW_BLOCK || !matches!(n, 2 | 4 | 6 | 8 | 12 | 16) {
+    let Some(&size) = ROW_SIZES.iter().find(|&&s| s >= n) else {
+        return fold(phi, x0, steps, sum);
+    };
+    if steps < 4 * MAX_ROW_BLOCK || n == 0 {
         return fold(phi, x0, steps, sum);
     }
+    // Other n are padded to the next compiled size with zero states: Φ ⊕ 0
+    // keeps them zero, and h sees only the first `entries` ≤ n states.
+    let mut padded = vec![0.0; size * size];
+    for j in 0..n {
+        for i in 0..n {
+            padded[i + j * size] = phi[(i, j)];
+        }
+    }
+    let mut x = x0.to_vec();
+    x.resize(size, 0.0);
     Ok(pulp::Arch::new().dispatch(Rows {
-        phi: &dense(phi),
-        x0,
+        phi: &padded,
+        x0: &x,
         steps,
         entries,
         h: &h,
     }))
 }
+
+/// The state sizes the row kernel is compiled for; other n ≤ 32 are padded
+/// to the next one (at most (n+4)²/n² more work), larger n take [`fold`].
+const ROW_SIZES: [usize; 10] = [2, 4, 6, 8, 12, 16, 20, 24, 28, 32];
 
 /// The largest block [`fold_entries`] uses: 8 lanes × 4 chains.
 const MAX_ROW_BLOCK: usize = 32;
@@ -305,7 +322,11 @@ impl<H: Fn(f64) -> f64> pulp::WithSimd for Rows<'_, H> {
             8 => rows_simd::<S, 8, 1>(simd, self),
             12 => rows_simd::<S, 12, 1>(simd, self),
             16 => rows_simd::<S, 16, 1>(simd, self),
-            // fold_entries dispatches only the sizes above.
+            20 => rows_simd::<S, 20, 1>(simd, self),
+            24 => rows_simd::<S, 24, 1>(simd, self),
+            28 => rows_simd::<S, 28, 1>(simd, self),
+            32 => rows_simd::<S, 32, 1>(simd, self),
+            // fold_entries dispatches only ROW_SIZES.
             _ => f64::NAN,
         }
     }
@@ -327,7 +348,8 @@ fn rows_simd<S: pulp::Simd, const N: usize, const C: usize>(
     let block = C * lanes;
     // x(0) … x(B−1) by plain steps, laid out as rows: first[(c·N + i)·L + l]
     // = state i of sample c·L + l.
-    let mut first = [0.0; MAX_ROW_BLOCK * 16];
+    let mut first = [[0.0; N]; MAX_ROW_BLOCK];
+    let first = first.as_flattened_mut();
     let mut x = [0.0; N];
     x.copy_from_slice(x0);
     for k in 0..block {
@@ -344,7 +366,7 @@ fn rows_simd<S: pulp::Simd, const N: usize, const C: usize>(
     let mut p = [[0.0; N]; N];
     for (i, row) in p.iter_mut().enumerate() {
         for (j, v) in row.iter_mut().enumerate() {
-            *v = power[i + j * N];
+            *v = power[j][i];
         }
     }
 
@@ -413,13 +435,19 @@ fn mapped<S: pulp::Simd>(mut x: S::f64s, h: &impl Fn(f64) -> f64) -> S::f64s {
 /// and sums) and rounded once, which keeps the blocked folds as accurate as
 /// the naive loop even for non-normal Φ.
 #[inline(always)]
-fn power_dd<const N: usize>(phi: &[f64], squarings: u32) -> [f64; 256] {
-    let mut hi = [0.0; 256];
-    hi[..N * N].copy_from_slice(phi);
-    let mut lo = [0.0; 256];
+fn power_dd<const N: usize>(phi: &[f64], squarings: u32) -> [[f64; N]; N] {
+    let mut hi = [[0.0; N]; N];
+    hi.as_flattened_mut().copy_from_slice(&phi[..N * N]);
+    let mut lo = [[0.0; N]; N];
     for _ in 0..squarings {
-        let (mut h2, mut l2) = ([0.0; 256], [0.0; 256]);
-        dd_square(&hi, &lo, &mut h2, &mut l2, N);
+        let (mut h2, mut l2) = ([[0.0; N]; N], [[0.0; N]; N]);
+        dd_square(
+            hi.as_flattened(),
+            lo.as_flattened(),
+            h2.as_flattened_mut(),
+            l2.as_flattened_mut(),
+            N,
+        );
         (hi, lo) = (h2, l2);
     }
     hi
@@ -588,7 +616,7 @@ mod tests {
     /// and AVX-512 (8) have different block sizes and tails.
     #[test]
     fn row_kernel_agrees_with_naive_on_every_instruction_set() {
-        for n in [2usize, 4, 6, 8, 12, 16] {
+        for n in ROW_SIZES {
             let phi = faer::Mat::from_fn(n, n, |i, j| {
                 let (s, c) = (0.02 * (1 + i / 2) as f64).sin_cos();
                 let r = 0.999;
