@@ -129,28 +129,41 @@ pub fn spectral_radius(what: &'static str, a: MatRef<'_, f64>) -> Result<f64> {
     if n == 0 {
         return Ok(0.0);
     }
-    if n <= SMALL_MAX {
-        let mut buf = [0.0f64; SMALL_MAX * SMALL_MAX];
-        let buf = &mut buf[..n * n];
-        for j in 0..n {
-            for i in 0..n {
-                buf[i + j * n] = a[(i, j)];
-            }
-        }
-        let (mut re, mut im) = ([0.0f64; SMALL_MAX], [0.0f64; SMALL_MAX]);
-        let (re, im) = (&mut re[..n], &mut im[..n]);
-        if eigenvalues_small_in_place(buf, n, re, im) {
-            return Ok(re
-                .iter()
-                .zip(im)
-                .map(|(r, i)| r.hypot(*i))
-                .fold(0.0, f64::max));
-        }
+    // Stack buffers sized to the matrix's class: zeroing 8 KB for a 4×4 costs
+    // a tenth of its eigenvalue solve.
+    let small = match n {
+        1..=8 => small_spectral_radius::<8>(a),
+        9..=SMALL_MAX => small_spectral_radius::<SMALL_MAX>(a),
+        _ => None,
+    };
+    if let Some(rho) = small {
+        return Ok(rho);
     }
     let eig = a
         .eigenvalues()
         .map_err(|_| LinalgError::EigenNoConvergence { what })?;
     Ok(eig.iter().map(|z| z.re.hypot(z.im)).fold(0.0, f64::max))
+}
+
+/// ρ(a) by [`eigenvalues_small_in_place`] on an M×M stack buffer (n ≤ M);
+/// `None` if the QR iteration does not converge.
+fn small_spectral_radius<const M: usize>(a: MatRef<'_, f64>) -> Option<f64> {
+    let n = a.nrows();
+    let mut buf = [[0.0f64; M]; M];
+    let buf = &mut buf.as_flattened_mut()[..n * n];
+    for j in 0..n {
+        for i in 0..n {
+            buf[i + j * n] = a[(i, j)];
+        }
+    }
+    let (mut re, mut im) = ([0.0f64; M], [0.0f64; M]);
+    let (re, im) = (&mut re[..n], &mut im[..n]);
+    eigenvalues_small_in_place(buf, n, re, im).then(|| {
+        re.iter()
+            .zip(im)
+            .map(|(r, i)| r.hypot(*i))
+            .fold(0.0, f64::max)
+    })
 }
 
 #[cfg(test)]
