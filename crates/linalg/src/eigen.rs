@@ -73,6 +73,22 @@ const fn pow2(k: i32) -> f64 {
     f64::from_bits(((1023 + k) as u64) << 52)
 }
 
+/// The eigenvalues of a small square matrix as (re, im) pairs, in the order
+/// of [`eigenvalues_small_in_place`] (which this allocates for); `None` if
+/// `a` is not square, has a non-finite entry or the QR iteration does not
+/// converge. Meant for n ≤ [`SMALL_MAX`]; correct, but slower than faer, far
+/// above.
+pub fn eigenvalues_small(a: faer::MatRef<'_, f64>) -> Option<Vec<(f64, f64)>> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return None;
+    }
+    let mut buf: Vec<f64> = (0..n * n).map(|k| a[(k % n, k / n)]).collect();
+    let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+    eigenvalues_small_in_place(&mut buf, n, &mut re, &mut im)
+        .then(|| re.into_iter().zip(im).collect())
+}
+
 /// The eigenvalues λ = re + i·im of the real n×n matrix held column-major in
 /// `a` (destroyed: it holds the intermediate Hessenberg iterates on return).
 ///
@@ -626,14 +642,7 @@ mod tests {
 
     /// Our eigenvalues of `a` as (re, im) pairs; panics on non-convergence.
     fn eig(a: &Mat<f64>) -> Vec<(f64, f64)> {
-        let n = a.nrows();
-        let mut buf: Vec<f64> = (0..n * n).map(|k| a[(k % n, k / n)]).collect();
-        let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
-        assert!(
-            eigenvalues_small_in_place(&mut buf, n, &mut re, &mut im),
-            "no convergence on {a:?}"
-        );
-        re.into_iter().zip(im).collect()
+        eigenvalues_small(a.as_ref()).expect("converges")
     }
 
     fn sorted(mut z: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
@@ -641,26 +650,17 @@ mod tests {
         z
     }
 
-    /// max |λ − μ| over a matching of the two multisets (closest pairs first).
+    /// max |λ − μ| between the two multisets, both sorted by (re, im): the
+    /// expected eigenvalues here are distinct, or all equal (Jordan), so the
+    /// orders match. (The random tests, in tests/eigen_properties.rs, match
+    /// closest pairs instead.)
     fn match_err(ours: &[(f64, f64)], theirs: &[(f64, f64)]) -> f64 {
         assert_eq!(ours.len(), theirs.len());
-        let (mut used_a, mut used_b) = (vec![false; ours.len()], vec![false; theirs.len()]);
-        let mut worst = 0.0f64;
-        for _ in 0..ours.len() {
-            let mut best = (f64::INFINITY, 0, 0);
-            for (i, a) in ours.iter().enumerate().filter(|(i, _)| !used_a[*i]) {
-                for (j, b) in theirs.iter().enumerate().filter(|(j, _)| !used_b[*j]) {
-                    let d = (a.0 - b.0).hypot(a.1 - b.1);
-                    if d < best.0 {
-                        best = (d, i, j);
-                    }
-                }
-            }
-            used_a[best.1] = true;
-            used_b[best.2] = true;
-            worst = worst.max(best.0);
-        }
-        worst
+        sorted(ours.to_vec())
+            .into_iter()
+            .zip(sorted(theirs.to_vec()))
+            .map(|(a, b)| (a.0 - b.0).hypot(a.1 - b.1))
+            .fold(0.0, f64::max)
     }
 
     fn faer_eig(a: &Mat<f64>) -> Vec<(f64, f64)> {

@@ -18,7 +18,7 @@
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::Mat;
-use quell_linalg::eigen::{eigenvalues_small_in_place, SMALL_MAX};
+use quell_linalg::eigen::{eigenvalues_small, SMALL_MAX};
 use quell_linalg::{spectral_radius, LinalgError};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -34,14 +34,7 @@ fn random(n: usize, rng: &mut ChaCha8Rng) -> Mat<f64> {
 }
 
 fn ours(a: &Mat<f64>) -> Vec<(f64, f64)> {
-    let n = a.nrows();
-    let mut buf: Vec<f64> = (0..n * n).map(|k| a[(k % n, k / n)]).collect();
-    let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
-    assert!(
-        eigenvalues_small_in_place(&mut buf, n, &mut re, &mut im),
-        "no convergence on {a:?}"
-    );
-    re.into_iter().zip(im).collect()
+    eigenvalues_small(a.as_ref()).expect("converges")
 }
 
 /// faer's eigenvalues with their condition numbers κ = ‖x‖‖y‖/|yᴴx|.

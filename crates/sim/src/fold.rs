@@ -578,21 +578,26 @@ mod tests {
         }
     }
 
+    /// n×n, a rotation by θ·(b+1) scaled by r in each 2×2 block b, coupled
+    /// to the next block by `coupling`: a lightly damped closed loop, the
+    /// paper's regime.
+    fn rotations(n: usize, theta: f64, r: f64, coupling: f64) -> faer::Mat<f64> {
+        faer::Mat::from_fn(n, n, |i, j| {
+            let (s, c) = (theta * (1 + i / 2) as f64).sin_cos();
+            match (i / 2 == j / 2, i % 2, j % 2) {
+                (true, 0, 0) | (true, 1, 1) => r * c,
+                (true, 0, 1) => -r * s,
+                (true, 1, 0) => r * s,
+                _ if j == i + 2 => coupling,
+                _ => 0.0,
+            }
+        })
+    }
+
     #[test]
     fn every_fixed_size_kernel_agrees_with_naive() {
-        // A lightly damped rotation in each 2×2 block: the paper's regime.
         for n in [2usize, 4, 6, 8, 10, 12, 16, 18] {
-            let phi = faer::Mat::from_fn(n, n, |i, j| {
-                let (s, c) = (0.01 * (1 + i / 2) as f64).sin_cos();
-                let r = 0.9995;
-                match (i / 2 == j / 2, i % 2, j % 2) {
-                    (true, 0, 0) | (true, 1, 1) => r * c,
-                    (true, 0, 1) => -r * s,
-                    (true, 1, 0) => r * s,
-                    _ if j == i + 2 => 1e-3,
-                    _ => 0.0,
-                }
-            });
+            let phi = rotations(n, 0.01, 0.9995, 1e-3);
             let x0: Vec<f64> = (0..n).map(|i| 1.0 - 0.1 * i as f64).collect();
             let f = |x: &[f64]| x[..n / 2].iter().map(|v| v.abs()).sum::<f64>();
             for steps in [32, 37, 128, 161, 1003, 10_000] {
@@ -617,17 +622,7 @@ mod tests {
     #[test]
     fn row_kernel_agrees_with_naive_on_every_instruction_set() {
         for n in ROW_SIZES {
-            let phi = faer::Mat::from_fn(n, n, |i, j| {
-                let (s, c) = (0.02 * (1 + i / 2) as f64).sin_cos();
-                let r = 0.999;
-                match (i / 2 == j / 2, i % 2, j % 2) {
-                    (true, 0, 0) | (true, 1, 1) => r * c,
-                    (true, 0, 1) => -r * s,
-                    (true, 1, 0) => r * s,
-                    _ if j == i + 2 => 2e-3,
-                    _ => 0.0,
-                }
-            });
+            let phi = rotations(n, 0.02, 0.999, 2e-3);
             let x0: Vec<f64> = (0..n).map(|i| 0.5 - 0.07 * i as f64).collect();
             let a = dense(phi.as_ref());
             for steps in [128, 129, 1000, 4099] {
