@@ -1,8 +1,9 @@
 //! The SDA loop, written once over a [`Kernel`] with two implementations:
-//! [`Fixed`] keeps n×n matrices in stack arrays of a compile-time size (n ≤ 8:
-//! fully unrolled, no allocation, no bounds checks, fused multiply–adds where
-//! the CPU has them), [`Dyn`] works on
-//! column-major buffers with `quell_linalg::dense` (faer above 8 rows).
+//! [`Fixed`] keeps n×n matrices in stack arrays of a compile-time size (n ∈
+//! {2, 4, 6, 8, 12, 16, 24, 32}, other n ≤ 32 padded with zero states:
+//! unrolled, no allocation, no bounds checks, fused multiply–adds where the
+//! CPU has them); [`Dyn`] works on column-major buffers with
+//! `quell_linalg::dense` (faer above 8 rows) for n > 32.
 
 use quell_linalg::dense::{gemm, has_fma, norm_1_slice, solve_in_place, symmetrise_slice, Op};
 
@@ -276,18 +277,55 @@ impl pulp::WithSimd for Sda<'_> {
             n,
             options,
         } = self;
-        match (n, has_fma()) {
-            (2, true) => run(&Fixed::<2, true>, a, g, h, options),
-            (2, false) => run(&Fixed::<2, false>, a, g, h, options),
-            (4, true) => run(&Fixed::<4, true>, a, g, h, options),
-            (4, false) => run(&Fixed::<4, false>, a, g, h, options),
-            (6, true) => run(&Fixed::<6, true>, a, g, h, options),
-            (6, false) => run(&Fixed::<6, false>, a, g, h, options),
-            (8, true) => run(&Fixed::<8, true>, a, g, h, options),
-            (8, false) => run(&Fixed::<8, false>, a, g, h, options),
-            _ => run(&Dyn(n), a, g, h, options),
+        let Some(&size) = FIXED_SIZES.iter().find(|&&s| s >= n) else {
+            return run(&Dyn(n), a, g, h, options);
+        };
+        if size == n {
+            return fixed(size, a, g, h, options);
         }
+        // A ⊕ 0, G ⊕ 0, H ⊕ 0: the padding stays zero in every iterate (the
+        // padded block of W = I + GH is I), and P = Pₙ ⊕ 0.
+        let pad = |x: &[f64]| {
+            let mut y = vec![0.0; size * size];
+            for j in 0..n {
+                y[j * size..j * size + n].copy_from_slice(&x[j * n..(j + 1) * n]);
+            }
+            y
+        };
+        let (p, iterations) = fixed(size, &pad(a), &pad(g), &pad(h), options)?;
+        let mut out = vec![0.0; n * n];
+        for j in 0..n {
+            out[j * n..(j + 1) * n].copy_from_slice(&p[j * size..j * size + n]);
+        }
+        Ok((out, iterations))
     }
+}
+
+/// The sizes the stack kernel is compiled for; other n ≤ 32 are padded to
+/// the next one (at most (n+8)²/n² more work), larger n use the buffers.
+const FIXED_SIZES: [usize; 8] = [2, 4, 6, 8, 12, 16, 24, 32];
+
+/// [`run`] with the stack kernel of one of [`FIXED_SIZES`].
+#[inline(always)]
+fn fixed(
+    size: usize,
+    a: &[f64],
+    g: &[f64],
+    h: &[f64],
+    options: &DareOptions,
+) -> Result<(Vec<f64>, usize)> {
+    macro_rules! sizes {
+        ($($n:literal),*) => {
+            match (size, has_fma()) {
+                $(
+                    ($n, true) => run(&Fixed::<$n, true>, a, g, h, options),
+                    ($n, false) => run(&Fixed::<$n, false>, a, g, h, options),
+                )*
+                _ => run(&Dyn(size), a, g, h, options),
+            }
+        };
+    }
+    sizes!(2, 4, 6, 8, 12, 16, 24, 32)
 }
 
 /// The doubling iteration (see the module docs of `riccati`).
@@ -355,65 +393,74 @@ fn run<K: Kernel>(
 mod tests {
     use super::*;
 
-    /// Every kernel (stack arrays with and without FMA, buffers) gives the
-    /// same P to rounding, whichever the CPU running the tests would pick.
+    /// A lightly damped rotation per 2×2 block (a plain 0.99 for an odd last
+    /// state), coupled to the next block; one input on the last state,
+    /// R = 0.01 (G = 100·eₙeₙᵀ); H = Q = I.
+    fn problem(n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut a = vec![0.0; n * n];
+        for b in 0..n / 2 {
+            let (s, c) = (0.05 * (1 + b) as f64).sin_cos();
+            let (i, r) = (2 * b, 0.999);
+            a[i + i * n] = r * c;
+            a[i + 1 + (i + 1) * n] = r * c;
+            a[i + (i + 1) * n] = -r * s;
+            a[i + 1 + i * n] = r * s;
+            if i + 2 < n {
+                a[i + (i + 2) * n] = 0.01;
+            }
+        }
+        if n % 2 == 1 {
+            a[n * n - 1] = 0.99;
+        }
+        let mut g = vec![0.0; n * n];
+        g[n * n - 1] = 100.0;
+        let mut h = vec![0.0; n * n];
+        for i in 0..n {
+            h[i + i * n] = 1.0;
+        }
+        (a, g, h)
+    }
+
+    fn assert_close(p: &[f64], reference: &[f64], what: &str) {
+        let norm = reference.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let diff = p
+            .iter()
+            .zip(reference)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert_eq!(p.len(), reference.len(), "{what}");
+        assert!(diff <= 1e-11 * norm, "{what}: {diff:e} vs ‖P‖ {norm:e}");
+    }
+
+    /// Every stack kernel, with and without FMA, gives the buffers' P to
+    /// rounding, whichever the CPU running the tests would pick.
     #[test]
     fn every_kernel_agrees() {
-        for n in [2usize, 4, 6, 8] {
-            // A lightly damped rotation per 2×2 block, one input on the first state.
-            let mut a = vec![0.0; n * n];
-            for b in 0..n / 2 {
-                let (s, c) = (0.05 * (1 + b) as f64).sin_cos();
-                let (i, r) = (2 * b, 0.999);
-                a[i + i * n] = r * c;
-                a[i + 1 + (i + 1) * n] = r * c;
-                a[i + (i + 1) * n] = -r * s;
-                a[i + 1 + i * n] = r * s;
-                if i + 2 < n {
-                    a[i + (i + 2) * n] = 0.01;
-                }
-            }
-            // G = b bᵀ / r with b = (0, …, 0, 1): R = 0.01; H = Q = I.
-            let mut g = vec![0.0; n * n];
-            g[n * n - 1] = 100.0;
-            let mut h = vec![0.0; n * n];
-            for i in 0..n {
-                h[i + i * n] = 1.0;
-            }
-            let o = DareOptions::default();
+        let o = DareOptions::default();
+        macro_rules! check {
+            ($($n:literal),*) => {$({
+                let (a, g, h) = problem($n);
+                let (p_dyn, _) = run(&Dyn($n), &a, &g, &h, &o).unwrap();
+                let (p, _) = run(&Fixed::<$n, true>, &a, &g, &h, &o).unwrap();
+                assert_close(&p, &p_dyn, concat!("fused, n = ", $n));
+                let (p, _) = run(&Fixed::<$n, false>, &a, &g, &h, &o).unwrap();
+                assert_close(&p, &p_dyn, concat!("unfused, n = ", $n));
+            })*};
+        }
+        check!(2, 4, 6, 8, 12, 16, 24, 32);
+    }
+
+    /// Sizes between the compiled ones are padded with zero states; the
+    /// result is the unpadded problem's P.
+    #[test]
+    fn padded_sizes_agree_with_buffers() {
+        let o = DareOptions::default();
+        for n in [1usize, 3, 5, 7, 9, 10, 13, 17, 20, 23, 25, 31, 33] {
+            let (a, g, h) = problem(n);
             let (p_dyn, _) = run(&Dyn(n), &a, &g, &h, &o).unwrap();
-            let results = match n {
-                2 => [
-                    run(&Fixed::<2, true>, &a, &g, &h, &o),
-                    run(&Fixed::<2, false>, &a, &g, &h, &o),
-                ],
-                4 => [
-                    run(&Fixed::<4, true>, &a, &g, &h, &o),
-                    run(&Fixed::<4, false>, &a, &g, &h, &o),
-                ],
-                6 => [
-                    run(&Fixed::<6, true>, &a, &g, &h, &o),
-                    run(&Fixed::<6, false>, &a, &g, &h, &o),
-                ],
-                _ => [
-                    run(&Fixed::<8, true>, &a, &g, &h, &o),
-                    run(&Fixed::<8, false>, &a, &g, &h, &o),
-                ],
-            };
-            let norm = p_dyn.iter().map(|v| v * v).sum::<f64>().sqrt();
-            for (fused, r) in [true, false].into_iter().zip(results) {
-                let (p, _) = r.unwrap();
-                let diff = p
-                    .iter()
-                    .zip(&p_dyn)
-                    .map(|(x, y)| (x - y).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                assert!(
-                    diff <= 1e-11 * norm,
-                    "n = {n}, fused = {fused}: {diff:e} vs ‖P‖ {norm:e}"
-                );
-            }
+            let (p, _) = doubling(&a, &g, &h, n, &o).unwrap();
+            assert_close(&p, &p_dyn, &format!("n = {n}"));
         }
     }
 }
