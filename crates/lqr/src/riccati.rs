@@ -332,10 +332,7 @@ fn refine(sys: &Columns, p: Vec<f64>) -> (Vec<f64>, f64, Vec<f64>) {
         if rel.is_nan() || rel <= REFINE_ABOVE || res.is_empty() {
             break;
         }
-        // Φ = A − B K
-        let mut phi = sys.a.clone();
-        let neg_b: Vec<f64> = sys.b.iter().map(|v| -v).collect();
-        gemm(&mut phi, true, &neg_b, Op::N, &k, Op::N, (n, sys.m, n));
+        let phi = closed_loop(&sys.a, &sys.b, &k, n, sys.m);
         let Some(delta) = stein(phi, res, n) else {
             break;
         };
@@ -349,6 +346,14 @@ fn refine(sys: &Columns, p: Vec<f64>) -> (Vec<f64>, f64, Vec<f64>) {
         (p, rel, k, res) = (candidate, rel2, k2, res2);
     }
     (p, rel, k)
+}
+
+/// Φ = A − BK for column-major A (n×n), B (n×m) and K (m×n).
+fn closed_loop(a: &[f64], b: &[f64], k: &[f64], n: usize, m: usize) -> Vec<f64> {
+    let mut phi = a.to_vec();
+    let neg_b: Vec<f64> = b.iter().map(|v| -v).collect();
+    gemm(&mut phi, true, &neg_b, Op::N, k, Op::N, (n, m, n));
+    phi
 }
 
 /// X = Φᵀ X Φ + W by Smith's doubling (needs ρ(Φ) < 1); `None` if it diverges.
@@ -414,19 +419,15 @@ pub fn dlqr_with(
     options: &DareOptions,
 ) -> Result<Dlqr> {
     let sol = dare_with(a, b, weights, options)?;
-    // A − BK on column-major buffers (faer's operators allocate and dispatch
-    // more than the 4×4 arithmetic costs).
+    // On column-major buffers: faer's operators allocate and dispatch more
+    // than the 4×4 arithmetic costs.
     let (n, m) = (a.nrows(), b.ncols());
-    let mut phi = to_col_major(a);
-    let neg_b: Vec<f64> = to_col_major(b).iter().map(|v| -v).collect();
-    gemm(
-        &mut phi,
-        true,
-        &neg_b,
-        Op::N,
+    let phi = closed_loop(
+        &to_col_major(a),
+        &to_col_major(b),
         &to_col_major(sol.k.as_ref()),
-        Op::N,
-        (n, m, n),
+        n,
+        m,
     );
     let closed_loop = from_col_major(&phi, n, n);
     let rho = spectral_radius("A − BK", closed_loop.as_ref())?;

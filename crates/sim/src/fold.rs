@@ -265,12 +265,10 @@ pub fn fold_entries(
         });
     }
     let sum = |x: &[f64]| x[..entries].iter().map(|&v| h(v)).sum::<f64>();
-    let Some(&size) = ROW_SIZES.iter().find(|&&s| s >= n) else {
+    let size = ROW_SIZES.iter().copied().find(|&s| s >= n);
+    let Some(size) = size.filter(|_| n > 0 && steps >= 4 * MAX_ROW_BLOCK) else {
         return fold(phi, x0, steps, sum);
     };
-    if steps < 4 * MAX_ROW_BLOCK || n == 0 {
-        return fold(phi, x0, steps, sum);
-    }
     // Other n are padded to the next compiled size with zero states: Φ ⊕ 0
     // keeps them zero, and h sees only the first `entries` ≤ n states.
     let mut padded = vec![0.0; size * size];
