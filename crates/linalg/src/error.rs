@@ -59,6 +59,12 @@ pub enum LinalgError {
         /// Which matrix.
         what: &'static str,
     },
+    /// A matrix that must be symmetric positive definite is not.
+    #[error("{what} must be positive definite")]
+    NotPositiveDefinite {
+        /// Which matrix.
+        what: &'static str,
+    },
     /// The result overflowed.
     #[error("{what} overflowed (‖A‖₁ = {norm:e} is too large for exp)")]
     Overflow {

@@ -11,6 +11,9 @@
 //!   allocation (balancing, Householder–Hessenberg, Francis double-shift QR
 //!   as in LAPACK `dlahqr`); the spectral radius uses it up to 16×16.
 //!
+//! * [`generalized_eigen`]: K φ = λ M φ for dense symmetric K and SPD M
+//!   (Cholesky reduction, mass-normalised vectors); [`lanczos`]: the lowest
+//!   pairs of large sparse K, M by shift-invert Lanczos.
 //! * [`dense`]: allocation-free column-major kernels (gemm, LU) that pick
 //!   their path by size, for the hot iterations of the other crates.
 //!
@@ -21,12 +24,15 @@ pub mod dense;
 pub mod eigen;
 mod error;
 pub mod expm;
+pub mod generalized_eigen;
+pub mod lanczos;
 pub mod norm;
 pub mod zoh;
 
 pub use error::{LinalgError, Result};
 pub use expm::expm;
 pub use faer::{Mat, MatMut, MatRef};
+pub use generalized_eigen::{eigh_generalized, Eigenpairs};
 pub use norm::{
     asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
 };
