@@ -73,6 +73,36 @@ pub enum LinalgError {
         /// The 1-norm of the argument.
         norm: f64,
     },
+    /// A sparse symmetric matrix is numerically singular: a pivot of its
+    /// LLᵀ / LDLᵀ factorisation is negligible next to the matrix diagonal.
+    #[error("{what} is numerically singular (smallest |pivot| / diagonal = {ratio:e}){hint}")]
+    Singular {
+        /// Which matrix.
+        what: &'static str,
+        /// Smallest |dᵢ| / |aᵢᵢ| over the pivots dᵢ of the factorisation.
+        ratio: f64,
+        /// What the caller can do about it (may be empty).
+        hint: &'static str,
+    },
+    /// Memory for a factorisation could not be had, or its indices overflow.
+    #[error("out of memory (or index overflow) while factorising {what}")]
+    OutOfMemory {
+        /// Which matrix.
+        what: &'static str,
+    },
+    /// The Lanczos iteration did not reach the residual tolerance.
+    #[error(
+        "shift-invert Lanczos did not converge in {restarts} restarts: worst relative residual \
+         {worst_residual:e} > tol {tol:e}"
+    )]
+    LanczosNoConvergence {
+        /// Restarts performed.
+        restarts: usize,
+        /// max over the wanted pairs of ‖Kφ − λMφ‖₂ / ((‖K‖₁ + |λ|‖M‖₁)‖φ‖₂).
+        worst_residual: f64,
+        /// The tolerance asked for.
+        tol: f64,
+    },
 }
 
 /// Result alias of this crate.

@@ -33,6 +33,7 @@ pub use error::{LinalgError, Result};
 pub use expm::expm;
 pub use faer::{Mat, MatMut, MatRef};
 pub use generalized_eigen::{eigh_generalized, Eigenpairs};
+pub use lanczos::{eigsh_shift_invert, LanczosOptions, SparseSymmetricSolver};
 pub use norm::{
     asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
 };
