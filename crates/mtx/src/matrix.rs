@@ -2,10 +2,10 @@
 
 use std::fmt;
 
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::Mat;
 
-use crate::{MatrixMarket, MtxError, Result, Symmetry};
+use crate::{Entry, MatrixMarket, MtxError, Result, Symmetry};
 
 /// A pair of mirror entries that differ: a_ij ≠ a_ji beyond the tolerance
 /// (see [`MatrixMarket::asymmetry`]).
@@ -60,31 +60,42 @@ impl MatrixMarket {
     }
 
     /// The sparse matrix in compressed columns with full storage (both
-    /// triangles of a `symmetric` file), duplicates summed, row indices
-    /// sorted within each column; explicit zeros of the file are kept as
-    /// stored entries. O(nnz + n) memory and O(nnz log nnz) time.
+    /// triangles of a `symmetric` file), duplicates summed in file order,
+    /// row indices sorted within each column; explicit zeros of the file are
+    /// kept as stored entries. O(nnz + n) memory and time, plus sorting each
+    /// column's rows.
     ///
     /// # Errors
     /// [`MtxError`] if an entry lies outside the matrix (only a hand-built
-    /// value can hold one) or the indices overflow faer's index type.
+    /// value can hold one).
     pub fn to_sparse(&self) -> Result<SparseColMat<usize, f64>> {
-        let mirrored = self.symmetry == Symmetry::Symmetric;
-        let mut triplets = Vec::with_capacity(if mirrored { 2 } else { 1 } * self.entries.len());
-        for e in &self.entries {
-            triplets.push(Triplet::new(e.row, e.col, e.value));
-            if mirrored && e.row != e.col {
-                triplets.push(Triplet::new(e.col, e.row, e.value));
-            }
-        }
-        SparseColMat::try_new_from_triplets(self.nrows, self.ncols, &triplets).map_err(|e| {
-            MtxError::file(
+        if let Some(e) = self
+            .entries
+            .iter()
+            .find(|e| e.row >= self.nrows || e.col >= self.ncols)
+        {
+            return Err(MtxError::at(
                 &self.path,
+                e.line,
                 format!(
-                    "cannot build the {}×{} sparse matrix: {e:?}",
-                    self.nrows, self.ncols
+                    "entry ({}, {}) lies outside the {}×{} matrix",
+                    e.row + 1,
+                    e.col + 1,
+                    self.nrows,
+                    self.ncols
                 ),
-            )
-        })
+            ));
+        }
+        let mirrored = self.symmetry == Symmetry::Symmetric;
+        let csc = Compressed::new(self.nrows, self.ncols, &self.entries, mirrored);
+        let symbolic = SymbolicSparseColMat::new_checked(
+            self.nrows,
+            self.ncols,
+            csc.col_ptr,
+            None,
+            csc.row_idx,
+        );
+        Ok(SparseColMat::new(symbolic, csc.val))
     }
 
     /// The first entry, in file order, whose mirror differs:
@@ -97,36 +108,31 @@ impl MatrixMarket {
     /// matrix check the size first). `tol` is relative, ≥ 0 (0 asks for
     /// exact symmetry; a NaN `tol` finds nothing).
     ///
-    /// O(nnz log nnz) time and O(nnz) memory: the summed entries are sorted
-    /// once and each mirror is found by binary search, so a 20 000-DOF
-    /// sparse `K` needs no dense n × n.
+    /// O(nnz log nnz) time at worst and O(nnz + n) memory: the summed entries
+    /// are compressed by columns once and each mirror is found by binary
+    /// search within its column, so a 20 000-DOF sparse `K` needs no dense
+    /// n × n.
+    ///
+    /// # Panics
+    /// As [`MatrixMarket::to_dense`].
     pub fn asymmetry(&self, tol: f64) -> Option<Asymmetric> {
         if self.symmetry == Symmetry::Symmetric {
             return None;
         }
-        // Stable sort: duplicates are summed in file order, as in `to_dense`.
-        let mut sorted: Vec<((usize, usize), f64)> = self
-            .entries
-            .iter()
-            .map(|e| ((e.row, e.col), e.value))
-            .collect();
-        sorted.sort_by_key(|&(key, _)| key);
-        let mut summed: Vec<((usize, usize), f64)> = Vec::with_capacity(sorted.len());
-        for (key, value) in sorted {
-            match summed.last_mut() {
-                Some((last, sum)) if *last == key => *sum += value,
-                _ => summed.push((key, value)),
-            }
-        }
-        let scale = summed.iter().fold(0.0_f64, |m, &(_, v)| m.max(v.abs()));
+        let csc = Compressed::new(self.nrows, self.ncols, &self.entries, false);
+        let scale = csc.val.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let threshold = tol * scale;
-        let at = |key: (usize, usize)| {
-            summed
-                .binary_search_by_key(&key, |&(k, _)| k)
-                .map_or(0.0, |i| summed[i].1)
+        let at = |i: usize, j: usize| {
+            if i >= self.nrows || j >= self.ncols {
+                return 0.0; // outside a non-square matrix: its zero padding
+            }
+            let range = csc.col_ptr[j]..csc.col_ptr[j + 1];
+            csc.row_idx[range.clone()]
+                .binary_search(&i)
+                .map_or(0.0, |k| csc.val[range.start + k])
         };
         self.entries.iter().find_map(|e| {
-            let (a_ij, a_ji) = (at((e.row, e.col)), at((e.col, e.row)));
+            let (a_ij, a_ji) = (at(e.row, e.col), at(e.col, e.row));
             ((a_ij - a_ji).abs() > threshold).then_some(Asymmetric {
                 row: e.row,
                 col: e.col,
@@ -135,5 +141,73 @@ impl MatrixMarket {
                 line: e.line,
             })
         })
+    }
+}
+
+/// Compressed sparse columns: rows sorted within each column, duplicates
+/// summed in the order given.
+struct Compressed {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Compressed {
+    /// From `entries`, all inside nrows × ncols, each off-diagonal one
+    /// also mirrored to (col, row) if `mirrored`.
+    ///
+    /// A counting sort by column keeps the file order within each column,
+    /// so a stable sort of each (short) column by row sums duplicates in
+    /// file order: O(nnz + ncols) plus the per-column sorts, against the
+    /// O(nnz log nnz) of one global sort.
+    fn new(nrows: usize, ncols: usize, entries: &[Entry], mirrored: bool) -> Self {
+        debug_assert!(entries.iter().all(|e| e.row < nrows && e.col < ncols));
+        let mirror = |e: &Entry| mirrored && e.row != e.col;
+        let mut start = vec![0usize; ncols + 1];
+        for e in entries {
+            start[e.col + 1] += 1;
+            if mirror(e) {
+                start[e.row + 1] += 1;
+            }
+        }
+        for j in 0..ncols {
+            start[j + 1] += start[j];
+        }
+        let nnz = start[ncols];
+        let mut next = start.clone();
+        let mut placed = vec![(0usize, 0.0f64); nnz];
+        for e in entries {
+            placed[next[e.col]] = (e.row, e.value);
+            next[e.col] += 1;
+            if mirror(e) {
+                placed[next[e.row]] = (e.col, e.value);
+                next[e.row] += 1;
+            }
+        }
+        let mut col_ptr = Vec::with_capacity(ncols + 1);
+        let mut row_idx = Vec::with_capacity(nnz);
+        let mut val: Vec<f64> = Vec::with_capacity(nnz);
+        col_ptr.push(0);
+        for j in 0..ncols {
+            let column = &mut placed[start[j]..start[j + 1]];
+            column.sort_by_key(|&(i, _)| i);
+            let first = row_idx.len();
+            for &(i, v) in column.iter() {
+                if row_idx.len() > first && row_idx.last() == Some(&i) {
+                    if let Some(sum) = val.last_mut() {
+                        *sum += v;
+                    }
+                } else {
+                    row_idx.push(i);
+                    val.push(v);
+                }
+            }
+            col_ptr.push(row_idx.len());
+        }
+        Self {
+            col_ptr,
+            row_idx,
+            val,
+        }
     }
 }

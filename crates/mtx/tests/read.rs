@@ -449,3 +449,17 @@ fn asymmetry_of_a_non_square_matrix_pads_with_zeros() {
     let a = m.asymmetry(0.0).unwrap();
     assert_eq!((a.row, a.col, a.a_ji, a.line), (0, 2, 0.0, 4));
 }
+
+#[test]
+fn to_sparse_refuses_a_hand_built_entry_outside_the_matrix() {
+    let mut m = mm(&format!("{GENERAL}2 2 1\n1 1 1\n")).unwrap();
+    m.entries.push(quell_mtx::Entry {
+        row: 2,
+        col: 0,
+        value: 1.0,
+        line: 9,
+    });
+    let err = m.to_sparse().unwrap_err();
+    assert_eq!(err.line, Some(9));
+    assert!(err.message.contains("(3, 1) lies outside the 2×2"), "{err}");
+}
