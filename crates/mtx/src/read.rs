@@ -44,10 +44,7 @@ pub fn parse(text: &str, path: &Path) -> Result<MatrixMarket> {
     }
     // `lines` strips `\n` and `\r\n`; `trim` the blanks exporters pad with.
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
-    let banner = match lines.next() {
-        Some((_, first)) => first,
-        None => "",
-    };
+    let banner = lines.next().map_or("", |(_, first)| first);
     let header = parse_banner(banner, path)?;
 
     // Lines that carry data: neither blank nor `%` comments.
@@ -77,7 +74,7 @@ pub fn parse(text: &str, path: &Path) -> Result<MatrixMarket> {
     // cannot make us reserve more than the file could hold.
     let mut entries = Vec::with_capacity(size.count.min(text.len() / 2));
     let mut position = ArrayPosition::default();
-    for (line, l) in data.by_ref() {
+    for (line, l) in data {
         if entries.len() == size.count {
             return Err(MtxError::at(
                 path,
