@@ -12,10 +12,14 @@
 //!   σ. A block Krylov basis of S (block size [`BLOCK`], so eigenvalues of
 //!   multiplicity up to [`BLOCK`] are seen from the first cycle, larger ones
 //!   through restarts), M-orthonormal by block classical Gram–Schmidt applied
-//!   twice (a third pass for a column that lost more than half its M-norm in
-//!   the second), gives by Rayleigh–Ritz the Ritz pairs (θ, u); the basis is
-//!   thick-restarted (Wu & Simon 2000) from the Ritz vectors nearest σ until
-//!   every wanted pair satisfies, *with the real K and M*,
+//!   twice (a third pass when the second still took more than half of a
+//!   column: Kahan's "twice is enough"), with Z = MV stored so that inner
+//!   products need no product by M, gives by Rayleigh–Ritz the Ritz pairs
+//!   (θ, u). Their residuals follow from the residual block V_r:
+//!   S u − θ u = V_r s gives K u − λ M u = −(1/θ)(K − σM) V_r s, a handful of
+//!   products by K and M per cycle. The basis is thick-restarted (Wu & Simon
+//!   2000) from the Ritz vectors nearest σ until every wanted pair satisfies,
+//!   recomputed at the end *with the real K and M*,
 //!
 //!   ‖Kφ − λMφ‖₂ ≤ tol · (‖K‖₁ + |λ| ‖M‖₁) · ‖φ‖₂
 //!
@@ -25,11 +29,12 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
-use faer::reborrow::ReborrowMut;
+use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, supernodal, LdltRef, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
 };
+use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
 
@@ -396,6 +401,8 @@ struct Lanczos<'a> {
     n: usize,
     p_max: usize,
     v: Mat<f64>,
+    /// Z = M V, so that M-inner products with the basis need no product by M.
+    z: Mat<f64>,
     h: Mat<f64>,
     p: usize,
     applied: usize,
@@ -407,7 +414,8 @@ struct Lanczos<'a> {
 struct Ritz {
     theta: f64,
     y: Vec<f64>,
-    estimate: f64,
+    /// H[m..p, 0..m] y: S u − θ u = V[m..p] s.
+    s: Vec<f64>,
 }
 
 impl<'a> Lanczos<'a> {
@@ -428,6 +436,7 @@ impl<'a> Lanczos<'a> {
             n,
             p_max,
             v: Mat::zeros(n, p_max),
+            z: Mat::zeros(n, p_max),
             h: Mat::zeros(p_max, p_max),
             p: 0,
             applied: 0,
@@ -440,24 +449,20 @@ impl<'a> Lanczos<'a> {
     fn run(&mut self, count: usize, tol: f64, max_restarts: usize) -> Result<Eigenpairs> {
         let b = BLOCK.min(self.p_max);
         self.add_random(b);
-        // The Ritz estimate ‖r‖_M / |θ| bounds the operator residual; the
-        // real residual is checked with K and M, tightening if it lags.
-        let mut tol_internal = tol;
+        // The residual estimates are exact in exact arithmetic; the pairs are
+        // still checked with K and M, tightening the gate if they lag.
+        let mut gate = tol;
         let mut restarts = 0;
         loop {
             self.expand(b)?;
             let ritz = self.rayleigh_ritz()?;
             let wanted = &ritz[..count.min(ritz.len())];
-            let estimates_pass = wanted.len() == count
-                && wanted
-                    .iter()
-                    .all(|r| r.estimate <= tol_internal * r.theta.abs());
-            if estimates_pass {
+            if wanted.len() == count && self.residual_estimates(wanted) <= gate {
                 let (pairs, worst) = self.ritz_vectors(wanted)?;
                 if worst <= tol {
                     return Ok(pairs);
                 }
-                tol_internal = (tol_internal * 0.1).max(f64::EPSILON);
+                gate = (gate * 0.1).max(f64::EPSILON);
             }
             if restarts >= max_restarts {
                 let (_, worst) = self.ritz_vectors(wanted)?;
@@ -480,22 +485,21 @@ impl<'a> Lanczos<'a> {
                 break;
             }
             let j0 = self.applied;
-            // W = (K − σM)⁻¹ M V_blk.
-            let mut w = Mat::zeros(self.n, bl);
-            spmm(self.m, self.v.subcols(j0, bl), w.as_mut());
+            // W = (K − σM)⁻¹ M V_blk, with M V_blk = Z_blk stored.
+            let mut w = self.z.subcols(j0, bl).to_owned();
             self.solver.solve_in_place(w.as_mut())?;
             let p0 = self.p;
             let mut coef = Mat::<f64>::zeros(p0, bl);
-            let mut mw = Mat::zeros(self.n, bl);
-            let mut after_first = vec![0.0; bl];
-            for pass in 0..2 {
-                spmm(self.m, w.as_ref(), mw.as_mut());
-                if pass == 1 {
-                    for c in 0..bl {
-                        after_first[c] = dot(w.col(c), mw.col(c)).max(0.0).sqrt();
-                    }
-                }
-                self.project_out(w.as_mut(), mw.as_ref(), 0, coef.as_mut());
+            // Block Gram–Schmidt against the basis, twice; a third time if
+            // the second pass still took more than half of some column
+            // (Kahan's "twice is enough" test).
+            let norms = |w: &Mat<f64>| (0..bl).map(|c| norm2(w.col(c))).collect::<Vec<_>>();
+            self.project_out(w.as_mut(), 0, coef.as_mut());
+            let first = norms(&w);
+            self.project_out(w.as_mut(), 0, coef.as_mut());
+            let second = norms(&w);
+            if first.iter().zip(&second).any(|(a, b)| *b < 0.5 * a) {
+                self.project_out(w.as_mut(), 0, coef.as_mut());
             }
             self.h
                 .as_mut()
@@ -504,13 +508,12 @@ impl<'a> Lanczos<'a> {
             for c in 0..bl {
                 let j = j0 + c;
                 let mut col = w.col(c).to_owned();
-                let beta = self.orthonormalise_column(&mut col, j, p0, after_first[c]);
+                let beta = self.orthonormalise_column(&mut col, j, p0);
                 self.applied = j + 1;
                 match beta {
-                    Some(beta) if self.p < self.n => {
+                    Some((beta, mcol)) if self.p < self.n => {
                         self.h[(self.p, j)] = beta;
-                        self.v.col_mut(self.p).copy_from(&col);
-                        self.p += 1;
+                        self.push(&col, &mcol);
                     }
                     // Exhausted direction: keep the block size with a fresh one.
                     _ => self.add_random(1),
@@ -520,26 +523,29 @@ impl<'a> Lanczos<'a> {
         Ok(())
     }
 
-    /// W ← W − V_r (V_rᵀ M W) for the basis columns r = start..start + coef.nrows(),
-    /// adding the coefficients V_rᵀ M W to `coef`.
-    fn project_out(
-        &self,
-        mut w: MatMut<'_, f64>,
-        mw: MatRef<'_, f64>,
-        start: usize,
-        mut coef: MatMut<'_, f64>,
-    ) {
+    /// Appends v (M-normalised) and z = M v to the basis.
+    fn push(&mut self, v: &faer::Col<f64>, z: &faer::Col<f64>) {
+        self.v.col_mut(self.p).copy_from(v);
+        self.z.col_mut(self.p).copy_from(z);
+        self.p += 1;
+    }
+
+    /// W ← W − V_r (Z_rᵀ W) (Z = MV, so Z_rᵀ W = V_rᵀ M W) for the basis
+    /// columns r = start..start + coef.nrows(), adding the coefficients to
+    /// `coef`.
+    fn project_out(&self, mut w: MatMut<'_, f64>, start: usize, mut coef: MatMut<'_, f64>) {
         let len = coef.nrows();
         if len == 0 {
             return;
         }
         let vb = self.v.subcols(start, len);
+        let zb = self.z.subcols(start, len);
         let mut c = Mat::zeros(len, w.ncols());
         matmul(
             c.as_mut(),
             Accum::Replace,
-            vb.transpose(),
-            mw,
+            zb.transpose(),
+            w.rb(),
             1.0,
             Par::Seq,
         );
@@ -551,49 +557,45 @@ impl<'a> Lanczos<'a> {
         }
     }
 
-    /// Orthogonalises `col` (the image of basis column j, already projected
-    /// twice against the columns 0..p0 present when its block started)
-    /// against the columns p0..p added since (twice), M-normalises it and
-    /// returns β = ‖col‖_M, adding the coefficients to H[·, j]. A third pass
-    /// over the whole basis is made when the column lost more than half its
-    /// M-norm after the first pass (Kahan's "twice is enough" test). `None`
-    /// if the direction is exhausted.
+    /// Orthogonalises `col` (the image of basis column j, already
+    /// orthogonal to the columns 0..p0 present when its block started)
+    /// against the columns p0..p added since (twice, a third time over the
+    /// whole basis if the second pass took more than half of it), then
+    /// M-normalises it and returns (β = ‖col‖_M, M col), adding the
+    /// coefficients to H[·, j]. `None` if the direction is exhausted.
     fn orthonormalise_column(
         &mut self,
         col: &mut faer::Col<f64>,
         j: usize,
         p0: usize,
-        after_first: f64,
-    ) -> Option<f64> {
-        let mut mcol = faer::Col::<f64>::zeros(self.n);
-        let mut full_pass_done = false;
-        let mut passes = vec![p0, p0];
-        let mut beta;
-        loop {
-            while let Some(start) = passes.pop() {
-                spmm(self.m, col.as_mat(), mcol.as_mat_mut());
-                let len = self.p - start;
-                let mut coef = Mat::<f64>::zeros(len, 1);
-                self.project_out(col.as_mat_mut(), mcol.as_mat(), start, coef.as_mut());
-                for i in 0..len {
-                    self.h[(start + i, j)] += coef[(i, 0)];
-                }
+    ) -> Option<(f64, faer::Col<f64>)> {
+        let pass = |this: &mut Self, col: &mut faer::Col<f64>, start: usize| {
+            let len = this.p - start;
+            let mut coef = Mat::<f64>::zeros(len, 1);
+            this.project_out(col.as_mat_mut(), start, coef.as_mut());
+            for i in 0..len {
+                this.h[(start + i, j)] += coef[(i, 0)];
             }
-            spmm(self.m, col.as_mat(), mcol.as_mat_mut());
-            beta = dot(col.as_ref(), mcol.as_ref()).max(0.0).sqrt();
-            if beta >= 0.5 * after_first || full_pass_done {
-                break;
+            norm2(col.as_ref())
+        };
+        if self.p > p0 {
+            let first = pass(self, col, p0);
+            let second = pass(self, col, p0);
+            if second < 0.5 * first {
+                pass(self, col, 0);
             }
-            full_pass_done = true;
-            passes.push(0);
         }
+        let mut mcol = faer::Col::<f64>::zeros(self.n);
+        spmm(self.m, col.as_mat(), mcol.as_mat_mut());
+        let beta = dot(col.as_ref(), mcol.as_ref()).max(0.0).sqrt();
         let s: f64 = (0..self.p).map(|i| self.h[(i, j)].powi(2)).sum();
         let norm0 = (s + beta * beta).sqrt();
         if !beta.is_finite() || beta <= DEFLATION_RTOL * norm0 || norm0.is_nan() {
             return None;
         }
         *col *= faer::Scale(1.0 / beta);
-        Some(beta)
+        mcol *= faer::Scale(1.0 / beta);
+        Some((beta, mcol))
     }
 
     /// Appends `count` deterministic pseudo-random columns, M-orthonormalised
@@ -605,26 +607,22 @@ impl<'a> Lanczos<'a> {
             }
             for _attempt in 0..3 {
                 let mut col = faer::Col::<f64>::from_fn(self.n, |_| self.rng.uniform());
-                let mut mcol = faer::Col::<f64>::zeros(self.n);
-                let mut norm0 = 0.0;
-                for pass in 0..3 {
-                    spmm(self.m, col.as_mat(), mcol.as_mat_mut());
-                    if pass == 0 {
-                        norm0 = dot(col.as_ref(), mcol.as_ref()).sqrt();
-                    }
+                let norm0 = norm2(col.as_ref());
+                for _pass in 0..3 {
                     let mut coef = Mat::<f64>::zeros(self.p, 1);
-                    self.project_out(col.as_mat_mut(), mcol.as_mat(), 0, coef.as_mut());
+                    self.project_out(col.as_mat_mut(), 0, coef.as_mut());
                 }
+                let mut mcol = faer::Col::<f64>::zeros(self.n);
                 spmm(self.m, col.as_mat(), mcol.as_mat_mut());
                 let beta = dot(col.as_ref(), mcol.as_ref()).max(0.0).sqrt();
-                if beta > 1e-8 * norm0 && beta.is_finite() {
+                if norm2(col.as_ref()) > 1e-8 * norm0 && beta.is_finite() && beta > 0.0 {
                     col *= faer::Scale(1.0 / beta);
-                    self.v.col_mut(self.p).copy_from(&col);
+                    mcol *= faer::Scale(1.0 / beta);
                     // Not an image of S: its H row stays zero in the old columns.
                     for jj in 0..self.p_max {
                         self.h[(self.p, jj)] = 0.0;
                     }
-                    self.p += 1;
+                    self.push(&col, &mcol);
                     break;
                 }
             }
@@ -653,22 +651,61 @@ impl<'a> Lanczos<'a> {
         let mut out: Vec<Ritz> = (0..m)
             .map(|i| {
                 let y: Vec<f64> = (0..m).map(|r| u[(r, i)]).collect();
-                let estimate = (0..coupling.nrows())
-                    .map(|r| {
-                        let s: f64 = (0..m).map(|c| coupling[(r, c)] * y[c]).sum();
-                        s * s
-                    })
-                    .sum::<f64>()
-                    .sqrt();
+                let s_res = (0..coupling.nrows())
+                    .map(|r| (0..m).map(|c| coupling[(r, c)] * y[c]).sum())
+                    .collect();
                 Ritz {
                     theta: s[i],
                     y,
-                    estimate,
+                    s: s_res,
                 }
             })
             .collect();
         out.sort_by(|a, b| b.theta.abs().total_cmp(&a.theta.abs()));
         Ok(out)
+    }
+
+    /// The largest relative residual of the `wanted` Ritz pairs, from the
+    /// residual block: with S u = θ u + V_res s and (K − σM) S = M,
+    /// K u − λ M u = −(1/θ) (K − σM) V_res s, so with G = (K − σM) V_res
+    /// (a few products by K and M) each residual norm is √(sᵀ GᵀG s) / |θ|.
+    fn residual_estimates(&self, wanted: &[Ritz]) -> f64 {
+        let (m, r) = (self.applied, self.p - self.applied);
+        let res = self.v.subcols(m, r);
+        let mut g = Mat::<f64>::zeros(self.n, r);
+        let mut gm = Mat::<f64>::zeros(self.n, r);
+        spmm(self.k, res, g.as_mut());
+        spmm(self.m, res, gm.as_mut());
+        g -= gm * faer::Scale(self.sigma);
+        let gtg = g.transpose() * &g;
+        let y = Mat::<f64>::from_fn(m, wanted.len(), |row, c| wanted[c].y[row]);
+        let mut u = Mat::<f64>::zeros(self.n, wanted.len());
+        matmul(
+            u.as_mut(),
+            Accum::Replace,
+            self.v.subcols(0, m),
+            y.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        let (nk, nm) = self.norms;
+        wanted
+            .iter()
+            .enumerate()
+            .map(|(c, w)| {
+                let mut q = 0.0;
+                for i in 0..r {
+                    for j in 0..r {
+                        q += w.s[i] * gtg[(i, j)] * w.s[j];
+                    }
+                }
+                let lambda = self.sigma + 1.0 / w.theta;
+                q.max(0.0).sqrt() / (w.theta.abs() * (nk + lambda.abs() * nm) * norm2(u.col(c)))
+            })
+            .fold(
+                0.0,
+                |a: f64, e| if e.is_nan() { f64::INFINITY } else { a.max(e) },
+            )
     }
 
     /// The Ritz vectors of `wanted` as mass-normalised eigenpairs, ascending
@@ -709,7 +746,7 @@ impl<'a> Lanczos<'a> {
                 let r = (kphi[(i, c)] - l * mphi[(i, c)]) * s;
                 r2 += r * r;
             }
-            let rel = r2.sqrt() / ((nk + l.abs() * nm) * phi.col(c).norm_l2());
+            let rel = r2.sqrt() / ((nk + l.abs() * nm) * norm2(phi.col(c)));
             worst = worst.max(if rel.is_nan() { f64::INFINITY } else { rel });
             values.push(l);
         }
@@ -751,9 +788,21 @@ impl<'a> Lanczos<'a> {
             1.0,
             Par::Seq,
         );
+        let mut zu = Mat::<f64>::zeros(self.n, keep);
+        matmul(
+            zu.as_mut(),
+            Accum::Replace,
+            self.z.subcols(0, m),
+            y.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         let res = self.v.subcols(m, r).to_owned();
+        let zres = self.z.subcols(m, r).to_owned();
         self.v.as_mut().subcols_mut(0, keep).copy_from(&u);
         self.v.as_mut().subcols_mut(keep, r).copy_from(&res);
+        self.z.as_mut().subcols_mut(0, keep).copy_from(&zu);
+        self.z.as_mut().subcols_mut(keep, r).copy_from(&zres);
         self.h.as_mut().fill(0.0);
         for i in 0..keep {
             self.h[(i, i)] = ritz[i].theta;
@@ -770,29 +819,15 @@ impl<'a> Lanczos<'a> {
     }
 }
 
-/// Y = A X for sparse A (CSC) and dense X (scatter by columns of A).
-fn spmm(a: SparseColMatRef<'_, usize, f64>, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
-    y.fill(0.0);
-    let cp = a.col_ptr();
-    let ri = a.row_idx();
-    let val = a.val();
-    for c in 0..x.ncols() {
-        let xc = x.col(c);
-        let mut yc = y.rb_mut().col_mut(c);
-        for j in 0..a.ncols() {
-            let xj = xc[j];
-            if xj == 0.0 {
-                continue;
-            }
-            let range = match a.col_nnz() {
-                Some(nnz) => cp[j]..cp[j] + nnz[j],
-                None => cp[j]..cp[j + 1],
-            };
-            for idx in range {
-                yc[ri[idx]] += val[idx] * xj;
-            }
-        }
-    }
+/// Y = A X for sparse A and dense X.
+fn spmm(a: SparseColMatRef<'_, usize, f64>, x: MatRef<'_, f64>, y: MatMut<'_, f64>) {
+    sparse_dense_matmul(y, Accum::Replace, a, x, 1.0, Par::Seq);
+}
+
+/// ‖a‖₂ as √(aᵀa): the vectors here are far from overflow, and faer's
+/// scaled norm costs a tenth of the whole iteration.
+fn norm2(a: faer::ColRef<'_, f64>) -> f64 {
+    dot(a, a).sqrt()
 }
 
 fn dot(a: faer::ColRef<'_, f64>, b: faer::ColRef<'_, f64>) -> f64 {
