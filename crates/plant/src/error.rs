@@ -64,6 +64,70 @@ pub enum PlantError {
         /// The repeated location.
         location: usize,
     },
+    /// A scalar config field breaks its rule (the field as the config spells
+    /// it, e.g. `"patch.d31"`, `"elements"`, `"modes"`, `"damping_ratio"`).
+    #[error("{field}: {rule}, got {value}")]
+    Value {
+        /// Which field.
+        field: &'static str,
+        /// The rule, in words.
+        rule: &'static str,
+        /// The offending value (counts converted to f64).
+        value: f64,
+    },
+    /// A config field names a choice that is not accepted (e.g. `"supports"`).
+    #[error("{field}: \"{given}\" is not accepted; expected one of {accepted}")]
+    Choice {
+        /// Which field.
+        field: &'static str,
+        /// The value given.
+        given: String,
+        /// The accepted values, and why others are refused.
+        accepted: &'static str,
+    },
+    /// More of something is asked for than the model has (e.g. `"modes"`
+    /// beyond the free DOFs).
+    #[error("{field}: {requested} requested, but there are only {available} {of}")]
+    TooMany {
+        /// Which field.
+        field: &'static str,
+        /// How many were asked for.
+        requested: usize,
+        /// How many there are.
+        available: usize,
+        /// Of what, in words ("free DOFs", "eigenpairs").
+        of: &'static str,
+    },
+    /// Damping sized for `modes` modes, when a degenerate cluster at the
+    /// truncation made the reduction keep `kept` > `modes` (a cluster is never split).
+    #[error(
+        "{field}: sized for {modes} modes, but mode {modes} has the frequency of mode {next} \
+         and a degenerate cluster is never split, so {kept} modes are kept: give {kept} \
+         (or, for ratios, one for every mode)"
+    )]
+    SplitCluster {
+        /// Which field (`"damping_ratio"` or the projected damping matrix).
+        field: &'static str,
+        /// Modes asked for (and entries given).
+        modes: usize,
+        /// modes + 1, the first mode of the cluster beyond the truncation.
+        next: usize,
+        /// Modes kept.
+        kept: usize,
+    },
+    /// An index list points beyond what it indexes.
+    #[error("{field}: index {index} is out of range (there are {count})")]
+    IndexOutOfRange {
+        /// Which list.
+        field: &'static str,
+        /// The offending index (0-based).
+        index: usize,
+        /// How many entries it may index.
+        count: usize,
+    },
+    /// The eigensolver refused the model or did not converge.
+    #[error("eigensolver: {0}")]
+    Eigensolver(#[from] quell_linalg::LinalgError),
 }
 
 /// Result alias of this crate.

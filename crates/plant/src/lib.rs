@@ -20,11 +20,21 @@
 //! * [`SecondOrderSystem`]: any M, C, K, F (beams with piezo patches plug in here).
 //! * [`Chain`]: n masses joined by n+1 spring–damper elements between two
 //!   walls; an actuator may sit on any element.
+//! * [`Beam`]: an Euler–Bernoulli beam by Hermite finite elements ([`FeModel`])
+//!   with a piezoelectric patch on any element; [`reduce`] turns any FE model
+//!   into a modal [`SecondOrderSystem`] ([`ModalModel`]).
 
+mod beam;
 mod chain;
 mod error;
+mod modal;
 mod second_order;
 
+pub use beam::{Beam, FeModel, Patch, Support, Supports, MAX_ELEMENTS};
 pub use chain::Chain;
 pub use error::{PlantError, Result};
+pub use modal::{
+    reduce, refine, ModalDamping, ModalModel, CLUSTER_TOL, SIGN_TIE_TOL, SUBSPACE_STEPS,
+    SUBSPACE_TOL,
+};
 pub use second_order::{SecondOrderSystem, StateSpace};
