@@ -11,7 +11,11 @@ Writes, into tests/fixtures/ (relative to the repository root):
                       matrices, with scipy.linalg.expm_cond of each;
 * random_chains.json  seeded random spring-mass-damper chains, every placement
                       of one or two actuators: A, B, P, K, J, spectral radius,
-                      and the best placement.
+                      and the best placement;
+* beams.json          Euler-Bernoulli beams with piezo patches (beams.py): quell
+                      study configs, natural frequencies, ZOH A and B, P, K and
+                      J of three criteria per placement and initial state, with
+                      an mpmath reference (beams_mp.py) for the cantilever.
 
 Matrices are stored as lists of rows (row-major). Floats are written with
 Python's repr, which round-trips exactly. Run through run.sh, which pins the
@@ -28,10 +32,15 @@ import sys
 from pathlib import Path
 
 import control
+import mpmath
 import numpy as np
 import scipy
 import scipy.linalg as sl
 from scipy.signal import cont2discrete
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import beams  # noqa: E402
+import beams_mp  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "tests" / "fixtures"
@@ -426,6 +435,19 @@ def main() -> None:
     write("paper.json", paper())
     write("expm.json", expm_cases())
     write("random_chains.json", random_chains())
+    write("beams.json", beam_fixture())
+
+
+def beam_fixture() -> dict:
+    data = beams.fixture({**GENERATOR, "mpmath": mpmath.__version__}, SEED + 2)
+    # The mpmath reference for the cantilever cases (every placement, every
+    # initial state): where SciPy and quell differ, it says who is nearer.
+    for case in data["cases"]:
+        if case["config"]["plant"]["beam"]["supports"] == "clamped-free":
+            states = range(len(case["initial_states"]))
+            placements = [pl["locations"] for pl in case["placements"]]
+            case["mpmath"] = beams_mp.reference(case, placements, list(states))
+    return data
 
 
 if __name__ == "__main__":
