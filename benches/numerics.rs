@@ -5,10 +5,10 @@
 mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use quell::linalg::{spectral_radius, zoh};
+use quell::linalg::{spectral_radius, zoh, Mat};
 use quell::lqr::{dare_with, DareOptions, Weights};
 use quell::plant::Chain;
-use quell::sim::{fold, fold_entries, fold_naive};
+use quell::sim::{fold, fold_entries, fold_naive, fold_outputs};
 use std::hint::black_box;
 
 fn plants() -> Vec<(String, Chain)> {
@@ -81,6 +81,60 @@ fn simulate(c: &mut Criterion) {
     g.finish();
 }
 
+/// Σ |w| over the displacements w = Φ_w η of a pinned–pinned beam reduced
+/// to 6 modes (x = [η; η̇], ω_r = 10 r² rad/s, ζ = 0.5 %, ZOH at 1 ms) at
+/// 20 and 40 nodes: `fold_outputs`' row kernel with C = [Φ_w 0].
+fn simulate_beam(c: &mut Criterion) {
+    let modes = 6;
+    let (zeta, states) = (0.005, 2 * modes);
+    let g = Mat::from_fn(states, states, |i, j| match (i < modes, j) {
+        (true, j) => f64::from(u8::from(j == i + modes)),
+        (false, j) => {
+            let w = 10.0 * ((i - modes + 1) as f64).powi(2);
+            if j == i - modes {
+                -w * w
+            } else if j == i {
+                -2.0 * zeta * w
+            } else {
+                0.0
+            }
+        }
+    });
+    let d = zoh(g.as_ref(), Mat::<f64>::zeros(states, 1).as_ref(), 1e-3).expect("zoh");
+    let x0: Vec<f64> = (0..states)
+        .map(|i| {
+            if i < modes {
+                1e-3 / (i + 1) as f64
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mut group = c.benchmark_group("simulate");
+    for nodes in [20, 40] {
+        let shapes = Mat::from_fn(nodes, states, |i, j| {
+            let x = (i + 1) as f64 / (nodes + 1) as f64;
+            if j < modes {
+                ((j + 1) as f64 * std::f64::consts::PI * x).sin()
+            } else {
+                0.0
+            }
+        });
+        group.bench_function(format!("beam_{states}x{nodes}_10k"), |b| {
+            b.iter(|| {
+                fold_outputs(
+                    d.a.as_ref(),
+                    shapes.as_ref(),
+                    black_box(&x0),
+                    10_000,
+                    f64::abs,
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
 /// ρ(A − BK), the stability certificate of every design: our small-n QR
 /// up to `eigen::SMALL_MAX`, faer's solver above.
 fn closed_loop_spectral_radius(c: &mut Criterion) {
@@ -104,6 +158,7 @@ criterion_group!(
     riccati,
     discretise,
     simulate,
+    simulate_beam,
     closed_loop_spectral_radius
 );
 criterion_main!(benches);

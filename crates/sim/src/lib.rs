@@ -9,14 +9,30 @@
 //!   throughput rather than by the latency of one matrix–vector product;
 //!   [`fold_naive`] is the reference it is tested against.
 //! * [`fold_entries`]: the same for separable sums Σᵢ h(xᵢ) over the leading
-//!   states (the criteria's case), in a row layout that is faster still.
+//!   states (the chains' criteria: the displacements are the first n of 2n
+//!   states), in a row layout that is faster still.
+//! * [`fold_outputs`]: separable sums Σᵢ h(yᵢ) over linear outputs
+//!   y = C x (a beam reduced to r modes: x = [η; η̇], the displacements
+//!   w = Φ_w η at m nodes, C = [Φ_w 0]). The same row kernel forms the m
+//!   output rows from the state rows C reads (n² + m·u multiply–adds per
+//!   sample for u nonzero columns of C); C = [I_m 0] is [`fold_entries`]
+//!   exactly.
 //! * [`trajectory`]: the states and the actuator forces at every sample, for
 //!   plots and CSV output.
+//!
+//! Inside: `fold.rs` holds the entry points and checks, `columns.rs` the
+//! column-block kernels of [`fold`], `rows.rs` the SIMD row kernels,
+//! `double_double.rs` the powers Φᴮ, and `compiled.rs` the compiled state
+//! sizes every fixed-size kernel is padded to.
 
+mod columns;
+mod compiled;
+mod double_double;
 mod error;
 mod fold;
+mod rows;
 mod trajectory;
 
 pub use error::{Result, SimError};
-pub use fold::{fold, fold_entries, fold_naive, samples};
+pub use fold::{fold, fold_entries, fold_naive, fold_outputs, samples};
 pub use trajectory::{trajectory, Trajectory};

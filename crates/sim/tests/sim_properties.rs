@@ -7,6 +7,13 @@
 //!   `fold_naive` (one step at a time) to 1e-12 relative, for random stable Φ
 //!   of sizes 1 … 40 and up to 20 000 steps, for f = Σ cᵢxᵢ, the nonlinear
 //!   f = Σ|xᵢ|, and Σ over the first m states of |xᵢ| and xᵢ².
+//! * **Outputs = naive.** `fold_outputs` (y = C x, the row kernel forming
+//!   the output rows from the state rows C reads) agrees with the naive loop
+//!   (x(k), then C x(k), then h) to 1e-12 relative, for random stable Φ of
+//!   sizes 1 … 40, random C of 0 … 60 rows whose nonzero columns are a
+//!   random subset (and random C = [Φ_w 0] as for beams), h = |·| and ·²; a
+//!   leading selection [I_m 0] (one of the kinds of C drawn) gives
+//!   `fold_entries`' sum to the bit.
 //! * **Trajectory = fold.** The states `trajectory` records (x(k+1) = A x(k) +
 //!   B u(k), u = −Kx) summed by f agree with the fold of Φ = A − BK; the
 //!   recorded forces are −K x(k).
@@ -27,7 +34,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 use proptest::prelude::*;
 use proptest::test_runner::{RngAlgorithm, TestRng, TestRunner};
-use quell_sim::{fold, fold_entries, fold_naive, trajectory, SimError};
+use quell_sim::{fold, fold_entries, fold_naive, fold_outputs, trajectory, SimError};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -330,6 +337,104 @@ fn fold_agrees_with_naive_at_every_short_horizon() {
     }
 }
 
+/// How the columns C reads are chosen: each nonzero with probability 1/2;
+/// the leading half (C = [Φ_w 0], a beam's displacements); all of them;
+/// C = [I_m 0] (m ≤ n), which must be `fold_entries`' sum to the bit.
+#[derive(Debug, Clone, Copy)]
+enum Columns {
+    Random,
+    Displacements,
+    Dense,
+    Selection,
+}
+
+const COLUMNS: [Columns; 4] = [
+    Columns::Random,
+    Columns::Displacements,
+    Columns::Dense,
+    Columns::Selection,
+];
+
+/// Σₖ Σᵢ h((C x(k))ᵢ) by the naive loop, with S = Σₖ Σᵢ |h|-scale for a
+/// relative error: Σ |h(|C| |x|)| bounds the rounding of every term.
+fn outputs_naive(
+    phi: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    x0: &[f64],
+    steps: usize,
+    h: fn(f64) -> f64,
+) -> (f64, f64) {
+    let y = |x: &[f64], i: usize, abs: bool| -> f64 {
+        (0..x.len())
+            .map(|j| {
+                if abs {
+                    (c[(i, j)] * x[j]).abs()
+                } else {
+                    c[(i, j)] * x[j]
+                }
+            })
+            .sum()
+    };
+    let value = fold_naive(phi, x0, steps, |x: &[f64]| {
+        (0..c.nrows()).map(|i| h(y(x, i, false))).sum()
+    })
+    .unwrap();
+    let scale = fold_naive(phi, x0, steps, |x: &[f64]| {
+        (0..c.nrows()).map(|i| h(y(x, i, true)).abs()).sum()
+    })
+    .unwrap();
+    (value, scale)
+}
+
+/// `fold_outputs` agrees with the naive loop to 1e-12 (relative to the sum
+/// of |terms|) for random C on near-normal and lightly damped Φ.
+#[test]
+fn fold_outputs_agrees_with_naive() {
+    run(
+        "outputs vs naive",
+        128,
+        // (Φ: kind and size, C: rows and columns, horizon, seed).
+        (
+            (near_or_light(), 1usize..=40),
+            (0usize..=60, proptest::sample::select(&COLUMNS[..])),
+            (0usize..=20_000, any::<u64>()),
+        ),
+        |((kind, n), (m, columns), (steps, seed))| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let phi = stable(&mut rng, kind, n);
+            let x = vector(&mut rng, n);
+            let reads: Vec<bool> = (0..n)
+                .map(|j| match columns {
+                    Columns::Random => rng.random_bool(0.5),
+                    Columns::Displacements => j < n.div_ceil(2),
+                    Columns::Dense | Columns::Selection => true,
+                })
+                .collect();
+            let values = uniform(&mut rng, m, n);
+            let c = match columns {
+                Columns::Selection => Mat::from_fn(m.min(n), n, |i, j| f64::from(u8::from(i == j))),
+                _ => Mat::from_fn(m, n, |i, j| if reads[j] { values[(i, j)] } else { 0.0 }),
+            };
+            if let Columns::Selection = columns {
+                let a = fold_outputs(phi.as_ref(), c.as_ref(), &x, steps, f64::abs).unwrap();
+                let b = fold_entries(phi.as_ref(), &x, steps, c.nrows(), f64::abs).unwrap();
+                assert_eq!(
+                    a.to_bits(),
+                    b.to_bits(),
+                    "[I 0] is not fold_entries' sum: {a} vs {b}"
+                );
+            }
+            let mut worst = 0.0f64;
+            for h in [f64::abs as fn(f64) -> f64, |v: f64| v * v] {
+                let got = fold_outputs(phi.as_ref(), c.as_ref(), &x, steps, h).unwrap();
+                let (want, scale) = outputs_naive(phi.as_ref(), c.as_ref(), &x, steps, h);
+                worst = worst.max((got - want).abs() / (FOLD_TOL * scale).max(f64::MIN_POSITIVE));
+            }
+            worst
+        },
+    );
+}
+
 /// The recorded states summed by f agree with the fold of Φ = A − BK, the
 /// forces are −K x(k), and the open loop (`gain = None`) is the fold of A.
 #[test]
@@ -390,7 +495,7 @@ fn trajectory_agrees_with_fold() {
     );
 }
 
-/// Bad shapes and non-finite input are typed errors, for all three.
+/// Bad shapes and non-finite input are typed errors, for every entry point.
 #[test]
 fn bad_input_is_a_typed_error() {
     let phi = Mat::<f64>::identity(3, 3) * faer::Scale(0.5);
@@ -409,6 +514,21 @@ fn bad_input_is_a_typed_error() {
         fold_entries(phi.as_ref(), &[1.0, 2.0, 3.0], 100, 4, f64::abs),
         Err(SimError::Dimension { .. })
     ));
+    // C with 2 of 3 columns, C with a NaN, and x(0) that does not fit Φ.
+    let mut c_nan = Mat::<f64>::zeros(4, 3);
+    c_nan[(3, 0)] = f64::NAN;
+    let c_short = Mat::<f64>::zeros(2, 2);
+    for (c, x0, want) in [
+        (&c_short, &[1.0, 2.0, 3.0][..], "output matrix"),
+        (&c_nan, &[1.0, 2.0, 3.0][..], "output matrix"),
+        (&c_short, &[1.0, 2.0][..], "initial state"),
+    ] {
+        let what = match fold_outputs(phi.as_ref(), c.as_ref(), x0, 100, f64::abs) {
+            Err(SimError::Dimension { what, .. } | SimError::NonFinite { what }) => what,
+            other => panic!("{want}: {other:?}"),
+        };
+        assert_eq!(what, want);
+    }
     let rect = Mat::<f64>::zeros(3, 2);
     assert!(matches!(
         fold(rect.as_ref(), &[1.0, 2.0, 3.0], 100, f),
@@ -441,6 +561,10 @@ fn empty_system_is_not_a_panic() {
         let a = std::panic::catch_unwind(|| fold_naive(empty.as_ref(), &[], steps, |_| 1.0));
         let b = std::panic::catch_unwind(|| fold(empty.as_ref(), &[], steps, |_| 1.0));
         let c = std::panic::catch_unwind(|| fold_entries(empty.as_ref(), &[], steps, 0, f64::abs));
+        // Two outputs of no state: y = 0, so the sum is steps · 2 · h(0).
+        let no_states = Mat::<f64>::zeros(2, 0);
+        let d = fold_outputs(empty.as_ref(), no_states.as_ref(), &[], steps, |v| v + 1.0);
+        assert_eq!(d, Ok(2.0 * steps as f64));
         assert!(
             a.is_ok() && b.is_ok() && c.is_ok(),
             "steps = {steps}: panicked"
