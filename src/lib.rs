@@ -15,7 +15,7 @@
 //!
 //! ```
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! use quell::criterion::{Criterion, Design, SumAbsDisplacement};
+//! use quell::criterion::{leading_displacements, Criterion, Design, SumAbsDisplacement};
 //! use quell::linalg::{zoh, Mat};
 //! use quell::lqr::{dlqr, DareOptions};
 //! use quell::plant::Chain;
@@ -32,7 +32,7 @@
 //!     riccati: lqr.p.as_ref(),
 //!     initial_state: &[1e-3, 0.0, 0.0, 0.0],
 //!     samples: 10_000,
-//!     dof: 2,
+//!     displacements: leading_displacements(2, 4).as_ref(),
 //! })?;
 //! assert_eq!(format!("{j:.2}"), "1.71");
 //! # Ok(())

@@ -8,7 +8,7 @@
 mod common;
 
 use common::{load, rel_err_1, rel_err_fro, rel_err_scalar, to_mat, Generator, Rows};
-use quell::criterion::{Criterion, Design, SumAbsDisplacement};
+use quell::criterion::{leading_displacements, Criterion, Design, SumAbsDisplacement};
 use quell::linalg::{expm, zoh, Mat};
 use quell::lqr::{dlqr, DareOptions, Dlqr};
 use quell::plant::{Chain, SecondOrderSystem};
@@ -97,7 +97,7 @@ fn criterion_j(lqr: &Dlqr, samples: usize) -> f64 {
             riccati: lqr.p.as_ref(),
             initial_state: &x0,
             samples,
-            dof: 2,
+            displacements: leading_displacements(2, 4).as_ref(),
         })
         .unwrap()
 }

@@ -15,7 +15,7 @@
 mod common;
 
 use common::{load, rel_err_fro, rel_err_scalar, to_mat, within, Generator, Rows, Worst};
-use quell::criterion::{Criterion, Design, SumAbsDisplacement};
+use quell::criterion::{leading_displacements, Criterion, Design, SumAbsDisplacement};
 use quell::linalg::{zoh, Mat};
 use quell::lqr::{dlqr, DareOptions};
 use quell::plant::Chain;
@@ -125,7 +125,7 @@ fn every_placement_of_every_chain_matches_scipy() {
                     riccati: lqr.p.as_ref(),
                     initial_state: &chain.x0,
                     samples,
-                    dof: n,
+                    displacements: leading_displacements(n, 2 * n).as_ref(),
                 })
                 .unwrap();
             ours_j.push(j);

@@ -2,10 +2,13 @@
 //! `.cargo/config.toml` (built with optimisations).
 //!
 //! * `cargo xtask study [--config FILE] [--out DIR] [--quiet]`: a placement study.
+//! * `cargo xtask export-model [--config FILE] --out DIR`: a plant's matrices as
+//!   Matrix Market files, with a config that reads them back.
 //! * `cargo xtask bench-compare [--quick] [--python PATH] [--venv DIR]`: the paper's
 //!   study timed in quell, python-control and SciPy, with a check that J agrees.
 
 mod bench_compare;
+mod export_model;
 mod progress;
 mod study;
 
@@ -24,6 +27,8 @@ struct Cli {
 enum Command {
     /// Run a placement study: without --config, the paper's.
     Study(study::Args),
+    /// Write a plant's M, K, F (and C) as Matrix Market files with a config reading them back.
+    ExportModel(export_model::Args),
     /// Time the paper's study in quell, python-control and SciPy; check they agree on J.
     BenchCompare(bench_compare::Args),
 }
@@ -33,5 +38,6 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Study(args) => study::run(&args),
         Command::BenchCompare(args) => bench_compare::run(&args),
+        Command::ExportModel(args) => export_model::run(&args),
     }
 }

@@ -46,24 +46,21 @@ fn default_out() -> PathBuf {
 
 /// Runs the study and maps failures to exit statuses.
 pub fn run(args: &Args) -> ExitCode {
-    let (text, source) = match &args.config {
-        None => (
-            PAPER_CONFIG.to_string(),
-            "the paper's study (embedded)".to_string(),
-        ),
+    // Validation comes first: an invalid config creates no folder at all.
+    let loaded = match &args.config {
+        None => Study::from_json(PAPER_CONFIG)
+            .map_err(|e| format!("invalid config (the paper's study, embedded): {e}")),
         Some(path) => match std::fs::read_to_string(path) {
-            Ok(t) => (t, path.display().to_string()),
-            Err(e) => {
-                eprintln!("error: cannot read config {}: {e}", path.display());
-                return ExitCode::from(2);
-            }
+            Err(e) => Err(format!("cannot read config {}: {e}", path.display())),
+            // File names inside the config are relative to its folder.
+            Ok(_) => Study::from_file(path)
+                .map_err(|e| format!("invalid config {}: {e}", path.display())),
         },
     };
-    // Validation comes first: an invalid config creates no folder at all.
-    let study = match Study::from_json(&text) {
+    let study = match loaded {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: invalid config {source}: {e}");
+            eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };

@@ -92,7 +92,7 @@ fn every_class_of_config_error_names_path_and_rule() {
             "type error in a weight",
             edited(|v| v["control"]["q"] = json!("I")),
             "control.q",
-            "expected a number s (meaning s·I) or a matrix",
+            "expected a number s (meaning s·I), a matrix",
         ),
         (
             "unknown field",

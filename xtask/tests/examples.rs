@@ -33,12 +33,11 @@ fn every_example_runs_and_is_sane() {
     let mut two_actuators = false;
     for file in files {
         let name = file.display().to_string();
-        let text = std::fs::read_to_string(&file).unwrap();
-        let study = Study::from_json(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let study = Study::from_file(&file).unwrap_or_else(|e| panic!("{name}: {e}"));
         let started = std::time::Instant::now();
         let results = study.run(None).unwrap_or_else(|e| panic!("{name}: {e}"));
         let elapsed = started.elapsed();
-        let n = study.validated().system.dof();
+        let n = study.model().coordinates();
         let count = study.config().actuators.count;
         two_actuators |= count == 2;
 
@@ -86,7 +85,8 @@ fn every_example_runs_and_is_sane() {
         let figures = quell_report::figures::all(&sim, &results).unwrap();
         assert_eq!(
             figures.len(),
-            1 + usize::from(!results.search.history.is_empty()) + sim.responses.len() * n,
+            1 + usize::from(!results.search.history.is_empty())
+                + sim.responses.len() * sim.shown_outputs.len(),
             "{name}"
         );
         let html = quell_report::html::report(&study, &results, &sim, &figures);

@@ -10,7 +10,9 @@
 //! | `quadratic_cost` | x₀ᵀ P x₀ — the LQR cost-to-go from x₀ over an infinite horizon |
 //! | `expected_quadratic_cost` | tr P — the expected LQR cost for x₀ ~ (0, I) |
 //!
-//! qᵢ are the displacements, the first n of the 2n states x = [q; q̇]. The
+//! qᵢ are the displacements y = C x ([`Design::displacements`]): the first n
+//! of the 2n states x = [q; q̇] for a chain, the transverse deflections of a
+//! beam's free nodes for a modal beam model. The
 //! paper's eq. (1) prints Σ(x₁ + x₂) without absolute values; only
 //! Σ(|x₁| + |x₂|) over 10 s reproduces its Table 1 (J = 2.24, 4.90, 1.71), so
 //! that is `sum_abs_displacement`.
@@ -56,8 +58,16 @@ pub struct Design<'a> {
     pub initial_state: &'a [f64],
     /// Number of samples N (k = 0 … N−1).
     pub samples: usize,
-    /// Number of displacements n (the first n states).
-    pub dof: usize,
+    /// C (outputs × 2n): the displacements y = C x that the displacement
+    /// criteria sum, e.g. [I 0] for a chain (x = [q; q̇]) or [Φ_w 0] for a
+    /// modal beam model (the transverse w at every free node).
+    pub displacements: MatRef<'a, f64>,
+}
+
+/// C = [I 0] (dof × states): the displacements are the first `dof` states,
+/// as in x = [q; q̇] of a chain or any physical second-order model.
+pub fn leading_displacements(dof: usize, states: usize) -> faer::Mat<f64> {
+    faer::Mat::from_fn(dof, states, |i, j| f64::from(u8::from(i == j)))
 }
 
 /// A placement criterion; lower is better.
@@ -97,8 +107,13 @@ impl Criterion for SumAbsDisplacement {
         "sum_abs_displacement"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let j =
-            quell_sim::fold_entries(d.closed_loop, d.initial_state, d.samples, d.dof, f64::abs)?;
+        let j = quell_sim::fold_outputs(
+            d.closed_loop,
+            d.displacements,
+            d.initial_state,
+            d.samples,
+            f64::abs,
+        )?;
         finite(self.name(), j)
     }
 }
@@ -108,8 +123,13 @@ impl Criterion for SumSquaredDisplacement {
         "sum_squared_displacement"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let j =
-            quell_sim::fold_entries(d.closed_loop, d.initial_state, d.samples, d.dof, |v| v * v)?;
+        let j = quell_sim::fold_outputs(
+            d.closed_loop,
+            d.displacements,
+            d.initial_state,
+            d.samples,
+            |v| v * v,
+        )?;
         finite(self.name(), j)
     }
 }
@@ -192,12 +212,13 @@ mod tests {
         // Φ = diag(0.5, 0.25), dof = 1 (q = x₀, q̇ = x₁), x₀ = (1, 1), 3 samples.
         let phi = mat![[0.5, 0.0], [0.0, 0.25]];
         let p = mat![[2.0, 0.5], [0.5, 3.0]];
+        let c = mat![[1.0, 0.0]];
         let d = Design {
             closed_loop: phi.as_ref(),
             riccati: p.as_ref(),
             initial_state: &[1.0, -1.0],
             samples: 3,
-            dof: 1,
+            displacements: c.as_ref(),
         };
         assert_eq!(SumAbsDisplacement.evaluate(&d).unwrap(), 1.75);
         assert_eq!(

@@ -23,17 +23,19 @@ fn inconsistent_designs_are_errors() {
     let p_rect = Mat::<f64>::zeros(4, 6);
     let p_tall = Mat::<f64>::zeros(6, 4);
     let x4 = [1.0, 0.0, 0.0, 0.0];
-    // dof larger than the state: the displacement criteria must refuse.
+    let c2 = lead(2, 4);
+    // An output map with more columns than states: the displacement criteria must refuse.
+    let c_wide = lead(2, 5);
     let d = Design {
         closed_loop: phi.as_ref(),
         riccati: p4.as_ref(),
         initial_state: &x4,
         samples: 100,
-        dof: 5,
+        displacements: c_wide.as_ref(),
     };
     for (name, ok) in evaluate_all(&d) {
         if name.ends_with("displacement") {
-            assert!(!ok, "{name} accepted dof 5 of 4 states");
+            assert!(!ok, "{name} accepted a 2×5 output map for 4 states");
         }
     }
     // A non-square P: the quadratic cost must refuse (it used to index x out of range).
@@ -43,7 +45,7 @@ fn inconsistent_designs_are_errors() {
             riccati: p.as_ref(),
             initial_state: &x4,
             samples: 100,
-            dof: 2,
+            displacements: c2.as_ref(),
         };
         let results = evaluate_all(&d);
         assert!(
@@ -57,7 +59,7 @@ fn inconsistent_designs_are_errors() {
         riccati: p4.as_ref(),
         initial_state: &[1.0, 0.0],
         samples: 100,
-        dof: 2,
+        displacements: c2.as_ref(),
     };
     for (name, ok) in evaluate_all(&d) {
         if name != "expected_quadratic_cost" {
@@ -68,6 +70,7 @@ fn inconsistent_designs_are_errors() {
 
 #[test]
 fn consistent_design_evaluates() {
+    let c2 = lead(2, 4);
     let phi = Mat::<f64>::identity(4, 4) * faer::Scale(0.5);
     let p = Mat::<f64>::identity(4, 4);
     let d = Design {
@@ -75,7 +78,7 @@ fn consistent_design_evaluates() {
         riccati: p.as_ref(),
         initial_state: &[1.0, -1.0, 0.0, 0.0],
         samples: 60,
-        dof: 2,
+        displacements: c2.as_ref(),
     };
     for (name, ok) in evaluate_all(&d) {
         assert!(ok, "{name}");
@@ -86,4 +89,9 @@ fn consistent_design_evaluates() {
         .evaluate(&d)
         .unwrap();
     assert!((j - 4.0 * (1.0 - 0.5f64.powi(60))).abs() < 1e-14, "{j}");
+}
+
+/// [I 0], m × states: the leading m states are the displacements.
+fn lead(m: usize, states: usize) -> Mat<f64> {
+    Mat::from_fn(m, states, |i, j| f64::from(u8::from(i == j)))
 }

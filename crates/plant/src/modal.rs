@@ -46,7 +46,8 @@ pub enum ModalDamping {
     /// per-cent value given as a fraction; an overdamped mode no longer
     /// vibrates, so it is refused rather than silently modelled.
     Ratios(Vec<f64>),
-    /// A damping matrix already projected onto the kept modes, ΦᵀCΦ (r×r,
+    /// A damping matrix already projected onto the modes, ΦᵀCΦ (r×r or
+    /// larger: over every computed pair, of which the kept ones lead;
     /// symmetric, finite), e.g. from an FE file's C.
     Projected(Mat<f64>),
 }
@@ -484,8 +485,9 @@ fn damping_matrix(damping: &ModalDamping, omega: &[f64], modes: usize) -> Result
         }
         ModalDamping::Projected(c) => {
             let (rows, cols) = (c.nrows(), c.ncols());
-            if rows == kept && cols == kept {
-                Ok(c.clone())
+            // ΦᵀCΦ over every computed pair may be given: the kept block leads.
+            if rows >= kept && cols == rows {
+                Ok(c.submatrix(0, 0, kept, kept).to_owned())
             } else if rows == modes && cols == modes {
                 Err(split("damping"))
             } else {

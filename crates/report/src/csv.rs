@@ -10,6 +10,10 @@
 //! t in s (t = k·dt, k = 0 … N−1), qᵢ in m, vᵢ = q̇ᵢ in m/s, uⱼ in N (the
 //! force of the actuator at the j-th smallest location, u = −Kx). The
 //! `_open` columns are the uncontrolled run (u = 0) from the same x(0).
+//! For modal models (beams, reduced FE models) the states are the modal
+//! coordinates, named `eta1…etar`, `etadot1…etadotr`, and the displacement
+//! outputs follow at the end, controlled then uncontrolled: `w(node 3),…,
+//! w(node 3)_open,…` (m).
 //! Numbers are written in Rust's shortest round-trip form: `{:e}`
 //! (e.g. `1e-3`, `-2.5617e-5`) for states and forces, plain decimals for t.
 
@@ -17,17 +21,29 @@ use std::fmt::Write as _;
 
 use quell_study::output::Staging;
 
-use crate::{Response, Result, Simulation};
+use crate::{output_at, Response, Result, Simulation};
 
 /// The header line (without the newline) for n masses and m actuators.
 pub fn header(dof: usize, inputs: usize) -> String {
+    columns(dof, inputs, ("q", "v"), &[]).join(",")
+}
+
+/// Column names: t, states (named `q`/`v` or `eta`/`etadot`), forces, the
+/// open-loop states, then the extra outputs controlled and open.
+fn columns(dof: usize, inputs: usize, names: (&str, &str), outputs: &[String]) -> Vec<String> {
+    let states = |suffix: &str| {
+        (1..=dof)
+            .map(move |i| format!("{}{i}{suffix}", names.0))
+            .chain((1..=dof).map(move |i| format!("{}{i}{suffix}", names.1)))
+            .collect::<Vec<_>>()
+    };
     let mut cols = vec!["t".to_string()];
-    cols.extend((1..=dof).map(|i| format!("q{i}")));
-    cols.extend((1..=dof).map(|i| format!("v{i}")));
+    cols.extend(states(""));
     cols.extend((1..=inputs).map(|j| format!("u{j}")));
-    cols.extend((1..=dof).map(|i| format!("q{i}_open")));
-    cols.extend((1..=dof).map(|i| format!("v{i}_open")));
-    cols.join(",")
+    cols.extend(states("_open"));
+    cols.extend(outputs.iter().cloned());
+    cols.extend(outputs.iter().map(|o| format!("{o}_open")));
+    cols
 }
 
 /// The file's path inside the output folder: `trajectories/<label>.csv`.
@@ -42,7 +58,13 @@ pub fn trajectory_csv(sim: &Simulation, response: &Response) -> String {
     let rows = response.controlled.states.nrows();
     // ~14 bytes per number.
     let mut out = String::with_capacity((rows + 1) * (1 + 2 * states + inputs) * 14);
-    out.push_str(&header(sim.dof, inputs));
+    let outputs: &[String] = if sim.modal { &sim.labels } else { &[] };
+    let names = if sim.modal {
+        ("eta", "etadot")
+    } else {
+        ("q", "v")
+    };
+    out.push_str(&columns(sim.dof, inputs, names, outputs).join(","));
     out.push('\n');
     for k in 0..rows {
         let _ = write!(out, "{}", k as f64 * sim.dt);
@@ -54,6 +76,11 @@ pub fn trajectory_csv(sim: &Simulation, response: &Response) -> String {
         }
         for i in 0..states {
             let _ = write!(out, ",{:e}", response.uncontrolled.states[(k, i)]);
+        }
+        for t in [&response.controlled, &response.uncontrolled] {
+            for i in 0..outputs.len() {
+                let _ = write!(out, ",{:e}", output_at(&sim.displacement, t, i, k));
+            }
         }
         out.push('\n');
     }

@@ -1,9 +1,10 @@
 //! `figures/*.svg`: the paper's figures and two more.
 //!
-//! * `figures/response-<placement>-m<i>.svg`: displacement of mass i (mm)
-//!   against time (s), controlled (u = −Kx) and uncontrolled, for each
-//!   placement shown (see [`crate::shown_placements`]) — the paper's
-//!   Figs 8–13.
+//! * `figures/response-<placement>-m<i>.svg`: displacement output i (mm) —
+//!   mass i of a chain, or a beam's node — against time (s), controlled
+//!   (u = −Kx) and uncontrolled, for each placement shown (see
+//!   [`crate::shown_placements`]) and each output shown
+//!   ([`Simulation::shown_outputs`]) — the paper's Figs 8–13.
 //! * `figures/cost.svg`: J per placement, the best highlighted.
 //! * `figures/convergence.svg` (GA only): best-so-far and mean cost per generation.
 //!
@@ -17,7 +18,14 @@ use quell_study::output::Staging;
 use quell_study::results::{placement_label, sig3, GenerationSummary};
 use quell_study::StudyResults;
 
-use crate::{ReportError, Response, Result, Simulation, CHART_PLACEMENTS};
+use crate::{output_at, ReportError, Response, Result, Simulation, CHART_PLACEMENTS};
+
+/// "mass M1" → "Mass M1".
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or_else(String::new, |f| f.to_uppercase().chain(c).collect())
+}
 
 /// Points per line at most.
 pub const MAX_POINTS: usize = 2000;
@@ -104,12 +112,12 @@ fn actuators_phrase(locations: &[usize]) -> String {
     }
 }
 
-/// The file of mass `mass` (0-based) of a placement.
+/// The file of displacement output `mass` (0-based) of a placement.
 pub fn response_file(response: &Response, mass: usize) -> String {
     format!("figures/response-{}-m{}.svg", response.label, mass + 1)
 }
 
-/// Displacement of mass `mass` (0-based) over time, controlled and uncontrolled.
+/// Displacement output `mass` (0-based) over time, controlled and uncontrolled.
 pub fn response_figure(sim: &Simulation, response: &Response, mass: usize) -> Result<Figure> {
     let file = response_file(response, mass);
     let err = plot_err(file.clone());
@@ -117,7 +125,13 @@ pub fn response_figure(sim: &Simulation, response: &Response, mass: usize) -> Re
     let dt = sim.dt;
     // The axis spans the horizon N·dt; the last sample is at (N − 1)·dt.
     let t_end = n.max(1) as f64 * dt;
-    let mm = |t: &quell_sim::Trajectory, k: usize| 1e3 * t.states[(k, mass)];
+    let mm = |t: &quell_sim::Trajectory, k: usize| 1e3 * output_at(&sim.displacement, t, mass, k);
+    let name = sim.names.get(mass).cloned().unwrap_or_default();
+    let what = if sim.masses {
+        format!("mass {name}")
+    } else {
+        name.clone()
+    };
     let peak = (0..n)
         .map(|k| {
             mm(&response.controlled, k)
@@ -132,14 +146,13 @@ pub fn response_figure(sim: &Simulation, response: &Response, mass: usize) -> Re
         idx.iter().map(|&k| (k as f64 * dt, mm(t, k))).collect()
     };
     let title = format!(
-        "Mass M{}: {} (J = {})",
-        mass + 1,
+        "{}: {} (J = {})",
+        capitalise(&what),
         actuators_phrase(&response.locations),
         sig3(response.cost)
     );
     let caption = format!(
-        "Controlled and uncontrolled time response of mass M{} when the {}.",
-        mass + 1,
+        "Controlled and uncontrolled time response of {what} when the {}.",
         actuators_phrase(&response.locations)
             .replacen("actuator", "actuator is", 1)
             .replacen("actuators", "actuators are", 1)
@@ -158,7 +171,7 @@ pub fn response_figure(sim: &Simulation, response: &Response, mass: usize) -> Re
         chart
             .configure_mesh()
             .x_desc("time (s)")
-            .y_desc(format!("displacement of M{} (mm)", mass + 1))
+            .y_desc(format!("displacement of {name} (mm)"))
             .y_label_formatter(&|v| tick(*v, 2.0 * y))
             .axis_desc_style((FONT, 16))
             .label_style((FONT, 13))
@@ -428,8 +441,8 @@ pub fn all(sim: &Simulation, results: &StudyResults) -> Result<Vec<Figure>> {
     figures.extend(cost_figure(results)?);
     figures.extend(convergence_figure(results)?);
     for r in &sim.responses {
-        for mass in 0..sim.dof {
-            figures.push(response_figure(sim, r, mass)?);
+        for &output in &sim.shown_outputs {
+            figures.push(response_figure(sim, r, output)?);
         }
     }
     Ok(figures)

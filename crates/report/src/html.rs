@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use quell_study::config::{PlantConfig, Weight};
+use quell_study::config::{PlantConfig, Weight, WeightName};
 use quell_study::results::{gain_label, placement_label, sig3};
 use quell_study::{Study, StudyResults};
 
@@ -50,6 +50,9 @@ fn weight(w: &Weight, size: usize) -> String {
     match w {
         Weight::Scalar(s) => format!("{s}·I ({size}×{size})"),
         Weight::Matrix(rows) => matrix(rows),
+        Weight::Named(WeightName::Energy) => {
+            format!("energy: blkdiag(K, M) ({size}×{size}), xᵀQx = twice the mechanical energy")
+        }
     }
 }
 
@@ -60,7 +63,7 @@ fn row(out: &mut String, key: &str, value: &str) {
 /// The config as a table: plant, actuators, control, simulation, criterion, search.
 pub fn config_summary(study: &Study) -> String {
     let c = study.config();
-    let n = study.validated().system.dof();
+    let n = study.model().coordinates();
     let mut out = String::from("<table class=\"config\">\n");
     match &c.plant {
         PlantConfig::Chain(ch) => {
@@ -83,13 +86,68 @@ pub fn config_summary(study: &Study) -> String {
                 "plant",
                 &format!(
                     "second-order system M q̈ + C q̇ + K q = F u, {n} degrees of freedom, {} locations",
-                    study.validated().system.locations()
+                    study.model().system.locations()
                 ),
             );
             row(&mut out, "M (kg)", &matrix(&s.mass));
             row(&mut out, "C (N·s/m)", &matrix(&s.damping));
             row(&mut out, "K (N/m)", &matrix(&s.stiffness));
             row(&mut out, "F", &matrix(&s.influence));
+        }
+        PlantConfig::Beam(b) => {
+            row(
+                &mut out,
+                "plant",
+                &escape(&format!(
+                    "Euler–Bernoulli beam, {}, {} Hermite elements (candidate patch sites), {} modes kept",
+                    b.supports, b.elements, b.modes
+                )),
+            );
+            row(
+                &mut out,
+                "beam",
+                &escape(&format!(
+                    "L = {} m, b = {} m, t = {} m, E = {} Pa, ρ = {} kg/m³",
+                    b.length, b.width, b.thickness, b.youngs_modulus, b.density
+                )),
+            );
+            row(
+                &mut out,
+                "patch",
+                &escape(&format!(
+                    "E_p = {} Pa, d₃₁ = {} m/V, t_p = {} m, b_p = {} m (pin-force model; patch mass and stiffness neglected)",
+                    b.patch.youngs_modulus,
+                    b.patch.d31,
+                    b.patch.thickness,
+                    b.patch.width.unwrap_or(b.width)
+                )),
+            );
+        }
+        PlantConfig::FeModel(f) => {
+            row(
+                &mut out,
+                "plant",
+                &escape(&format!(
+                    "FE model from Matrix Market files, {} DOFs, {} locations, {}",
+                    study.model().dofs,
+                    study.model().system.locations(),
+                    f.modes
+                        .map_or("unreduced".to_string(), |r| format!("{r} modes kept"))
+                )),
+            );
+            row(
+                &mut out,
+                "files",
+                &escape(&format!(
+                    "M = {}, K = {}, F = {}{}",
+                    f.mass,
+                    f.stiffness,
+                    f.influence,
+                    f.damping
+                        .as_ref()
+                        .map_or(String::new(), |c| format!(", C = {c}"))
+                )),
+            );
         }
     }
     let a = &c.actuators;
@@ -108,7 +166,7 @@ pub fn config_summary(study: &Study) -> String {
             study.samples()
         ),
     );
-    let x0 = &c.simulation.initial_state;
+    let x0 = study.initial_state();
     let (q0, v0) = x0.split_at(n.min(x0.len()));
     row(
         &mut out,
@@ -295,7 +353,7 @@ pub fn report(
             escape(&csv::file_name(r)),
             escape(&csv::file_name(r))
         );
-        for mass in 0..sim.dof {
+        for &mass in &sim.shown_outputs {
             if let Some(f) = by_file(&response_file(r, mass)) {
                 figure(&mut out, f);
             }

@@ -19,7 +19,7 @@ pub mod figures;
 pub mod html;
 mod simulate;
 
-pub use simulate::{shown_placements, simulate, Response, Simulation};
+pub use simulate::{output_at, shown_placements, simulate, Response, Simulation, SHOWN_OUTPUTS};
 
 /// Placements that get trajectories and response figures: all feasible ones
 /// when there are at most this many, else this many best by J.

@@ -27,8 +27,24 @@ pub struct Response {
 pub struct Simulation {
     /// Sample time (s).
     pub dt: f64,
-    /// n, the number of displacements (masses); states are [q₁ … qₙ, q̇₁ … q̇ₙ].
+    /// n, the model's coordinates; states are [q₁ … qₙ, q̇₁ … q̇ₙ] (modal
+    /// coordinates η for reduced models).
     pub dof: usize,
+    /// C = [D 0]: row i gives displacement output i from the state (m).
+    pub displacement: faer::Mat<f64>,
+    /// One label per displacement output, e.g. `x1` or `w(node 20)` (CSV columns).
+    pub labels: Vec<String>,
+    /// One name per output for figures: `M1` (a chain's masses, as the
+    /// paper names them), `w(node 20)`, `x3`.
+    pub names: Vec<String>,
+    /// Whether the outputs are a chain's masses (figures say "Mass M1").
+    pub masses: bool,
+    /// Whether the states are modal coordinates (the CSV then adds the displacements).
+    pub modal: bool,
+    /// The outputs that get response figures (0-based): every one when there
+    /// are at most [`SHOWN_OUTPUTS`], else the one with the largest
+    /// uncontrolled peak.
+    pub shown_outputs: Vec<usize>,
     /// N, samples per transient.
     pub samples: usize,
     /// One per placement shown, best (least J) first.
@@ -53,7 +69,7 @@ pub fn shown_placements(results: &StudyResults, limit: usize) -> Vec<&EvaluatedP
 /// [`quell_sim::trajectory`] with and without its gain.
 pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<Simulation> {
     let samples = study.samples();
-    let x0 = &study.config().simulation.initial_state;
+    let x0 = study.initial_state();
     let mut responses = Vec::new();
     let mut uncontrolled: Option<Trajectory> = None;
     for row in shown_placements(results, limit) {
@@ -88,10 +104,51 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
             uncontrolled: open,
         });
     }
+    let model = study.model();
+    let displacement = study.validated().output.clone();
+    let shown_outputs = match responses.first() {
+        Some(r) if displacement.nrows() > SHOWN_OUTPUTS => {
+            vec![largest_peak(&displacement, &r.uncontrolled)]
+        }
+        _ => (0..displacement.nrows()).collect(),
+    };
     Ok(Simulation {
         dt: study.config().control.dt,
-        dof: study.validated().system.dof(),
+        dof: model.coordinates(),
+        labels: model.displacement_labels.clone(),
+        names: match model.kind {
+            quell_study::ModelKind::Chain => (1..=model.displacement_labels.len())
+                .map(|i| format!("M{i}"))
+                .collect(),
+            _ => model.displacement_labels.clone(),
+        },
+        modal: model.modal,
+        masses: model.kind == quell_study::ModelKind::Chain,
+        displacement,
+        shown_outputs,
         samples,
         responses,
     })
+}
+
+/// Outputs plotted one by one at most; beyond, only the largest.
+pub const SHOWN_OUTPUTS: usize = 6;
+
+/// Displacement output i at sample k: row i of C times x(k).
+pub fn output_at(c: &faer::Mat<f64>, t: &Trajectory, i: usize, k: usize) -> f64 {
+    (0..c.ncols()).map(|j| c[(i, j)] * t.states[(k, j)]).sum()
+}
+
+/// The output whose uncontrolled |w| peaks highest (the first on ties).
+fn largest_peak(c: &faer::Mat<f64>, open: &Trajectory) -> usize {
+    let mut best = (0, -1.0);
+    for i in 0..c.nrows() {
+        let peak = (0..open.states.nrows())
+            .map(|k| output_at(c, open, i, k).abs())
+            .fold(0.0, f64::max);
+        if peak > best.1 {
+            best = (i, peak);
+        }
+    }
+    best.0
 }

@@ -6,16 +6,19 @@
 //! * [`config`]: the config schema and its validation, with JSON paths in errors.
 //! * [`pipeline`]: [`Study`], one placement → gain and cost, and the search over them.
 //! * [`results`]: the results.json schema and the Table 1 layout.
+//! * [`model`]: the structure every plant kind becomes (system, displacement outputs, modes).
 //! * [`output`]: writing an output folder atomically.
 
 pub mod config;
 mod error;
+pub mod model;
 pub mod output;
 pub mod pipeline;
 pub mod results;
 
 pub use config::Config;
 pub use error::{ConfigError, PlacementError, Result, StudyError};
+pub use model::{Model, ModelKind, ModelSummary};
 pub use pipeline::{PlacementDesign, Study};
 pub use results::StudyResults;
 

@@ -28,15 +28,26 @@ pub struct Staging {
 impl Staging {
     /// Checks that `dest` may be (re)placed and creates the temporary folder beside it.
     pub fn new(dest: &Path) -> Result<Self> {
+        Self::replacing(dest, &["results.json"], "a previous study output")
+    }
+
+    /// [`Staging::new`] for other outputs: an existing `dest` is replaced only
+    /// when empty or when it holds every file of `markers` (`what` names
+    /// such a folder in the refusal).
+    pub fn replacing(dest: &Path, markers: &[&str], what: &str) -> Result<Self> {
         if dest.exists() {
             let is_dir = dest.is_dir();
             let empty = is_dir && fs::read_dir(dest).map_err(io(dest))?.next().is_none();
-            if !is_dir || !(empty || dest.join("results.json").is_file()) {
+            let ours = markers.iter().all(|m| dest.join(m).is_file());
+            if !is_dir || !(empty || ours) {
                 return Err(StudyError::Io {
                     path: dest.display().to_string(),
                     source: std::io::Error::new(
                         std::io::ErrorKind::AlreadyExists,
-                        "exists and is not a previous study output (no results.json); refusing to replace it",
+                        format!(
+                            "exists and is not {what} (no {}); refusing to replace it",
+                            markers.join(", ")
+                        ),
                     ),
                 });
             }

@@ -1,6 +1,7 @@
 //! One placement → ZOH → DLQR → criterion, and the search over placements.
 
 use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use faer::Mat;
@@ -40,9 +41,15 @@ pub struct PlacementDesign {
 }
 
 impl Study {
-    /// Validates a config.
+    /// Validates a config; file names in it (an `fe_model`'s matrices) are
+    /// relative to the current folder.
     pub fn new(config: Config) -> std::result::Result<Self, ConfigError> {
-        let valid = config.validate()?;
+        Self::in_folder(config, Path::new("."))
+    }
+
+    /// Validates a config whose file names are relative to `base`.
+    pub fn in_folder(config: Config, base: &Path) -> std::result::Result<Self, ConfigError> {
+        let valid = config.validate(base)?;
         let criterion = quell_criterion::by_name(&config.criterion)
             .map_err(|e| ConfigError::new("criterion", e.to_string()))?;
         // Config validation has checked Q and R already, naming their paths.
@@ -57,9 +64,20 @@ impl Study {
         })
     }
 
-    /// Parses and validates a JSON config.
+    /// Parses and validates a JSON config (file names relative to the current folder).
     pub fn from_json(text: &str) -> std::result::Result<Self, ConfigError> {
         Self::new(config::parse(text)?)
+    }
+
+    /// Reads, parses and validates a config file; file names in it are
+    /// relative to the file's folder.
+    pub fn from_file(path: &Path) -> std::result::Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::new(".", format!("cannot read {}: {e}", path.display())))?;
+        let base: PathBuf = path
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        Self::in_folder(config::parse(&text)?, &base)
     }
 
     /// The config.
@@ -67,9 +85,19 @@ impl Study {
         &self.config
     }
 
-    /// The plant and weights.
+    /// The model, weights and resolved initial state.
     pub fn validated(&self) -> &Validated {
         &self.valid
+    }
+
+    /// The model.
+    pub fn model(&self) -> &crate::model::Model {
+        &self.valid.model
+    }
+
+    /// x(0), resolved (2n entries).
+    pub fn initial_state(&self) -> &[f64] {
+        &self.valid.initial_state
     }
 
     /// Designs and scores one placement (locations 1-based, any order).
@@ -79,7 +107,7 @@ impl Study {
     ) -> std::result::Result<PlacementDesign, PlacementError> {
         let mut locations = locations.to_vec();
         locations.sort_unstable();
-        let ss = self.valid.system.state_space(&locations)?;
+        let ss = self.valid.model.system.state_space(&locations)?;
         let discrete = zoh(ss.g.as_ref(), ss.h.as_ref(), self.config.control.dt)?;
         let lqr = dlqr_with(
             discrete.a.as_ref(),
@@ -90,9 +118,9 @@ impl Study {
         let cost = self.criterion.evaluate(&Design {
             closed_loop: lqr.closed_loop.as_ref(),
             riccati: lqr.p.as_ref(),
-            initial_state: &self.config.simulation.initial_state,
+            initial_state: &self.valid.initial_state,
             samples: self.valid.samples,
-            dof: self.valid.system.dof(),
+            displacements: self.valid.output.as_ref(),
         })?;
         Ok(PlacementDesign {
             locations,

@@ -9,6 +9,7 @@ use quell_search::SearchReport;
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
+use crate::model::ModelSummary;
 use crate::pipeline::{rows, PlacementDesign, Study};
 use crate::{Result, StudyError};
 
@@ -21,6 +22,10 @@ pub struct StudyResults {
     pub criterion: String,
     /// N, samples of the transient (k = 0 … N−1).
     pub samples: usize,
+    /// The structure: kind, DOFs, states, natural frequencies of the kept modes.
+    pub model: ModelSummary,
+    /// x(0) as simulated (2n entries; a mode or static load made explicit).
+    pub initial_state: Vec<f64>,
     /// One entry per distinct placement evaluated, in the order first asked.
     pub evaluated: Vec<EvaluatedPlacement>,
     /// The feasible placement with the least cost (`null` if none is feasible).
@@ -144,6 +149,8 @@ impl StudyResults {
             quell_version: env!("CARGO_PKG_VERSION").to_string(),
             criterion: study.config().criterion.clone(),
             samples: study.samples(),
+            model: study.model().summary(),
+            initial_state: study.initial_state().to_vec(),
             evaluated,
             best,
             search: SearchSummary {

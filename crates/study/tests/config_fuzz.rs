@@ -384,7 +384,7 @@ fn edit_text(text: &str, e: &TextEdit) -> String {
 fn check_valid(study: &Study, text: &str) {
     let cfg = study.config();
     let v = study.validated();
-    let sys = &v.system;
+    let sys = &v.model.system;
     let (n, states, locations) = (sys.dof(), sys.states(), sys.locations());
     assert!(n >= 1 && states == 2 * n && locations >= 1, "{text}");
     // M, C, K symmetric and finite, M positive definite.
@@ -428,7 +428,7 @@ fn check_valid(study: &Study, text: &str) {
     assert!(v.samples >= 1 && v.samples as f64 <= 1e9, "{text}");
     assert_eq!(v.samples, (horizon / dt).round() as usize, "{text}");
     assert_eq!(study.samples(), v.samples);
-    let x0 = &cfg.simulation.initial_state;
+    let x0 = &v.initial_state;
     assert_eq!(x0.len(), states, "{text}");
     assert!(x0.iter().all(|x| x.is_finite()), "{text}");
     assert!(

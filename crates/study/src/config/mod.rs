@@ -1,0 +1,21 @@
+//! The study config (JSON) and its validation.
+//!
+//! Every error names the JSON path of the offending value and the rule, e.g.
+//! `plant.chain.masses[1]: a mass must be finite and > 0, got -5`; errors in
+//! a Matrix Market file also name the file and line. Unknown fields are
+//! rejected. See `docs/config.md` for the whole schema.
+//!
+//! * [`schema`]: the types of every field.
+//! * `parse`: JSON text to [`Config`], with paths.
+//! * `validate`: the rules the types cannot say, to [`Validated`].
+//! * `plant`: each plant kind to its [`Model`](crate::model::Model).
+
+mod parse;
+mod plant;
+pub mod schema;
+mod validate;
+
+pub use parse::parse;
+pub use plant::{Exported, DENSE_EIGEN_LIMIT, MAX_DOF, MAX_FE_DOF};
+pub use schema::*;
+pub use validate::{Validated, MAX_SAMPLES};

@@ -1,0 +1,347 @@
+//! The config schema: the serde types of every field, documented in
+//! `docs/config.md`. Reading them with JSON paths is [`super::parse`]'s job,
+//! checking their rules [`super::validate`]'s and building the plant
+//! [`super::plant`]'s.
+
+use quell_search::{GaParams, RandomParams};
+use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
+
+/// A placement study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// The structure.
+    pub plant: PlantConfig,
+    /// Where actuators may go, and how many.
+    pub actuators: ActuatorConfig,
+    /// Sampling and LQR weights.
+    pub control: ControlConfig,
+    /// The transient that the criterion scores.
+    pub simulation: SimulationConfig,
+    /// The criterion's name (see `quell_criterion::BUILT_IN`).
+    pub criterion: String,
+    /// The search strategy and its settings.
+    pub search: SearchConfig,
+}
+
+/// The structure to control.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PlantConfig {
+    /// n masses between two walls; actuator locations are the n+1 elements.
+    Chain(ChainConfig),
+    /// M q̈ + C q̇ + K q = F u; actuator locations are the columns of F.
+    SecondOrder(SecondOrderConfig),
+    /// An Euler–Bernoulli beam with piezoelectric patches; locations are its elements.
+    Beam(BeamConfig),
+    /// M, K, F (and C) from Matrix Market files; locations are the columns of F.
+    FeModel(FeModelConfig),
+}
+
+/// A spring–damper chain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChainConfig {
+    /// n masses (kg).
+    pub masses: Vec<f64>,
+    /// n+1 stiffnesses (N/m), wall to wall.
+    pub stiffness: Vec<f64>,
+    /// n+1 damping coefficients (N·s/m).
+    pub damping: Vec<f64>,
+}
+
+/// A general second-order system; matrices are lists of rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SecondOrderConfig {
+    /// M, n×n, symmetric positive definite.
+    pub mass: Vec<Vec<f64>>,
+    /// C, n×n, symmetric.
+    pub damping: Vec<Vec<f64>>,
+    /// K, n×n, symmetric.
+    pub stiffness: Vec<Vec<f64>>,
+    /// F, n×L: column ℓ−1 is the force pattern of location ℓ.
+    pub influence: Vec<Vec<f64>>,
+}
+
+/// A beam built by quell: Hermite elements, pin-force patch actuators, modal reduction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BeamConfig {
+    /// L (m).
+    pub length: f64,
+    /// b (m).
+    pub width: f64,
+    /// t_b (m).
+    pub thickness: f64,
+    /// E (Pa).
+    pub youngs_modulus: f64,
+    /// ρ (kg/m³).
+    pub density: f64,
+    /// `clamped-free`, `pinned-pinned`, `clamped-clamped`, `clamped-pinned` (first word at x = 0).
+    pub supports: String,
+    /// E, the number of elements (and of candidate patch sites).
+    pub elements: usize,
+    /// r, the modes kept.
+    pub modes: usize,
+    /// ζ of every kept mode, or one per mode.
+    pub damping_ratio: DampingRatio,
+    /// The piezoelectric patch.
+    pub patch: PatchConfig,
+}
+
+/// A piezoelectric patch (the same at every site).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatchConfig {
+    /// E_p (Pa).
+    pub youngs_modulus: f64,
+    /// d₃₁ (m/V).
+    pub d31: f64,
+    /// t_p (m).
+    pub thickness: f64,
+    /// b_p (m); the beam's width when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+}
+
+/// Matrices exported from FE software, as Matrix Market files.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeModelConfig {
+    /// M (n×n, symmetric positive definite); path relative to the config file.
+    pub mass: String,
+    /// K (n×n, symmetric).
+    pub stiffness: String,
+    /// F (n×L): column ℓ is location ℓ.
+    pub influence: String,
+    /// Modal damping: ζ of every mode, or one per kept mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ratio: Option<DampingRatio>,
+    /// C (n×n, symmetric), a file; projected ΦᵀCΦ when `modes` is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<String>,
+    /// r, the modes kept; absent: the full model, unreduced.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modes: Option<usize>,
+    /// The DOFs (1-based) whose displacements the criteria and plots use; absent: all.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub displacement_dofs: Option<Vec<usize>>,
+}
+
+/// ζ: one for every mode, or one per mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum DampingRatio {
+    /// The same ζ for every mode.
+    Uniform(f64),
+    /// ζᵢ, one per kept mode.
+    PerMode(Vec<f64>),
+}
+
+/// Candidate locations (1-based, as the plant numbers them) and the actuator count.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorConfig {
+    /// Distinct locations to choose from.
+    pub candidates: Vec<usize>,
+    /// Actuators to place (1 ≤ count ≤ candidates).
+    pub count: usize,
+}
+
+/// A weight matrix: a full matrix (list of rows), a number s meaning s·I,
+/// or (Q only) `"energy"`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Weight {
+    /// s·I.
+    Scalar(f64),
+    /// The full matrix, row by row.
+    Matrix(Vec<Vec<f64>>),
+    /// `"energy"`: Q = blkdiag(K, M) of the model's coordinates, so that
+    /// xᵀQx is twice the mechanical energy (blkdiag(Ω², I) for modal models).
+    Named(WeightName),
+}
+
+/// The named weights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WeightName {
+    /// Q = blkdiag(K, M).
+    Energy,
+}
+
+/// Sampling and LQR weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlConfig {
+    /// Sample time (s) of the zero-order hold and the discrete controller.
+    pub dt: f64,
+    /// State weight Q (2n×2n), symmetric positive semidefinite.
+    pub q: Weight,
+    /// Input weight R (count×count), symmetric positive definite.
+    pub r: Weight,
+}
+
+/// The transient scored by the criterion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationConfig {
+    /// Length (s); N = round(horizon / dt) samples k = 0 … N−1.
+    pub horizon: f64,
+    /// x(0): the state itself, or a mode shape, or a static deflection.
+    pub initial_state: InitialState,
+}
+
+/// x(0), given directly or derived from the structure.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum InitialState {
+    /// x(0) = [q(0); q̇(0)] (2n entries; for modal models [η; η̇]).
+    State(Vec<f64>),
+    /// Mode `mode` (1-based) alone, scaled to a peak displacement `peak_displacement` (m).
+    Mode {
+        /// The mode, 1 = lowest.
+        mode: usize,
+        /// The largest |displacement| over the displacement outputs (m).
+        peak_displacement: f64,
+    },
+    /// The static deflection under one force, at rest.
+    StaticLoad {
+        /// Where and how large.
+        static_load: StaticLoad,
+    },
+}
+
+/// A static point force.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StaticLoad {
+    /// Beam: node 0 … E; chain: mass 1 … n; second-order and FE model: DOF 1 … n.
+    pub node: usize,
+    /// F (N), positive along the displacement.
+    pub force: f64,
+}
+
+/// The search strategy, tagged by `"strategy"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "strategy", rename_all = "snake_case")]
+pub enum SearchConfig {
+    /// Every placement.
+    Exhaustive(ExhaustiveConfig),
+    /// `samples` distinct placements at random.
+    Random(RandomParams),
+    /// The genetic algorithm.
+    Ga(GaParams),
+}
+
+/// Settings of the exhaustive search (none yet).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExhaustiveConfig {}
+
+/// Deserialises one of several JSON shapes by hand (not `#[serde(untagged)]`),
+/// so that a wrong type says what is expected and an error inside keeps its
+/// JSON path. Each `visit_*` left out refuses that shape.
+macro_rules! shaped {
+    ($ty:ty, $expecting:literal, { $($visit:item)* }) => {
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+                struct V;
+                impl<'de> Visitor<'de> for V {
+                    type Value = $ty;
+                    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                        f.write_str($expecting)
+                    }
+                    $($visit)*
+                }
+                deserializer.deserialize_any(V)
+            }
+        }
+    };
+}
+
+/// Reads every element of a JSON list.
+fn list<'de, A: SeqAccess<'de>, T: Deserialize<'de>>(mut seq: A) -> Result<Vec<T>, A::Error> {
+    let mut out = Vec::new();
+    while let Some(v) = seq.next_element::<T>()? {
+        out.push(v);
+    }
+    Ok(out)
+}
+
+shaped!(
+    Weight,
+    "a number s (meaning s·I), a matrix as a list of rows, or \"energy\" (Q only)",
+    {
+        fn visit_f64<E>(self, v: f64) -> Result<Weight, E> {
+            Ok(Weight::Scalar(v))
+        }
+        fn visit_u64<E>(self, v: u64) -> Result<Weight, E> {
+            Ok(Weight::Scalar(v as f64))
+        }
+        fn visit_i64<E>(self, v: i64) -> Result<Weight, E> {
+            Ok(Weight::Scalar(v as f64))
+        }
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Weight, E> {
+            match v {
+                "energy" => Ok(Weight::Named(WeightName::Energy)),
+                other => Err(E::invalid_value(serde::de::Unexpected::Str(other), &self)),
+            }
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Weight, A::Error> {
+            list(seq).map(Weight::Matrix)
+        }
+    }
+);
+
+shaped!(
+    DampingRatio,
+    "a damping ratio ζ or a list with one ζ per mode",
+    {
+        fn visit_f64<E>(self, v: f64) -> Result<DampingRatio, E> {
+            Ok(DampingRatio::Uniform(v))
+        }
+        fn visit_u64<E>(self, v: u64) -> Result<DampingRatio, E> {
+            Ok(DampingRatio::Uniform(v as f64))
+        }
+        fn visit_i64<E>(self, v: i64) -> Result<DampingRatio, E> {
+            Ok(DampingRatio::Uniform(v as f64))
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<DampingRatio, A::Error> {
+            list(seq).map(DampingRatio::PerMode)
+        }
+    }
+);
+
+/// The object forms of `initial_state`, read with unknown fields refused.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialStateObject {
+    mode: Option<usize>,
+    peak_displacement: Option<f64>,
+    static_load: Option<StaticLoad>,
+}
+
+shaped!(InitialState, "a list of 2n numbers, {\"mode\": i, \"peak_displacement\": a} or {\"static_load\": {\"node\": j, \"force\": F}}", {
+    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<InitialState, A::Error> {
+        list(seq).map(InitialState::State)
+    }
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<InitialState, A::Error> {
+        use serde::de::Error;
+        let o = InitialStateObject::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+        match (o.mode, o.peak_displacement, o.static_load) {
+            (Some(mode), Some(peak_displacement), None) => Ok(InitialState::Mode { mode, peak_displacement }),
+            (None, None, Some(static_load)) => Ok(InitialState::StaticLoad { static_load }),
+            (Some(_), None, None) => Err(A::Error::missing_field("peak_displacement")),
+            (None, Some(_), None) => Err(A::Error::missing_field("mode")),
+            (None, None, None) => Err(A::Error::custom(
+                "needs `mode` and `peak_displacement`, or `static_load`",
+            )),
+            _ => Err(A::Error::custom(
+                "give either `mode` with `peak_displacement`, or `static_load`, not both",
+            )),
+        }
+    }
+});

@@ -1,0 +1,279 @@
+//! The rules of a config that its types cannot say, checked once, with the
+//! JSON path of the offending value.
+
+use std::path::Path;
+
+use faer::Mat;
+
+use super::plant::{matrix, Built};
+use super::schema::{Config, InitialState, SearchConfig, Weight, WeightName};
+use crate::model::Model;
+use crate::ConfigError;
+
+/// Most samples a transient may have.
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+/// A validated config: the plant, the weights, the sampling.
+#[derive(Debug, Clone)]
+pub struct Validated {
+    /// The model (its system, displacement outputs, modes).
+    pub model: Model,
+    /// C = [D 0]: the displacement outputs of the state, for the criteria.
+    pub output: Mat<f64>,
+    /// x(0), resolved (a mode or a static deflection made explicit), 2n entries.
+    pub initial_state: Vec<f64>,
+    /// Q, 2n×2n.
+    pub q: Mat<f64>,
+    /// R, count×count.
+    pub r: Mat<f64>,
+    /// N samples.
+    pub samples: usize,
+}
+
+impl Config {
+    /// Checks every rule and builds the plant and the weights; file names in
+    /// the config are relative to `base` (the config file's folder).
+    pub fn validate(&self, base: &Path) -> Result<Validated, ConfigError> {
+        let load = match &self.simulation.initial_state {
+            InitialState::StaticLoad { static_load } => Some(static_load),
+            _ => None,
+        };
+        let Built {
+            model,
+            static_state,
+        } = self.plant.build_with(base, load)?;
+        let system = &model.system;
+        let n_loc = system.locations();
+        let acts = &self.actuators;
+        if acts.candidates.is_empty() {
+            return Err(ConfigError::new(
+                "actuators.candidates",
+                "needs at least one location",
+            ));
+        }
+        for (i, &c) in acts.candidates.iter().enumerate() {
+            let path = format!("actuators.candidates[{i}]");
+            if c == 0 || c > n_loc {
+                return Err(ConfigError::new(
+                    path,
+                    format!("a location must be in 1 … {n_loc} for this plant, got {c}"),
+                ));
+            }
+            if acts.candidates[..i].contains(&c) {
+                return Err(ConfigError::new(
+                    path,
+                    format!("location {c} is listed twice"),
+                ));
+            }
+        }
+        if acts.count == 0 || acts.count > acts.candidates.len() {
+            return Err(ConfigError::new(
+                "actuators.count",
+                format!(
+                    "must be in 1 … {} (the number of candidates), got {}",
+                    acts.candidates.len(),
+                    acts.count
+                ),
+            ));
+        }
+        let ctl = &self.control;
+        if !(ctl.dt.is_finite() && ctl.dt > 0.0) {
+            return Err(ConfigError::new(
+                "control.dt",
+                format!("must be finite and > 0, got {}", ctl.dt),
+            ));
+        }
+        let states = system.states();
+        let q = match &ctl.q {
+            Weight::Named(WeightName::Energy) => {
+                let q = model.energy_weight();
+                quell_lqr::check_weight("Q", q.as_ref(), false)
+                    .map_err(|e| ConfigError::new("control.q", format!("\"energy\": {e}")))?;
+                q
+            }
+            other => weight("control.q", other, states, false)?,
+        };
+        let r = weight("control.r", &ctl.r, acts.count, true)?;
+        let sim = &self.simulation;
+        if !(sim.horizon.is_finite() && sim.horizon >= ctl.dt) {
+            return Err(ConfigError::new(
+                "simulation.horizon",
+                format!(
+                    "must be finite and ≥ control.dt = {}, got {}",
+                    ctl.dt, sim.horizon
+                ),
+            ));
+        }
+        let samples = quell_sim::samples(sim.horizon, ctl.dt)
+            .map_err(|e| ConfigError::new("simulation.horizon", e.to_string()))?;
+        // Trajectories of the best placements are kept in memory for the outputs.
+        if samples > MAX_SAMPLES {
+            return Err(ConfigError::new(
+                "simulation.horizon",
+                format!(
+                    "gives {samples} samples (horizon / dt); at most {MAX_SAMPLES} are supported"
+                ),
+            ));
+        }
+        let initial_state = initial_state(&sim.initial_state, &model, static_state)?;
+        quell_criterion::by_name(&self.criterion)
+            .map_err(|e| ConfigError::new("criterion", e.to_string()))?;
+        match &self.search {
+            SearchConfig::Exhaustive(_) => {}
+            SearchConfig::Random(r) => r.validate().map_err(search_error)?,
+            SearchConfig::Ga(g) => g.validate().map_err(search_error)?,
+        }
+        let output = model.output();
+        Ok(Validated {
+            model,
+            output,
+            initial_state,
+            q,
+            r,
+            samples,
+        })
+    }
+}
+
+fn search_error(e: quell_search::SearchError) -> ConfigError {
+    match e {
+        quell_search::SearchError::Parameter { field, rule, value } => {
+            ConfigError::new(format!("search.{field}"), format!("{rule}, got {value}"))
+        }
+        other => ConfigError::new("search", other.to_string()),
+    }
+}
+
+/// Q or R: a full matrix or s·I, then the definiteness rule of quell-lqr.
+fn weight(path: &str, w: &Weight, size: usize, strict: bool) -> Result<Mat<f64>, ConfigError> {
+    let (what, role) = if strict {
+        (
+            "R",
+            format!("one row and column per actuator, actuators.count = {size}"),
+        )
+    } else {
+        ("Q", format!("one row and column per state, 2n = {size}"))
+    };
+    let m = match w {
+        Weight::Named(WeightName::Energy) => {
+            return Err(ConfigError::new(
+                path,
+                "\"energy\" is a state weight: use it for control.q only",
+            ))
+        }
+        Weight::Scalar(s) => {
+            if !s.is_finite() {
+                return Err(ConfigError::new(path, format!("must be finite, got {s}")));
+            }
+            Mat::from_fn(size, size, |i, j| if i == j { *s } else { 0.0 })
+        }
+        Weight::Matrix(rows) => {
+            if rows.len() != size {
+                return Err(ConfigError::new(
+                    path,
+                    format!(
+                        "{what} must be {size}×{size} ({role}), got {} rows",
+                        rows.len()
+                    ),
+                ));
+            }
+            if let Some((i, row)) = rows.iter().enumerate().find(|(_, r)| r.len() != size) {
+                return Err(ConfigError::new(
+                    format!("{path}[{i}]"),
+                    format!(
+                        "{what} must be {size}×{size} ({role}), got a row of {}",
+                        row.len()
+                    ),
+                ));
+            }
+            matrix(path, rows, size, size)?
+        }
+    };
+    quell_lqr::check_weight(what, m.as_ref(), strict)
+        .map_err(|e| ConfigError::new(path, e.to_string()))?;
+    Ok(m)
+}
+
+/// x(0) from the config: as given (2n entries), a mode alone scaled to a
+/// peak displacement, or the static deflection at rest.
+fn initial_state(
+    given: &InitialState,
+    model: &Model,
+    static_state: Option<Vec<f64>>,
+) -> Result<Vec<f64>, ConfigError> {
+    let path = "simulation.initial_state";
+    let (n, states) = (model.coordinates(), model.states());
+    match given {
+        InitialState::State(x) => {
+            if x.len() != states {
+                return Err(ConfigError::new(
+                    path,
+                    if model.modal {
+                        format!(
+                            "needs {states} entries (the {n} modal coordinates η then their rates η̇), got {}",
+                            x.len()
+                        )
+                    } else {
+                        format!(
+                            "needs {states} entries (n displacements then n velocities), got {}",
+                            x.len()
+                        )
+                    },
+                ));
+            }
+            if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+                return Err(ConfigError::new(
+                    format!("{path}[{i}]"),
+                    format!("must be finite, got {}", x[i]),
+                ));
+            }
+            Ok(x.clone())
+        }
+        InitialState::Mode {
+            mode,
+            peak_displacement,
+        } => {
+            let modes = model.modes.ncols();
+            if *mode == 0 || *mode > modes {
+                return Err(ConfigError::new(
+                    format!("{path}.mode"),
+                    format!("must be a mode in 1 … {modes}, got {mode}"),
+                ));
+            }
+            if !(peak_displacement.is_finite() && *peak_displacement != 0.0) {
+                return Err(ConfigError::new(
+                    format!("{path}.peak_displacement"),
+                    format!("must be finite and non-zero, got {peak_displacement}"),
+                ));
+            }
+            let i = mode - 1;
+            let w = model.mode_displacements.col(i);
+            let peak = (0..w.nrows()).map(|r| w[r].abs()).fold(0.0, f64::max);
+            if peak == 0.0 {
+                return Err(ConfigError::new(
+                    format!("{path}.mode"),
+                    format!("mode {mode} has no displacement at the displacement outputs"),
+                ));
+            }
+            let scale = peak_displacement / peak;
+            let mut x = vec![0.0; states];
+            for (r, xr) in x.iter_mut().take(n).enumerate() {
+                *xr = scale * model.modes[(r, i)];
+            }
+            Ok(x)
+        }
+        InitialState::StaticLoad { static_load } => {
+            if !static_load.force.is_finite() {
+                return Err(ConfigError::new(
+                    format!("{path}.static_load.force"),
+                    format!("must be finite, got {}", static_load.force),
+                ));
+            }
+            let q = static_state
+                .ok_or_else(|| ConfigError::new(path, "the plant computed no static deflection"))?;
+            let mut x = q;
+            x.resize(states, 0.0);
+            Ok(x)
+        }
+    }
+}
