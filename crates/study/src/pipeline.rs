@@ -24,6 +24,9 @@ pub struct Study {
     criterion: Box<dyn Criterion>,
     /// Q and R, checked once for every placement's design.
     weights: Weights,
+    /// A = e^{G dt} and B for every location at once (B = Γ H, Γ = ∫₀^dt e^{Gs} ds):
+    /// neither depends on the placement, which only picks columns of B.
+    discrete: Discretised,
     options: DareOptions,
 }
 
@@ -55,11 +58,13 @@ impl Study {
         // Config validation has checked Q and R already, naming their paths.
         let weights = Weights::new(valid.q.as_ref(), valid.r.as_ref())
             .map_err(|e| ConfigError::new("control", e.to_string()))?;
+        let discrete = discretise(&valid.model.system, config.control.dt)?;
         Ok(Self {
             config,
             valid,
             criterion,
             weights,
+            discrete,
             options: DareOptions::default(),
         })
     }
@@ -107,8 +112,14 @@ impl Study {
     ) -> std::result::Result<PlacementDesign, PlacementError> {
         let mut locations = locations.to_vec();
         locations.sort_unstable();
-        let ss = self.valid.model.system.state_space(&locations)?;
-        let discrete = zoh(ss.g.as_ref(), ss.h.as_ref(), self.config.control.dt)?;
+        self.valid.model.system.check_placement(&locations)?;
+        let all = &self.discrete;
+        let discrete = Discretised {
+            a: all.a.clone(),
+            b: Mat::from_fn(all.b.nrows(), locations.len(), |i, j| {
+                all.b[(i, locations[j] - 1)]
+            }),
+        };
         let lqr = dlqr_with(
             discrete.a.as_ref(),
             discrete.b.as_ref(),
@@ -185,6 +196,27 @@ impl Study {
     pub fn samples(&self) -> usize {
         self.valid.samples
     }
+}
+
+/// The ZOH of the plant with an actuator at every location: A, and B with
+/// one column per location. Computed as (A, Γ) from the augmented
+/// exponential with H = I, then B = Γ H, so its cost does not grow with the
+/// number of locations.
+fn discretise(
+    system: &quell_plant::SecondOrderSystem,
+    dt: f64,
+) -> std::result::Result<Discretised, ConfigError> {
+    let locations: Vec<usize> = (1..=system.locations()).collect();
+    let ss = system
+        .state_space(&locations)
+        .map_err(|e| ConfigError::new("plant", e.to_string()))?;
+    let n = ss.g.nrows();
+    let gamma = zoh(ss.g.as_ref(), Mat::<f64>::identity(n, n).as_ref(), dt)
+        .map_err(|e| ConfigError::new("control.dt", format!("the zero-order hold: {e}")))?;
+    Ok(Discretised {
+        b: &gamma.b * &ss.h,
+        a: gamma.a,
+    })
 }
 
 /// Rows of a matrix as nested vectors, for JSON.
