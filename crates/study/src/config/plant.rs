@@ -9,8 +9,8 @@ use quell_linalg::{eigh_generalized, Eigenpairs};
 use quell_plant::{Beam, Chain, ModalDamping, Patch, PlantError, SecondOrderSystem, Supports};
 
 use super::schema::{
-    BeamConfig, ChainConfig, DampingRatio, FeModelConfig, PlantConfig, SecondOrderConfig,
-    StaticLoad,
+    BeamConfig, ChainConfig, DampingRatio, FeModelConfig, InitialState, PlantConfig,
+    SecondOrderConfig, StaticLoad,
 };
 use crate::model::{BeamLayout, Model, ModelKind};
 use crate::ConfigError;
@@ -207,7 +207,7 @@ fn beam_of(b: &BeamConfig) -> Result<(Beam, ModalDamping), ConfigError> {
     let supports: Supports = b
         .supports
         .parse()
-        .map_err(|e: PlantError| ConfigError::new(format!("{base}.supports"), e.to_string()))?;
+        .map_err(|e: PlantError| plant_error(base, e))?;
     let beam = Beam {
         length: b.length,
         width: b.width,
@@ -352,7 +352,33 @@ impl Loaded {
 
     fn symmetric(&self) -> Result<(), ConfigError> {
         if let Some(a) = self.file.asymmetry(1e-10) {
-            return Err(self.error(format!("must be symmetric: {a}")));
+            // `file:line:`, as quell-mtx names a line at fault.
+            return Err(ConfigError::new(
+                &self.path,
+                format!(
+                    "{}:{}: must be symmetric: {a}",
+                    self.file.path.display(),
+                    a.line
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuses a matrix that is not positive definite, naming the file: the
+    /// eigensolvers would fail without saying which file is at fault, and
+    /// Lanczos does not see an indefinite or singular M among the modes it
+    /// does not compute.
+    fn positive_definite(&self) -> Result<(), ConfigError> {
+        let a = self.sparse()?;
+        let definite = quell_linalg::lanczos::SparseSymmetricSolver::new(a.as_ref())
+            .is_ok_and(|f| f.is_positive_definite());
+        if !definite {
+            return Err(self.error(
+                "must be positive definite (every motion has kinetic energy); a singular M \
+                 (e.g. massless rotations of a lumped mass matrix) must be condensed out first"
+                    .into(),
+            ));
         }
         Ok(())
     }
@@ -380,6 +406,7 @@ fn fe_model(
     let mass = load(base, "mass", &f.mass)?;
     let n = mass.square(None)?;
     mass.symmetric()?;
+    mass.positive_definite()?;
     let stiffness = load(base, "stiffness", &f.stiffness)?;
     stiffness.square(Some(n))?;
     stiffness.symmetric()?;
@@ -648,12 +675,29 @@ pub(super) fn plant_error(base: &str, e: PlantError) -> ConfigError {
             field,
             expected,
             got,
-        } => ConfigError::new(
-            format!("{base}.{field}"),
-            format!("needs {expected} entries (one per element, n+1), got {got}"),
-        ),
-        PlantError::Shape { field, .. } | PlantError::Matrix { field, .. } => {
-            ConfigError::new(format!("{base}.{field}"), e.to_string())
+        } => {
+            let what = if *field == "damping_ratio" {
+                "one per kept mode"
+            } else {
+                "one per element, n+1"
+            };
+            ConfigError::new(
+                format!("{base}.{field}"),
+                format!("needs {expected} entries ({what}), got {got}"),
+            )
+        }
+        PlantError::Value { field, rule, value } => {
+            ConfigError::new(format!("{base}.{field}"), format!("{rule}, got {value}"))
+        }
+        PlantError::Shape { field, .. }
+        | PlantError::Matrix { field, .. }
+        | PlantError::Choice { field, .. }
+        | PlantError::TooMany { field, .. }
+        | PlantError::SplitCluster { field, .. } => {
+            // The message without the field's name, which the path now holds.
+            let text = e.to_string();
+            let message = text.strip_prefix(&format!("{field}: ")).unwrap_or(&text);
+            ConfigError::new(format!("{base}.{field}"), message)
         }
         PlantError::Empty => ConfigError::new(base, e.to_string()),
         PlantError::LocationOutOfRange { .. } | PlantError::RepeatedLocation { .. } => {
@@ -708,6 +752,33 @@ pub struct Exported {
     /// The `plant.fe_model` that reads them back (files `M.mtx`, `K.mtx`,
     /// `F.mtx`, `C.mtx`) and gives the same model.
     pub fe_model: FeModelConfig,
+    /// A beam's (node, 1-based DOF of its w) for every node no support
+    /// holds; `None` for plants whose static-load numbers are DOFs already.
+    pub node_dofs: Option<Vec<(usize, usize)>>,
+}
+
+impl Exported {
+    /// `simulation.initial_state` of the exported study: a beam's static
+    /// load names a node (0 … E), an `fe_model`'s a DOF (1 … n), so the node
+    /// becomes the DOF of its w. Every other form, and every other plant's,
+    /// means the same in both studies and is returned as given (as is a node
+    /// no support leaves free, which both studies refuse).
+    pub fn initial_state(&self, given: &InitialState) -> InitialState {
+        match (given, &self.node_dofs) {
+            (InitialState::StaticLoad { static_load }, Some(map)) => {
+                match map.iter().find(|(node, _)| *node == static_load.node) {
+                    Some(&(_, dof)) => InitialState::StaticLoad {
+                        static_load: StaticLoad {
+                            node: dof,
+                            force: static_load.force,
+                        },
+                    },
+                    None => given.clone(),
+                }
+            }
+            _ => given.clone(),
+        }
+    }
 }
 
 impl PlantConfig {
@@ -729,8 +800,10 @@ impl PlantConfig {
             PlantConfig::Beam(b) => {
                 let (beam, _) = beam_of(b)?;
                 let fe = beam.assemble().map_err(|e| plant_error("plant.beam", e))?;
-                let dofs = fe.displacement_dofs.iter().map(|d| d + 1).collect();
+                let dofs: Vec<usize> = fe.displacement_dofs.iter().map(|d| d + 1).collect();
+                let node_dofs = fe.displacement_nodes.iter().copied().zip(dofs.clone());
                 Ok(Exported {
+                    node_dofs: Some(node_dofs.collect()),
                     fe_model: files(
                         None,
                         Some(b.damping_ratio.clone()),
@@ -759,6 +832,7 @@ impl PlantConfig {
                     stiffness: load(base, "stiffness", &f.stiffness)?.file.to_dense(),
                     damping: c.map(|c| c.file.to_dense()),
                     influence: load(base, "influence", &f.influence)?.file.to_dense(),
+                    node_dofs: None,
                     fe_model: files(
                         damping_file,
                         f.damping_ratio.clone(),
@@ -776,6 +850,7 @@ impl PlantConfig {
                     damping: Some(s.damping().to_owned()),
                     influence: s.influence().to_owned(),
                     fe_model: files(Some("C.mtx".into()), None, None, None),
+                    node_dofs: None,
                 })
             }
         }
