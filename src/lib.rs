@@ -29,7 +29,10 @@
 //! assert!((lqr.k[(0, 0)] - 12.3341).abs() < 5e-5);
 //! let j = SumAbsDisplacement.evaluate(&Design {
 //!     closed_loop: lqr.closed_loop.as_ref(),
+//!     gain: lqr.k.as_ref(),
 //!     riccati: lqr.p.as_ref(),
+//!     continuous_a: ss.g.as_ref(),
+//!     continuous_b: ss.h.as_ref(),
 //!     initial_state: &[1e-3, 0.0, 0.0, 0.0],
 //!     samples: 10_000,
 //!     displacements: leading_displacements(2, 4).as_ref(),

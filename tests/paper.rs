@@ -91,10 +91,15 @@ fn design(sys: &SecondOrderSystem, location: usize) -> (quell::linalg::Discretis
 
 fn criterion_j(lqr: &Dlqr, samples: usize) -> f64 {
     let x0 = [0.001, 0.0, 0.0, 0.0];
+    // J reads the closed loop only; (G, H) are the gramian criteria's.
+    let (g, h) = (Mat::<f64>::zeros(4, 4), Mat::<f64>::zeros(4, 1));
     SumAbsDisplacement
         .evaluate(&Design {
             closed_loop: lqr.closed_loop.as_ref(),
+            gain: lqr.k.as_ref(),
             riccati: lqr.p.as_ref(),
+            continuous_a: g.as_ref(),
+            continuous_b: h.as_ref(),
             initial_state: &x0,
             samples,
             displacements: leading_displacements(2, 4).as_ref(),

@@ -122,7 +122,10 @@ fn every_placement_of_every_chain_matches_scipy() {
             let j = SumAbsDisplacement
                 .evaluate(&Design {
                     closed_loop: lqr.closed_loop.as_ref(),
+                    gain: lqr.k.as_ref(),
                     riccati: lqr.p.as_ref(),
+                    continuous_a: ss.g.as_ref(),
+                    continuous_b: ss.h.as_ref(),
                     initial_state: &chain.x0,
                     samples,
                     displacements: leading_displacements(n, 2 * n).as_ref(),

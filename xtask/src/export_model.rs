@@ -51,6 +51,8 @@ pub fn run(args: &Args) -> ExitCode {
         quell_study::Study::in_folder(c.clone(), &base)?;
         let e = c.plant.export(&base)?;
         c.plant = PlantConfig::FeModel(e.fe_model.clone());
+        // A beam's static load names a node; the exported model numbers DOFs.
+        c.simulation.initial_state = e.initial_state(&c.simulation.initial_state);
         Ok((c, e))
     });
     let (config, exported) = match exported {

@@ -4,8 +4,9 @@
 //! * `cargo xtask study [--config FILE] [--out DIR] [--quiet]`: a placement study.
 //! * `cargo xtask export-model [--config FILE] --out DIR`: a plant's matrices as
 //!   Matrix Market files, with a config that reads them back.
-//! * `cargo xtask bench-compare [--quick] [--python PATH] [--venv DIR]`: the paper's
-//!   study timed in quell, python-control and SciPy, with a check that J agrees.
+//! * `cargo xtask bench-compare [--quick] [--study all|paper|beam] [--python PATH]
+//!   [--venv DIR]`: the paper's study and the beam study timed in quell,
+//!   python-control and SciPy, with a check that J agrees.
 
 mod bench_compare;
 mod export_model;
@@ -29,7 +30,7 @@ enum Command {
     Study(study::Args),
     /// Write a plant's M, K, F (and C) as Matrix Market files with a config reading them back.
     ExportModel(export_model::Args),
-    /// Time the paper's study in quell, python-control and SciPy; check they agree on J.
+    /// Time the paper's and the beam study in quell, python-control and SciPy; check they agree on J.
     BenchCompare(bench_compare::Args),
 }
 

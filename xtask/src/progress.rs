@@ -39,7 +39,7 @@ impl<'a> SearchProgress<'a> {
             .ok()
             .and_then(|s| s.size())
             .and_then(|s| u64::try_from(s).ok());
-        let (len, count_asked, unit) = match &study.config().search {
+        let (len, count_asked, unit) = match &study.config().search.strategy {
             SearchConfig::Exhaustive(_) => (space, false, "placements"),
             SearchConfig::Random(p) => (
                 Some(space.map_or(p.samples as u64, |s| s.min(p.samples as u64))),

@@ -188,8 +188,6 @@ fn an_exported_beam_is_the_same_study() {
 }
 
 #[test]
-#[ignore = "export-model keeps a beam's static-load node, which the exported fe_model reads as a DOF: \
-            xtask/src/export_model.rs must set the initial state to Exported::initial_state"]
 fn an_exported_cantilever_under_a_static_load_is_the_same_study() {
     // The beam's static-load node (0 … E) must become the DOF of its w in
     // the exported model (DOF 1 … n).

@@ -1,14 +1,20 @@
-//! Criteria that score a controlled placement; lower is better.
+//! Criteria that score a controlled placement, each with its sense
+//! ([`Sense`]: lower or higher is better).
 //!
-//! A criterion sees one [`Design`]: the closed loop Φ = A − BK, the Riccati
-//! solution P, the initial state and the horizon. The built-in ones:
+//! A criterion sees one [`Design`]: the closed loop Φ = A − BK, the gain K,
+//! the Riccati solution P, the continuous open-loop pair (G, H) of the
+//! placement, the initial state and the horizon. The built-in ones:
 //!
-//! | name | J |
-//! |---|---|
-//! | `sum_abs_displacement` | Σₖ₌₀^{N−1} Σᵢ₌₁ⁿ \|qᵢ(k)\| — the paper's Table 1 |
-//! | `sum_squared_displacement` | Σₖ₌₀^{N−1} Σᵢ₌₁ⁿ qᵢ(k)² |
-//! | `quadratic_cost` | x₀ᵀ P x₀ — the LQR cost-to-go from x₀ over an infinite horizon |
-//! | `expected_quadratic_cost` | tr P — the expected LQR cost for x₀ ~ (0, I) |
+//! | name | J | sense |
+//! |---|---|---|
+//! | `sum_abs_displacement` | Σₖ₌₀^{N−1} Σᵢ \|qᵢ(k)\| — the paper's Table 1 | minimise |
+//! | `sum_squared_displacement` | Σₖ₌₀^{N−1} Σᵢ qᵢ(k)² | minimise |
+//! | `quadratic_cost` | x₀ᵀ P x₀ — the LQR cost-to-go from x₀ over an infinite horizon | minimise |
+//! | `expected_quadratic_cost` | tr P — the expected LQR cost for x₀ ~ (0, I) | minimise |
+//! | `control_effort` | Σₖ₌₀^{N−1} u(k)ᵀu(k), u = −K x (N², N·m² or V²) | minimise |
+//! | `peak_input` | maxₖ maxⱼ \|uⱼ(k)\| (N or V) | minimise |
+//! | `hac_liu` | tr(W)·(∏ᵢ λᵢ(W))^{1/2n}, G W + W Gᵀ + H Hᵀ = 0 (Hac & Liu 1993) | maximise |
+//! | `open_loop_h2` | ‖D (sI − G)⁻¹ H‖₂² = tr(C W Cᵀ) | maximise |
 //!
 //! qᵢ are the displacements y = C x ([`Design::displacements`]): the first n
 //! of the 2n states x = [q; q̇] for a chain, the transverse deflections of a
@@ -16,8 +22,36 @@
 //! paper's eq. (1) prints Σ(x₁ + x₂) without absolute values; only
 //! Σ(|x₁| + |x₂|) over 10 s reproduces its Table 1 (J = 2.24, 4.90, 1.71), so
 //! that is `sum_abs_displacement`.
+//!
+//! # One pass over the transient
+//!
+//! The four time-domain criteria are functions of one [`Transient`]: Σ|y|,
+//! Σy², max|y| of the displacements y = C x and of the inputs u = −K x,
+//! which [`quell_sim::output_stats`] computes in ONE simulation of
+//! x(k+1) = Φ x(k) (C and K as two row blocks of the same SIMD row kernel).
+//! A study that scores a placement by several criteria calls
+//! [`evaluate_all`]: it simulates once if any criterion
+//! [`Criterion::uses_transient`], hands the [`Transient`] to each of them
+//! ([`Criterion::of_transient`]) and calls [`Criterion::evaluate`] for
+//! the others. [`Criterion::evaluate`] alone, the single-criterion path of
+//! a study, simulates only what its criterion needs (the displacement
+//! criteria exactly as before: [`quell_sim::fold_outputs`]). For the
+//! displacement criteria both paths give the same value to the bit (the
+//! displacement block of [`quell_sim::output_stats`] is laid out and summed
+//! as [`quell_sim::fold_outputs`]); for the input criteria to rounding
+//! (≤ 10⁻¹² relative; tested). Evaluating the four time-domain criteria
+//! together costs one simulation with m more output rows.
+//!
+//! # Gramian criteria
+//!
+//! `hac_liu` and `open_loop_h2` read the controllability gramian W of the
+//! continuous open loop (G, H) ([`quell_linalg::lyapunov_continuous`]), a
+//! measure of how much the actuators can excite the structure, free of the
+//! controller and of x(0). An open loop with an undamped mode has no
+//! gramian: they fail with [`CriterionError::NoGramian`], which says why.
 
-use faer::MatRef;
+use faer::{Mat, MatRef, Side};
+use quell_sim::OutputStats;
 use thiserror::Error;
 
 /// Errors of criterion evaluation.
@@ -38,22 +72,63 @@ pub enum CriterionError {
     #[error("criterion {name} is not finite ({value})")]
     NonFinite {
         /// Which criterion.
-        name: &'static str,
+        name: String,
         /// The value.
         value: f64,
     },
+    /// A matrix of the design has the wrong size.
+    #[error("{what}: expected {expected}, got {got}")]
+    Dimension {
+        /// Which matrix.
+        what: &'static str,
+        /// Size needed, in words.
+        expected: String,
+        /// Size given.
+        got: String,
+    },
+    /// The continuous open loop (G, H) has no controllability gramian: G is
+    /// not asymptotically stable (an undamped or unstable mode), or its
+    /// Lyapunov equation could not be solved.
+    #[error("the open-loop plant has no controllability gramian: {0}")]
+    NoGramian(#[source] quell_linalg::LinalgError),
 }
 
 /// Result alias of this crate.
 pub type Result<T, E = CriterionError> = std::result::Result<T, E>;
 
-/// Everything a criterion may look at for one placement.
+/// Whether lower or higher values of a criterion are better.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Sense {
+    /// Lower is better (costs: displacements, inputs, LQR costs).
+    Minimise,
+    /// Higher is better (controllability measures).
+    Maximise,
+}
+
+impl Sense {
+    /// "minimise" or "maximise", as in configs and results.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Minimise => "minimise",
+            Self::Maximise => "maximise",
+        }
+    }
+}
+
+/// Everything a criterion may look at for one placement of m actuators on a
+/// plant of 2n states.
 #[derive(Debug, Clone, Copy)]
 pub struct Design<'a> {
     /// Closed loop Φ = A − BK (2n × 2n).
     pub closed_loop: MatRef<'a, f64>,
+    /// The LQR gain K (m × 2n), u = −K x.
+    pub gain: MatRef<'a, f64>,
     /// Riccati solution P (2n × 2n).
     pub riccati: MatRef<'a, f64>,
+    /// G (2n × 2n) of the continuous open loop ẋ = G x + H u of the placement.
+    pub continuous_a: MatRef<'a, f64>,
+    /// H (2n × m) of the continuous open loop: the placement's actuator columns.
+    pub continuous_b: MatRef<'a, f64>,
     /// Initial state x(0) = [q(0); q̇(0)].
     pub initial_state: &'a [f64],
     /// Number of samples N (k = 0 … N−1).
@@ -70,12 +145,85 @@ pub fn leading_displacements(dof: usize, states: usize) -> faer::Mat<f64> {
     faer::Mat::from_fn(dof, states, |i, j| f64::from(u8::from(i == j)))
 }
 
-/// A placement criterion; lower is better.
+/// What one simulation of the closed loop gives every time-domain
+/// criterion: the statistics of the displacements y = C x and of the
+/// inputs u = −K x over k = 0 … N−1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transient {
+    /// Σ|y|, Σy², max|y| of y = C x ([`Design::displacements`]).
+    pub displacement: OutputStats,
+    /// Σ|u|, Σu² (= Σₖ u(k)ᵀu(k)), max|u| of u = −K x ([`Design::gain`]).
+    pub input: OutputStats,
+}
+
+impl Transient {
+    /// Both blocks from one simulation ([`quell_sim::output_stats`]).
+    pub fn of(d: &Design<'_>) -> Result<Self> {
+        let s = quell_sim::output_stats(
+            d.closed_loop,
+            &[d.displacements, d.gain],
+            d.initial_state,
+            d.samples,
+        )?;
+        match s[..] {
+            [displacement, input] => Ok(Self {
+                displacement,
+                input,
+            }),
+            // output_stats returns one entry per block.
+            _ => Err(quell_sim::SimError::Dimension {
+                what: "transient statistics",
+                expected: "2 blocks".into(),
+                got: s.len().to_string(),
+            }
+            .into()),
+        }
+    }
+}
+
+/// A placement criterion. Implement [`Criterion::name`] and
+/// [`Criterion::evaluate`]; a criterion of the transient may also
+/// implement [`Criterion::uses_transient`] and [`Criterion::of_transient`]
+/// to share [`evaluate_all`]'s single simulation.
 pub trait Criterion: Send + Sync {
     /// The criterion's name, as in the config.
-    fn name(&self) -> &'static str;
+    fn name(&self) -> &str;
+    /// Whether lower (the default) or higher J is better.
+    fn sense(&self) -> Sense {
+        Sense::Minimise
+    }
     /// J for one design.
     fn evaluate(&self, design: &Design<'_>) -> Result<f64>;
+    /// `true` when J is a function of the [`Transient`] alone, so that
+    /// [`evaluate_all`] hands it the shared one.
+    fn uses_transient(&self) -> bool {
+        false
+    }
+    /// J from the shared transient of `design`; by default
+    /// [`Criterion::evaluate`] (for criteria that do not use it).
+    fn of_transient(&self, transient: &Transient, design: &Design<'_>) -> Result<f64> {
+        let _ = transient;
+        self.evaluate(design)
+    }
+}
+
+/// Every criterion's J for one design, in order, with one simulation of the
+/// transient shared by all criteria that [`Criterion::uses_transient`]
+/// (none when no criterion does). A failed simulation is every such
+/// criterion's error; the others are evaluated on their own.
+pub fn evaluate_all(criteria: &[&dyn Criterion], design: &Design<'_>) -> Vec<Result<f64>> {
+    let transient = criteria
+        .iter()
+        .any(|c| c.uses_transient())
+        .then(|| Transient::of(design));
+    criteria
+        .iter()
+        .map(|c| match (&transient, c.uses_transient()) {
+            (Some(Ok(t)), true) => c.of_transient(t, design),
+            (Some(Err(e)), true) => Err(e.clone()),
+            _ => c.evaluate(design),
+        })
+        .collect()
 }
 
 /// The paper's J = Σₖ Σᵢ |qᵢ(k)| (m·samples).
@@ -94,16 +242,46 @@ pub struct QuadraticCost;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ExpectedQuadraticCost;
 
-fn finite(name: &'static str, value: f64) -> Result<f64> {
+/// J = Σₖ u(k)ᵀu(k), u = −K x: the control energy of the transient
+/// (input units² · samples).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ControlEffort;
+
+/// J = maxₖ maxⱼ |uⱼ(k)|: the largest actuator input of the transient
+/// (N for forces, V for piezo patches).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PeakInput;
+
+/// Hac & Liu (1993): J = tr(W)·(∏ᵢ λᵢ(W))^{1/2n} with W the controllability
+/// gramian of the continuous open loop, G W + W Gᵀ + H Hᵀ = 0, 2n states.
+/// tr W rewards the energy the actuators put into the structure, the
+/// geometric mean of the eigenvalues penalises a mode they barely reach.
+///
+/// (∏λ)^{1/2n} = exp(mean log λ), with no underflow of the product; an
+/// eigenvalue ≤ 2n·ε·λ_max (an uncontrollable mode, numerically) gives 0.
+/// Maximise.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct HacLiu;
+
+/// J = ‖C (sI − G)⁻¹ H‖₂² = tr(C W Cᵀ), the open-loop H₂ norm² from the
+/// actuators to the displacements C ([`Design::displacements`]): the
+/// displacement variance per unit white-noise input intensity. Maximise.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct OpenLoopH2;
+
+fn finite(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(CriterionError::NonFinite { name, value })
+        Err(CriterionError::NonFinite {
+            name: name.to_owned(),
+            value,
+        })
     }
 }
 
 impl Criterion for SumAbsDisplacement {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "sum_abs_displacement"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
@@ -116,10 +294,16 @@ impl Criterion for SumAbsDisplacement {
         )?;
         finite(self.name(), j)
     }
+    fn uses_transient(&self) -> bool {
+        true
+    }
+    fn of_transient(&self, t: &Transient, _: &Design<'_>) -> Result<f64> {
+        finite(self.name(), t.displacement.sum_abs)
+    }
 }
 
 impl Criterion for SumSquaredDisplacement {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "sum_squared_displacement"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
@@ -132,10 +316,58 @@ impl Criterion for SumSquaredDisplacement {
         )?;
         finite(self.name(), j)
     }
+    fn uses_transient(&self) -> bool {
+        true
+    }
+    fn of_transient(&self, t: &Transient, _: &Design<'_>) -> Result<f64> {
+        finite(self.name(), t.displacement.sum_squares)
+    }
+}
+
+impl Criterion for ControlEffort {
+    fn name(&self) -> &str {
+        "control_effort"
+    }
+    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
+        let j =
+            quell_sim::fold_outputs(d.closed_loop, d.gain, d.initial_state, d.samples, |v| v * v)?;
+        finite(self.name(), j)
+    }
+    fn uses_transient(&self) -> bool {
+        true
+    }
+    fn of_transient(&self, t: &Transient, _: &Design<'_>) -> Result<f64> {
+        finite(self.name(), t.input.sum_squares)
+    }
+}
+
+impl PeakInput {
+    /// max|u| from the input block, refused unless its sums are finite too
+    /// (a max ignores a NaN sample).
+    fn of(&self, input: OutputStats) -> Result<f64> {
+        finite(self.name(), input.sum_squares)?;
+        finite(self.name(), input.max_abs)
+    }
+}
+
+impl Criterion for PeakInput {
+    fn name(&self) -> &str {
+        "peak_input"
+    }
+    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
+        let s = quell_sim::output_stats(d.closed_loop, &[d.gain], d.initial_state, d.samples)?;
+        self.of(s.first().copied().unwrap_or_default())
+    }
+    fn uses_transient(&self) -> bool {
+        true
+    }
+    fn of_transient(&self, t: &Transient, _: &Design<'_>) -> Result<f64> {
+        self.of(t.input)
+    }
 }
 
 impl Criterion for QuadraticCost {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "quadratic_cost"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
@@ -168,7 +400,7 @@ impl Criterion for QuadraticCost {
 }
 
 impl Criterion for ExpectedQuadraticCost {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "expected_quadratic_cost"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
@@ -178,12 +410,84 @@ impl Criterion for ExpectedQuadraticCost {
     }
 }
 
+/// The controllability gramian W of (G, H): G W + W Gᵀ + H Hᵀ = 0.
+pub fn controllability_gramian(g: MatRef<'_, f64>, h: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    if h.nrows() != g.nrows() {
+        return Err(CriterionError::Dimension {
+            what: "continuous input matrix H",
+            expected: format!("{} rows (one per state)", g.nrows()),
+            got: format!("{}×{}", h.nrows(), h.ncols()),
+        });
+    }
+    let hh = h * h.transpose();
+    quell_linalg::lyapunov_continuous(g, hh.as_ref()).map_err(CriterionError::NoGramian)
+}
+
+impl Criterion for HacLiu {
+    fn name(&self) -> &str {
+        "hac_liu"
+    }
+    fn sense(&self) -> Sense {
+        Sense::Maximise
+    }
+    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
+        let w = controllability_gramian(d.continuous_a, d.continuous_b)?;
+        let n = w.nrows();
+        if n == 0 {
+            return Ok(0.0);
+        }
+        let trace: f64 = (0..n).map(|i| w[(i, i)]).sum();
+        let lambda = w.self_adjoint_eigenvalues(Side::Lower).map_err(|_| {
+            CriterionError::NoGramian(quell_linalg::LinalgError::EigenNoConvergence {
+                what: "the controllability gramian",
+            })
+        })?;
+        let max = lambda.iter().copied().fold(0.0, f64::max);
+        let floor = n as f64 * f64::EPSILON * max;
+        let geometric = if lambda.iter().any(|&l| l <= floor) {
+            0.0
+        } else {
+            (lambda.iter().map(|l| l.ln()).sum::<f64>() / n as f64).exp()
+        };
+        finite(self.name(), trace * geometric)
+    }
+}
+
+impl Criterion for OpenLoopH2 {
+    fn name(&self) -> &str {
+        "open_loop_h2"
+    }
+    fn sense(&self) -> Sense {
+        Sense::Maximise
+    }
+    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
+        let w = controllability_gramian(d.continuous_a, d.continuous_b)?;
+        let c = d.displacements;
+        if c.ncols() != w.nrows() {
+            return Err(CriterionError::Dimension {
+                what: "displacement map C",
+                expected: format!("{} columns (one per state)", w.nrows()),
+                got: format!("{}×{}", c.nrows(), c.ncols()),
+            });
+        }
+        let cw = c * &w;
+        let j = (0..c.nrows())
+            .map(|i| (0..c.ncols()).map(|j| cw[(i, j)] * c[(i, j)]).sum::<f64>())
+            .sum();
+        finite(self.name(), j)
+    }
+}
+
 /// The names of the built-in criteria.
-pub const BUILT_IN: [&str; 4] = [
+pub const BUILT_IN: [&str; 8] = [
     "sum_abs_displacement",
     "sum_squared_displacement",
     "quadratic_cost",
     "expected_quadratic_cost",
+    "control_effort",
+    "peak_input",
+    "hac_liu",
+    "open_loop_h2",
 ];
 
 /// The built-in criterion of that name.
@@ -193,6 +497,10 @@ pub fn by_name(name: &str) -> Result<Box<dyn Criterion>> {
         "sum_squared_displacement" => Box::new(SumSquaredDisplacement),
         "quadratic_cost" => Box::new(QuadraticCost),
         "expected_quadratic_cost" => Box::new(ExpectedQuadraticCost),
+        "control_effort" => Box::new(ControlEffort),
+        "peak_input" => Box::new(PeakInput),
+        "hac_liu" => Box::new(HacLiu),
+        "open_loop_h2" => Box::new(OpenLoopH2),
         _ => {
             return Err(CriterionError::Unknown {
                 name: name.to_owned(),
@@ -213,9 +521,15 @@ mod tests {
         let phi = mat![[0.5, 0.0], [0.0, 0.25]];
         let p = mat![[2.0, 0.5], [0.5, 3.0]];
         let c = mat![[1.0, 0.0]];
+        let k = mat![[1.0, 2.0]];
+        let g = mat![[0.0, 1.0], [-4.0, -0.4]];
+        let h = mat![[0.0], [1.0]];
         let d = Design {
             closed_loop: phi.as_ref(),
+            gain: k.as_ref(),
             riccati: p.as_ref(),
+            continuous_a: g.as_ref(),
+            continuous_b: h.as_ref(),
             initial_state: &[1.0, -1.0],
             samples: 3,
             displacements: c.as_ref(),
@@ -227,12 +541,175 @@ mod tests {
         );
         assert_eq!(QuadraticCost.evaluate(&d).unwrap(), 2.0 - 1.0 + 3.0);
         assert_eq!(ExpectedQuadraticCost.evaluate(&d).unwrap(), 5.0);
+        // u = −(x₀ + 2x₁): x = (1, −1), (0.5, −0.25), (0.25, −0.0625) → u = 1, 0, −0.125.
+        assert_eq!(ControlEffort.evaluate(&d).unwrap(), 1.0 + 0.015625);
+        assert_eq!(PeakInput.evaluate(&d).unwrap(), 1.0);
         for name in BUILT_IN {
             assert_eq!(by_name(name).unwrap().name(), name);
         }
-        assert!(matches!(
-            by_name("nope"),
-            Err(CriterionError::Unknown { .. })
-        ));
+        let err = by_name("nope").err().unwrap();
+        assert!(matches!(err, CriterionError::Unknown { .. }));
+        for name in BUILT_IN {
+            assert!(err.to_string().contains(name), "{err}");
+        }
+    }
+
+    #[test]
+    fn senses() {
+        let maximised: Vec<&str> = BUILT_IN
+            .iter()
+            .copied()
+            .filter(|n| by_name(n).unwrap().sense() == Sense::Maximise)
+            .collect();
+        assert_eq!(maximised, ["hac_liu", "open_loop_h2"]);
+        assert_eq!(Sense::Minimise.as_str(), "minimise");
+        assert_eq!(Sense::Maximise.as_str(), "maximise");
+    }
+
+    /// ẍ + 2ζω ẋ + ω² x = b u: W = b²/(4ζω)·diag(1/ω², 1), so
+    /// tr W = b²(1 + ω²)/(4ζω³), √(λ₁λ₂) = b²/(4ζω²) and, for C = [1 0],
+    /// tr(C W Cᵀ) = b²/(4ζω³).
+    #[test]
+    fn gramian_criteria_of_one_oscillator() {
+        let (omega, zeta, b) = (3.0, 0.02, 0.5);
+        let g = mat![[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]];
+        let h = mat![[0.0], [b]];
+        let (phi, p, k) = (
+            Mat::<f64>::identity(2, 2),
+            Mat::<f64>::identity(2, 2),
+            mat![[0.0, 0.0]],
+        );
+        let c = mat![[1.0, 0.0]];
+        let d = Design {
+            closed_loop: phi.as_ref(),
+            gain: k.as_ref(),
+            riccati: p.as_ref(),
+            continuous_a: g.as_ref(),
+            continuous_b: h.as_ref(),
+            initial_state: &[0.0, 0.0],
+            samples: 1,
+            displacements: c.as_ref(),
+        };
+        let v = b * b / (4.0 * zeta * omega);
+        let hac = v * (1.0 + 1.0 / (omega * omega)) * v / omega;
+        let h2 = v / (omega * omega);
+        let rel = |a: f64, b: f64| (a - b).abs() / b;
+        assert!(rel(HacLiu.evaluate(&d).unwrap(), hac) < 1e-13);
+        assert!(rel(OpenLoopH2.evaluate(&d).unwrap(), h2) < 1e-13);
+
+        // Undamped: no gramian, and the message says why.
+        let undamped = mat![[0.0, 1.0], [-omega * omega, 0.0]];
+        let d0 = Design {
+            continuous_a: undamped.as_ref(),
+            ..d
+        };
+        for c in [&HacLiu as &dyn Criterion, &OpenLoopH2] {
+            let err = c.evaluate(&d0).unwrap_err();
+            assert!(matches!(err, CriterionError::NoGramian(_)), "{err}");
+            assert!(
+                err.to_string().contains("not asymptotically stable"),
+                "{err}"
+            );
+        }
+    }
+
+    /// Two decoupled oscillators, the actuator on the first only: the second
+    /// mode is uncontrollable, W is singular and Hac–Liu is 0, not NaN.
+    #[test]
+    fn uncontrollable_mode_gives_zero_hac_liu() {
+        let g = Mat::from_fn(4, 4, |i, j| match (i, j) {
+            (0, 2) | (1, 3) => 1.0,
+            (2, 0) => -4.0,
+            (3, 1) => -9.0,
+            (2, 2) => -0.1,
+            (3, 3) => -0.2,
+            _ => 0.0,
+        });
+        let h = mat![[0.0], [0.0], [1.0], [0.0]];
+        let i4 = Mat::<f64>::identity(4, 4);
+        let k = Mat::<f64>::zeros(1, 4);
+        let c = leading_displacements(2, 4);
+        let d = Design {
+            closed_loop: i4.as_ref(),
+            gain: k.as_ref(),
+            riccati: i4.as_ref(),
+            continuous_a: g.as_ref(),
+            continuous_b: h.as_ref(),
+            initial_state: &[0.0; 4],
+            samples: 1,
+            displacements: c.as_ref(),
+        };
+        assert_eq!(HacLiu.evaluate(&d).unwrap(), 0.0);
+        // W₁₁ = 1/(4ζω³) with 2ζω = 0.1, ω = 2.
+        let h2 = OpenLoopH2.evaluate(&d).unwrap();
+        assert!((h2 - 1.0 / (2.0 * 0.1 * 4.0)).abs() < 1e-13, "{h2}");
+    }
+
+    /// `evaluate_all` (one simulation) against each criterion's own
+    /// `evaluate`: the displacement criteria to the bit, the others to 1e-12.
+    #[test]
+    fn evaluate_all_agrees_with_evaluate() {
+        let n = 6;
+        let phi = Mat::from_fn(n, n, |i, j| {
+            let (s, c) = (0.01 * (1 + i / 2) as f64).sin_cos();
+            match (i / 2 == j / 2, i % 2, j % 2) {
+                (true, 0, 0) | (true, 1, 1) => 0.999 * c,
+                (true, 0, 1) => -0.999 * s,
+                (true, 1, 0) => 0.999 * s,
+                _ if j == i + 2 => 1e-3,
+                _ => 0.0,
+            }
+        });
+        let g = Mat::from_fn(n, n, |i, j| {
+            if i < 3 {
+                f64::from(u8::from(j == i + 3))
+            } else if j < 3 {
+                -f64::from(u8::from(i - 3 == j)) * (1 + j) as f64
+            } else {
+                -0.05 * f64::from(u8::from(i == j))
+            }
+        });
+        let h = Mat::from_fn(n, 2, |i, j| f64::from(u8::from(i == 3 + j)));
+        let k = Mat::from_fn(2, n, |i, j| ((i + 3 * j) as f64).sin());
+        let p = Mat::<f64>::identity(n, n);
+        let x0 = [1e-3, 0.0, -2e-3, 0.0, 5e-4, 0.0];
+        let modal = Mat::from_fn(4, n, |i, j| {
+            if j < 3 {
+                ((i + 1) as f64 * (j + 1) as f64).sin()
+            } else {
+                0.0
+            }
+        });
+        let lead = leading_displacements(3, n);
+        for c in [&lead, &modal] {
+            for samples in [10, 5000] {
+                let d = Design {
+                    closed_loop: phi.as_ref(),
+                    gain: k.as_ref(),
+                    riccati: p.as_ref(),
+                    continuous_a: g.as_ref(),
+                    continuous_b: h.as_ref(),
+                    initial_state: &x0,
+                    samples,
+                    displacements: c.as_ref(),
+                };
+                let all: Vec<Box<dyn Criterion>> =
+                    BUILT_IN.iter().map(|n| by_name(n).unwrap()).collect();
+                let refs: Vec<&dyn Criterion> = all.iter().map(|c| c.as_ref()).collect();
+                for (c, got) in refs.iter().zip(evaluate_all(&refs, &d)) {
+                    let got = got.unwrap();
+                    let want = c.evaluate(&d).unwrap();
+                    if c.name().ends_with("displacement") {
+                        assert_eq!(got.to_bits(), want.to_bits(), "{}", c.name());
+                    } else {
+                        assert!(
+                            (got - want).abs() <= 1e-12 * want.abs(),
+                            "{}: {got} vs {want}",
+                            c.name()
+                        );
+                    }
+                }
+            }
+        }
     }
 }

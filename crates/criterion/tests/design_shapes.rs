@@ -5,13 +5,20 @@ use faer::Mat;
 use quell_criterion::{by_name, Design, BUILT_IN};
 
 fn evaluate_all(d: &Design<'_>) -> Vec<(&'static str, bool)> {
+    // Also through the shared transient: no panic either.
+    let all: Vec<_> = BUILT_IN.iter().map(|n| by_name(n).unwrap()).collect();
+    let refs: Vec<&dyn quell_criterion::Criterion> = all.iter().map(|c| c.as_ref()).collect();
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        quell_criterion::evaluate_all(&refs, d)
+    }));
+    assert!(r.is_ok(), "evaluate_all panicked on {d:?}");
     BUILT_IN
         .iter()
         .map(|name| {
             let c = by_name(name).unwrap();
             let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| c.evaluate(d)));
             assert!(r.is_ok(), "{name} panicked on {d:?}");
-            (c.name(), r.unwrap().is_ok())
+            (*name, r.unwrap().is_ok())
         })
         .collect()
 }
@@ -24,11 +31,15 @@ fn inconsistent_designs_are_errors() {
     let p_tall = Mat::<f64>::zeros(6, 4);
     let x4 = [1.0, 0.0, 0.0, 0.0];
     let c2 = lead(2, 4);
+    let (k, g, h) = plant();
     // An output map with more columns than states: the displacement criteria must refuse.
     let c_wide = lead(2, 5);
     let d = Design {
         closed_loop: phi.as_ref(),
+        gain: k.as_ref(),
         riccati: p4.as_ref(),
+        continuous_a: g.as_ref(),
+        continuous_b: h.as_ref(),
         initial_state: &x4,
         samples: 100,
         displacements: c_wide.as_ref(),
@@ -42,7 +53,10 @@ fn inconsistent_designs_are_errors() {
     for p in [&p_rect, &p_tall] {
         let d = Design {
             closed_loop: phi.as_ref(),
+            gain: k.as_ref(),
             riccati: p.as_ref(),
+            continuous_a: g.as_ref(),
+            continuous_b: h.as_ref(),
             initial_state: &x4,
             samples: 100,
             displacements: c2.as_ref(),
@@ -56,13 +70,17 @@ fn inconsistent_designs_are_errors() {
     // x(0) of the wrong length.
     let d = Design {
         closed_loop: phi.as_ref(),
+        gain: k.as_ref(),
         riccati: p4.as_ref(),
+        continuous_a: g.as_ref(),
+        continuous_b: h.as_ref(),
         initial_state: &[1.0, 0.0],
         samples: 100,
         displacements: c2.as_ref(),
     };
     for (name, ok) in evaluate_all(&d) {
-        if name != "expected_quadratic_cost" {
+        // tr P and the gramian criteria do not read x(0).
+        if !["expected_quadratic_cost", "hac_liu", "open_loop_h2"].contains(&name) {
             assert!(!ok, "{name} accepted a 2-entry x(0) for 4 states");
         }
     }
@@ -71,11 +89,15 @@ fn inconsistent_designs_are_errors() {
 #[test]
 fn consistent_design_evaluates() {
     let c2 = lead(2, 4);
+    let (k, g, h) = plant();
     let phi = Mat::<f64>::identity(4, 4) * faer::Scale(0.5);
     let p = Mat::<f64>::identity(4, 4);
     let d = Design {
         closed_loop: phi.as_ref(),
+        gain: k.as_ref(),
         riccati: p.as_ref(),
+        continuous_a: g.as_ref(),
+        continuous_b: h.as_ref(),
         initial_state: &[1.0, -1.0, 0.0, 0.0],
         samples: 60,
         displacements: c2.as_ref(),
@@ -89,6 +111,20 @@ fn consistent_design_evaluates() {
         .evaluate(&d)
         .unwrap();
     assert!((j - 4.0 * (1.0 - 0.5f64.powi(60))).abs() < 1e-14, "{j}");
+}
+
+/// K (1 × 4), and a damped 2-mass (G, H) with one actuator.
+fn plant() -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let k = Mat::from_fn(1, 4, |_, j| 1.0 + j as f64);
+    let g = Mat::from_fn(4, 4, |i, j| match (i, j) {
+        (0, 2) | (1, 3) => 1.0,
+        (2, 0) | (3, 1) => -2.0,
+        (2, 1) | (3, 0) => 1.0,
+        (2, 2) | (3, 3) => -0.1,
+        _ => 0.0,
+    });
+    let h = Mat::from_fn(4, 1, |i, _| f64::from(u8::from(i == 2)));
+    (k, g, h)
 }
 
 /// [I 0], m × states: the leading m states are the displacements.

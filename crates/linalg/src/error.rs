@@ -103,6 +103,29 @@ pub enum LinalgError {
         /// The tolerance asked for.
         tol: f64,
     },
+    /// A matrix that must be asymptotically stable (every eigenvalue with a
+    /// negative real part) is not: a continuous Lyapunov equation with it
+    /// has no (unique, positive semi-definite) solution.
+    #[error(
+        "{what} is not asymptotically stable: an eigenvalue has real part {max_real_part:e} \
+         ≥ −{tolerance:e} (an undamped or unstable mode)"
+    )]
+    NotStable {
+        /// Which matrix.
+        what: &'static str,
+        /// The largest real part of its eigenvalues.
+        max_real_part: f64,
+        /// The margin below zero required, scaled to ‖A‖_F.
+        tolerance: f64,
+    },
+    /// An iteration did not converge.
+    #[error("{what} did not converge in {iterations} iterations")]
+    NoConvergence {
+        /// Which iteration.
+        what: &'static str,
+        /// Iterations performed.
+        iterations: usize,
+    },
 }
 
 /// Result alias of this crate.

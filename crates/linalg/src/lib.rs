@@ -14,6 +14,8 @@
 //! * [`generalized_eigen`]: K φ = λ M φ for dense symmetric K and SPD M
 //!   (Cholesky reduction, mass-normalised vectors); [`lanczos`]: the lowest
 //!   pairs of large sparse K, M by shift-invert Lanczos.
+//! * [`lyapunov`]: A X + X Aᵀ + Q = 0 for stable A (controllability
+//!   gramians), by the scaled matrix sign function with refinement.
 //! * [`dense`]: allocation-free column-major kernels (gemm, LU) that pick
 //!   their path by size, for the hot iterations of the other crates.
 //!
@@ -26,6 +28,7 @@ mod error;
 pub mod expm;
 pub mod generalized_eigen;
 pub mod lanczos;
+pub mod lyapunov;
 pub mod norm;
 pub mod zoh;
 
@@ -34,6 +37,7 @@ pub use expm::expm;
 pub use faer::{Mat, MatMut, MatRef};
 pub use generalized_eigen::{eigh_generalized, Eigenpairs};
 pub use lanczos::{eigsh_shift_invert, LanczosOptions, SparseSymmetricSolver};
+pub use lyapunov::{lyapunov_continuous, lyapunov_residual};
 pub use norm::{
     asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
 };

@@ -35,7 +35,7 @@ pub enum SearchError {
     #[error("strategy {strategy} asked for {placement:?}, which is outside the space")]
     StrategyBug {
         /// The strategy's name.
-        strategy: &'static str,
+        strategy: String,
         /// What it asked for.
         placement: Vec<usize>,
     },

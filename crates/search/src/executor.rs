@@ -6,8 +6,8 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 use crate::{
-    Ask, Cost, Infeasible, Placement, Problem, Result, SearchError, SearchSpace, Strategy,
-    Termination, Told,
+    Ask, Cost, Infeasible, Iteration, Placement, Problem, Result, SearchError, SearchSpace,
+    Strategy, Termination, Told,
 };
 
 /// Below this estimated batch time, a batch is evaluated on the calling thread.
@@ -26,7 +26,7 @@ pub struct Evaluated {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchReport {
     /// The strategy's name.
-    pub strategy: &'static str,
+    pub strategy: String,
     /// Every distinct placement evaluated, in the order first asked.
     pub evaluated: Vec<Evaluated>,
     /// The best feasible placement (ties go to the first evaluated), if any.
@@ -37,8 +37,9 @@ pub struct SearchReport {
     pub unique_evaluations: usize,
     /// Why the search stopped.
     pub termination: Termination,
-    /// Per-generation statistics (GA only).
-    pub history: Vec<crate::Generation>,
+    /// What the strategy reported after each batch (a GA's generations);
+    /// empty for strategies that do not iterate.
+    pub history: Vec<Iteration>,
 }
 
 /// The best placement and its cost.
@@ -67,6 +68,22 @@ pub struct Progress<'a> {
 pub trait Observer {
     /// Called after every batch.
     fn observe(&mut self, progress: &Progress<'_>);
+    /// Called after every batch for which the strategy reported an
+    /// [`Iteration`] (before [`Observer::observe`]).
+    fn iteration(&mut self, _iteration: &Iteration) {}
+}
+
+/// Limits the executor enforces for every strategy; each that stops a
+/// search is its own [`Termination`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Budget {
+    /// Stop once this many distinct placements have been evaluated (a batch
+    /// is cut to what is left, and the strategy is not told the cut batch).
+    pub max_evaluations: Option<usize>,
+    /// Stop after the first batch that ends past this much wall-clock time.
+    pub time_limit: Option<Duration>,
+    /// Stop as soon as the best cost is ≤ this.
+    pub target_cost: Option<f64>,
 }
 
 impl Observer for () {
@@ -78,6 +95,7 @@ pub struct Executor<'a, P: Problem + ?Sized> {
     space: &'a SearchSpace,
     problem: &'a P,
     observer: Option<&'a mut dyn Observer>,
+    budget: Budget,
 }
 
 impl<'a, P: Problem + ?Sized> Executor<'a, P> {
@@ -87,7 +105,14 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
             space,
             problem,
             observer: None,
+            budget: Budget::default(),
         }
+    }
+
+    /// Sets the budget (none by default).
+    pub fn budget(mut self, budget: Budget) -> Self {
+        self.budget = budget;
+        self
     }
 
     /// Adds an observer.
@@ -126,22 +151,30 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
     ///
     /// Fails only if the strategy asks for a placement outside the space.
     pub fn run<S: Strategy>(mut self, mut strategy: S) -> Result<SearchReport> {
+        let started = Instant::now();
         let mut index: HashMap<Placement, usize> = HashMap::new();
         let mut evaluated: Vec<Evaluated> = Vec::new();
         let mut best: Option<Best> = None;
         let mut evaluations = 0usize;
+        let mut history = Vec::new();
+        let budget = self.budget;
         let termination = loop {
+            if budget
+                .max_evaluations
+                .is_some_and(|max| evaluated.len() >= max)
+            {
+                break Termination::MaxEvaluations;
+            }
             let batch = match strategy.ask(self.space) {
                 Ask::Stop(t) => break t,
                 Ask::Evaluate(batch) => batch,
             };
             if let Some(bad) = batch.iter().find(|p| !self.space.contains(p)) {
                 return Err(SearchError::StrategyBug {
-                    strategy: strategy.name(),
+                    strategy: strategy.name().to_string(),
                     placement: bad.indices().to_vec(),
                 });
             }
-            evaluations += batch.len();
             // New distinct placements, in the order asked.
             let mut fresh: Vec<Placement> = Vec::new();
             for p in &batch {
@@ -149,6 +182,13 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                     index.insert(p.clone(), usize::MAX);
                     fresh.push(p.clone());
                 }
+            }
+            let left = budget
+                .max_evaluations
+                .map_or(usize::MAX, |max| max - evaluated.len());
+            let cut = fresh.len() > left;
+            for p in fresh.drain(left.min(fresh.len())..) {
+                index.remove(&p);
             }
             let costs = self.evaluate(&fresh);
             for (placement, cost) in fresh.into_iter().zip(costs) {
@@ -164,6 +204,13 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                 index.insert(placement.clone(), evaluated.len());
                 evaluated.push(Evaluated { placement, cost });
             }
+            if cut {
+                // The strategy asked for more than the budget allows: it is
+                // not told a partial batch.
+                evaluations += batch.iter().filter(|p| index.contains_key(*p)).count();
+                break Termination::MaxEvaluations;
+            }
+            evaluations += batch.len();
             let told: Vec<Told<'_>> = batch
                 .iter()
                 .map(|p| Told {
@@ -172,7 +219,11 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                 })
                 .collect();
             strategy.tell(&told);
+            let iteration = strategy.iteration();
             if let Some(obs) = self.observer.as_deref_mut() {
+                if let Some(it) = &iteration {
+                    obs.iteration(it);
+                }
                 obs.observe(&Progress {
                     evaluations,
                     unique_evaluations: evaluated.len(),
@@ -180,15 +231,24 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                     best: best.as_ref(),
                 });
             }
+            history.extend(iteration);
+            if let (Some(target), Some(b)) = (budget.target_cost, &best) {
+                if b.cost <= target {
+                    break Termination::TargetCost;
+                }
+            }
+            if budget.time_limit.is_some_and(|t| started.elapsed() >= t) {
+                break Termination::TimeLimit;
+            }
         };
         Ok(SearchReport {
-            strategy: strategy.name(),
+            strategy: strategy.name().to_string(),
             unique_evaluations: evaluated.len(),
             evaluated,
             best,
             evaluations,
             termination,
-            history: strategy.history(),
+            history,
         })
     }
 }

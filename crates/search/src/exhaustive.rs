@@ -20,7 +20,7 @@ impl Exhaustive {
 }
 
 impl Strategy for Exhaustive {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "exhaustive"
     }
 

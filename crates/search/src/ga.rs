@@ -185,18 +185,9 @@ impl GaParams {
     }
 }
 
-/// Statistics of one generation (0 is the initial population).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Generation {
-    /// Generation number.
-    pub generation: usize,
-    /// Best cost found so far (never increases).
-    pub best: f64,
-    /// Mean cost of this generation's feasible individuals (NaN if none).
-    pub mean: f64,
-    /// Individuals of this generation that were infeasible.
-    pub infeasible: usize,
-}
+/// Statistics of one generation (0 is the initial population), as every
+/// iterating strategy reports them.
+pub type Generation = crate::Iteration;
 
 #[derive(Debug, Clone)]
 struct Individual {
@@ -246,12 +237,12 @@ impl Ga {
                 return Some(Termination::FitnessLimit);
             }
         }
-        if last.generation >= self.params.generations {
+        if last.iteration >= self.params.generations {
             return Some(Termination::Generations);
         }
         let stall = self.params.stall_generations;
-        if last.generation >= stall {
-            let before = self.history[last.generation - stall].best;
+        if last.iteration >= stall {
+            let before = self.history[last.iteration - stall].best;
             let gain = before - last.best;
             let tol = self.params.function_tolerance * last.best.abs().max(1.0);
             // ∞ − ∞ (nothing feasible yet) is NaN: that is a stall as well.
@@ -377,7 +368,7 @@ impl Ga {
             };
         }
         self.history.push(Generation {
-            generation: number,
+            iteration: number,
             best: self.best,
             mean,
             infeasible: generation.len() - feasible.len(),
@@ -386,14 +377,14 @@ impl Ga {
 }
 
 impl Strategy for Ga {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "ga"
     }
 
     fn ask(&mut self, space: &SearchSpace) -> Ask {
         if self.history.is_empty() {
             let initial: Vec<Vec<usize>> = (0..self.params.population)
-                .map(|_| random_placement(&mut self.rng, space).indices().to_vec())
+                .map(|_| space.random(&mut self.rng).indices().to_vec())
                 .collect();
             self.pending = initial;
         } else {
@@ -429,8 +420,8 @@ impl Strategy for Ga {
         self.population = next;
     }
 
-    fn history(&self) -> Vec<Generation> {
-        self.history.clone()
+    fn iteration(&self) -> Option<Generation> {
+        self.history.last().copied()
     }
 }
 
@@ -452,13 +443,4 @@ fn repair(genes: &mut [usize], n: usize, rng: &mut ChaCha8Rng) {
         }
     }
     genes.sort_unstable();
-}
-
-/// A uniformly random placement (partial Fisher–Yates over the candidates).
-pub(crate) fn random_placement(rng: &mut ChaCha8Rng, space: &SearchSpace) -> Placement {
-    let mut idx: Vec<usize> = (0..space.candidates()).collect();
-    let (chosen, _) = idx.partial_shuffle(rng, space.count());
-    let mut v = chosen.to_vec();
-    v.sort_unstable();
-    Placement::from_canonical(v)
 }

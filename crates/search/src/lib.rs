@@ -20,7 +20,7 @@
 //! struct FirstOnly { asked: bool }
 //!
 //! impl Strategy for FirstOnly {
-//!     fn name(&self) -> &'static str { "first_only" }
+//!     fn name(&self) -> &str { "first_only" }
 //!     fn ask(&mut self, space: &SearchSpace) -> Ask {
 //!         if self.asked { return Ask::Stop(Termination::Exhausted); }
 //!         self.asked = true;
@@ -50,10 +50,10 @@ mod space;
 mod strategy;
 
 pub use error::{Result, SearchError};
-pub use executor::{Evaluated, Executor, Observer, Progress, SearchReport};
+pub use executor::{Best, Budget, Evaluated, Executor, Observer, Progress, SearchReport};
 pub use exhaustive::Exhaustive;
 pub use ga::{Ga, GaParams, Generation};
 pub use problem::{Cost, Infeasible, Problem};
 pub use random::{RandomParams, RandomSearch};
 pub use space::{Combinations, Placement, SearchSpace};
-pub use strategy::{Ask, Strategy, Termination, Told};
+pub use strategy::{Ask, Iteration, Strategy, Termination, Told};

@@ -87,7 +87,7 @@ impl RandomSearch {
         let mut seen = HashSet::new();
         let mut out = Vec::with_capacity(self.params.samples);
         while out.len() < self.params.samples {
-            let p = crate::ga::random_placement(&mut self.rng, space);
+            let p = space.random(&mut self.rng);
             if seen.insert(p.clone()) {
                 out.push(p);
             }
@@ -97,7 +97,7 @@ impl RandomSearch {
 }
 
 impl Strategy for RandomSearch {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "random"
     }
 

@@ -84,6 +84,67 @@ impl SearchSpace {
         }
     }
 
+    /// The first placement in lexicographic order, {0, 1, …, k−1}.
+    pub fn first(&self) -> Placement {
+        Placement((0..self.count).collect())
+    }
+
+    /// The placement of the given indices, which must be `count` distinct
+    /// candidates; `None` otherwise. Any order is accepted.
+    pub fn placement(&self, indices: impl IntoIterator<Item = usize>) -> Option<Placement> {
+        let p = Placement::new(indices.into_iter().collect()).ok()?;
+        self.contains(&p).then_some(p)
+    }
+
+    /// A uniformly random placement, from any RNG (partial Fisher–Yates over
+    /// the candidates: k draws).
+    pub fn random<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> Placement {
+        use rand::seq::SliceRandom;
+        let mut idx: Vec<usize> = (0..self.candidates).collect();
+        let (chosen, _) = idx.partial_shuffle(rng, self.count);
+        let mut v = chosen.to_vec();
+        v.sort_unstable();
+        Placement(v)
+    }
+
+    /// The 1-swap neighbours of `p`: one location of `p` exchanged for one
+    /// candidate outside it, k·(n − k) placements in lexicographic order of
+    /// (slot, replacement). Empty when `p` is not of this space.
+    pub fn neighbours(&self, p: &Placement) -> Vec<Placement> {
+        if !self.contains(p) {
+            return Vec::new();
+        }
+        let mut out = Vec::with_capacity(self.count * (self.candidates - self.count));
+        for slot in 0..self.count {
+            for c in (0..self.candidates).filter(|c| p.0.binary_search(c).is_err()) {
+                let mut v = p.0.clone();
+                v[slot] = c;
+                v.sort_unstable();
+                out.push(Placement(v));
+            }
+        }
+        out
+    }
+
+    /// The lexicographic rank of `p` (the inverse of [`SearchSpace::unrank`]);
+    /// `None` when `p` is not of this space or the rank exceeds u128.
+    pub fn rank(&self, p: &Placement) -> Option<u128> {
+        if !self.contains(p) {
+            return None;
+        }
+        let (n, k) = (self.candidates, self.count);
+        let mut rank = 0u128;
+        let mut start = 0;
+        for (slot, &c) in p.0.iter().enumerate() {
+            let remaining = k - slot - 1;
+            for skipped in start..c {
+                rank += binomial(n - skipped - 1, remaining)?;
+            }
+            start = c + 1;
+        }
+        Some(rank)
+    }
+
     /// The placement of lexicographic rank `rank` (0 ≤ rank < C(n, k)), by the
     /// combinatorial number system; `None` when out of range.
     pub fn unrank(&self, mut rank: u128) -> Option<Placement> {
@@ -170,11 +231,45 @@ mod tests {
             assert!(all.windows(2).all(|w| w[0] < w[1]), "lexicographic");
             for (r, p) in all.iter().enumerate() {
                 assert_eq!(s.unrank(r as u128).as_ref(), Some(p));
+                assert_eq!(s.rank(p), Some(r as u128));
                 assert!(s.contains(p));
             }
+            assert_eq!(all.first(), Some(&s.first()));
             assert_eq!(s.unrank(all.len() as u128), None);
         }
         assert_eq!(SearchSpace::new(16, 3).unwrap().size(), Some(560));
+    }
+
+    #[test]
+    fn neighbours_random_and_checked_placements() {
+        use rand::SeedableRng;
+        let s = SearchSpace::new(6, 2).unwrap();
+        let p = s.placement([4, 1]).unwrap();
+        assert_eq!(p.indices(), &[1, 4]);
+        let nb = s.neighbours(&p);
+        assert_eq!(nb.len(), 2 * 4);
+        for q in &nb {
+            assert!(s.contains(q));
+            let common = q
+                .indices()
+                .iter()
+                .filter(|i| p.indices().contains(i))
+                .count();
+            assert_eq!(common, 1, "{q:?} differs from {p:?} in one location");
+        }
+        let distinct: std::collections::HashSet<_> = nb.iter().collect();
+        assert_eq!(distinct.len(), nb.len());
+        assert!(s.placement([1, 1]).is_none());
+        assert!(s.placement([1, 6]).is_none());
+        assert!(s.placement([1]).is_none());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let mut seen = std::collections::HashSet::new();
+        for _ in 0..400 {
+            let r = s.random(&mut rng);
+            assert!(s.contains(&r));
+            seen.insert(r);
+        }
+        assert_eq!(seen.len(), 15, "every one of C(6, 2) placements is drawn");
     }
 
     #[test]

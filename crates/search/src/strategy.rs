@@ -3,7 +3,12 @@
 use crate::{Cost, Placement, SearchSpace};
 
 /// Why a search stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+///
+/// Non-exhaustive: strategies written outside quell say their own reason
+/// with [`Termination::Custom`]; the executor's shared budgets have their
+/// own variants.
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Termination {
     /// Every placement the strategy meant to try was tried (exhaustive, or
     /// random search with its samples drawn).
@@ -15,18 +20,45 @@ pub enum Termination {
     StallGenerations,
     /// The best cost reached the fitness limit.
     FitnessLimit,
+    /// The executor's `max_evaluations` budget was spent.
+    MaxEvaluations,
+    /// The executor's `time_limit` passed.
+    TimeLimit,
+    /// The best cost reached the executor's `target_cost`.
+    TargetCost,
+    /// A strategy's own reason (snake_case by convention, e.g. `cooled`).
+    Custom(String),
 }
 
 impl Termination {
     /// The snake_case name used in results.json.
-    pub fn as_str(self) -> &'static str {
+    pub fn as_str(&self) -> &str {
         match self {
             Self::Exhausted => "exhausted",
             Self::Generations => "generations",
             Self::StallGenerations => "stall_generations",
             Self::FitnessLimit => "fitness_limit",
+            Self::MaxEvaluations => "max_evaluations",
+            Self::TimeLimit => "time_limit",
+            Self::TargetCost => "target_cost",
+            Self::Custom(reason) => reason,
         }
     }
+}
+
+/// What a strategy may report after each batch it was told, e.g. a GA's
+/// generation: the executor forwards it to the observer and keeps it in
+/// [`SearchReport::history`](crate::SearchReport::history).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Iteration {
+    /// Iteration number (0 = the first batch).
+    pub iteration: usize,
+    /// Best cost found so far (never increases).
+    pub best: f64,
+    /// Mean cost of this iteration's feasible placements (NaN if none).
+    pub mean: f64,
+    /// Placements of this iteration that were infeasible.
+    pub infeasible: usize,
 }
 
 /// What a strategy wants next.
@@ -61,16 +93,33 @@ impl Told<'_> {
 /// A search strategy, driven by the [`Executor`](crate::Executor) in an ask–tell loop.
 ///
 /// Randomised strategies own their seeded RNG (injected at construction), so
-/// a run is reproducible whatever the number of threads.
+/// a run is reproducible whatever the number of threads. Costs are always
+/// minimised: a study whose criterion is maximised hands the search −J.
 pub trait Strategy {
-    /// The name used in results.json.
-    fn name(&self) -> &'static str;
+    /// The name used in results.json (`search.strategy`).
+    fn name(&self) -> &str;
     /// The next batch, or the reason to stop.
     fn ask(&mut self, space: &SearchSpace) -> Ask;
     /// The costs of the last batch, in the order asked.
     fn tell(&mut self, results: &[Told<'_>]);
-    /// Per-generation statistics, for strategies that have generations.
-    fn history(&self) -> Vec<crate::Generation> {
-        Vec::new()
+    /// Statistics of the batch just told, for strategies that iterate (a GA's
+    /// generation); called by the executor after every `tell`.
+    fn iteration(&self) -> Option<Iteration> {
+        None
+    }
+}
+
+impl<S: Strategy + ?Sized> Strategy for &mut S {
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+    fn ask(&mut self, space: &SearchSpace) -> Ask {
+        (**self).ask(space)
+    }
+    fn tell(&mut self, results: &[Told<'_>]) {
+        (**self).tell(results)
+    }
+    fn iteration(&self) -> Option<Iteration> {
+        (**self).iteration()
     }
 }

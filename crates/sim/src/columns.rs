@@ -8,6 +8,32 @@ use crate::double_double::power_dd;
 use crate::fold::{dense, mat_vec};
 use faer::MatRef;
 
+/// What the column folds add up per sample: f64, or several statistics
+/// at once ([`crate::stats`]).
+pub(crate) trait Accumulate: Copy {
+    /// The empty sum.
+    fn zero() -> Self;
+    /// self += other.
+    fn add(&mut self, other: Self);
+    /// The sum of partial sums, in order.
+    fn sum(parts: &[Self]) -> Self;
+}
+
+impl Accumulate for f64 {
+    #[inline(always)]
+    fn zero() -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn add(&mut self, other: f64) {
+        *self += other;
+    }
+    #[inline(always)]
+    fn sum(parts: &[f64]) -> f64 {
+        parts.iter().sum()
+    }
+}
+
 /// Samples per block. Eight independent columns give the CPU enough
 /// independent multiply–adds to hide their latency.
 pub(crate) const BLOCK: usize = 8;
@@ -15,12 +41,12 @@ pub(crate) const BLOCK: usize = 8;
 /// Σₖ f(x(k)) by blocks of [`BLOCK`] samples, for checked input with n ≥ 1
 /// and steps ≥ 1. n ≤ 32 take a fixed-size kernel (padded to a compiled
 /// size; f sees only the n real states), larger n the gemm loop.
-pub(crate) fn fold_blocked(
+pub(crate) fn fold_blocked<T: Accumulate>(
     phi: MatRef<'_, f64>,
     x0: &[f64],
     steps: usize,
-    f: &impl Fn(&[f64]) -> f64,
-) -> f64 {
+    f: &impl Fn(&[f64]) -> T,
+) -> T {
     let n = x0.len();
     let fused = has_fma();
     let op = |phi: &[f64], x0: &[f64]| {
@@ -54,11 +80,11 @@ struct Blocked<'a, F> {
     f: &'a F,
 }
 
-impl<F: Fn(&[f64]) -> f64> pulp::WithSimd for Blocked<'_, F> {
-    type Output = f64;
+impl<T: Accumulate, F: Fn(&[f64]) -> T> pulp::WithSimd for Blocked<'_, F> {
+    type Output = T;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> T {
         let (first, power) = prepare(self.phi, self.x0);
         let run = Run {
             power: &power,
@@ -86,15 +112,15 @@ impl<F> Clone for Run<'_, F> {
 }
 impl<F> Copy for Run<'_, F> {}
 
-impl<F: Fn(&[f64]) -> f64> Kernel for Run<'_, F> {
-    type Output = f64;
+impl<T: Accumulate, F: Fn(&[f64]) -> T> Kernel for Run<'_, F> {
+    type Output = T;
 
     #[inline(always)]
-    fn run<const N: usize, const C: usize>(self) -> f64 {
+    fn run<const N: usize, const C: usize>(self) -> T {
         if self.op.fused {
-            blocked_fixed::<N, true, F>(self)
+            blocked_fixed::<N, true, T, F>(self)
         } else {
-            blocked_fixed::<N, false, F>(self)
+            blocked_fixed::<N, false, T, F>(self)
         }
     }
 }
@@ -102,11 +128,11 @@ impl<F: Fn(&[f64]) -> f64> Kernel for Run<'_, F> {
 /// The blocked loop for a compile-time size N: the block lives in registers.
 /// f sees the first n ≤ N states.
 #[inline(always)]
-fn blocked_fixed<const N: usize, const FUSED: bool, F: Fn(&[f64]) -> f64>(
+fn blocked_fixed<const N: usize, const FUSED: bool, T: Accumulate, F: Fn(&[f64]) -> T>(
     Run {
         power, first, op, ..
     }: Run<'_, F>,
-) -> f64 {
+) -> T {
     let Blocked { n, steps, f, .. } = *op;
     let mut p = [[0.0; N]; N];
     for (j, col) in p.iter_mut().enumerate() {
@@ -116,11 +142,11 @@ fn blocked_fixed<const N: usize, const FUSED: bool, F: Fn(&[f64]) -> f64>(
     for (c, col) in x.iter_mut().enumerate() {
         col.copy_from_slice(&first[c * N..(c + 1) * N]);
     }
-    let mut acc = [0.0; BLOCK];
+    let mut acc = [T::zero(); BLOCK];
     let mut start = 0;
     while start + BLOCK <= steps {
         for c in 0..BLOCK {
-            acc[c] += f(&x[c][..n]);
+            acc[c].add(f(&x[c][..n]));
         }
         let mut next = [[0.0; N]; BLOCK];
         for c in 0..BLOCK {
@@ -139,28 +165,28 @@ fn blocked_fixed<const N: usize, const FUSED: bool, F: Fn(&[f64]) -> f64>(
         start += BLOCK;
     }
     for c in 0..steps - start {
-        acc[c] += f(&x[c][..n]);
+        acc[c].add(f(&x[c][..n]));
     }
-    acc.iter().sum()
+    T::sum(&acc)
 }
 
 /// The blocked loop for any n, with the block product by `quell_linalg::dense::gemm`.
 #[inline(always)]
-fn blocked_dyn<F: Fn(&[f64]) -> f64>(
+fn blocked_dyn<T: Accumulate, F: Fn(&[f64]) -> T>(
     Run {
         power, first, op, ..
     }: Run<'_, F>,
-) -> f64 {
+) -> T {
     // Unpadded here: n = size.
     let Blocked { n, steps, f, .. } = *op;
     let mut block = first.to_vec();
     let mut next = vec![0.0; n * BLOCK];
-    let mut acc = [0.0; BLOCK];
+    let mut acc = [T::zero(); BLOCK];
     let mut start = 0;
     while start < steps {
         let live = (steps - start).min(BLOCK);
         for (c, a) in acc.iter_mut().enumerate().take(live) {
-            *a += f(&block[c * n..(c + 1) * n]);
+            a.add(f(&block[c * n..(c + 1) * n]));
         }
         start += BLOCK;
         if start < steps {
@@ -168,7 +194,7 @@ fn blocked_dyn<F: Fn(&[f64]) -> f64>(
             std::mem::swap(&mut block, &mut next);
         }
     }
-    acc.iter().sum()
+    T::sum(&acc)
 }
 
 /// The first block x(0) … x(7) (column j = x(j), by plain steps) and Φ⁸ in

@@ -4,13 +4,13 @@
 
 use faer::{Mat, MatRef};
 
-use crate::columns::{fold_blocked, BLOCK};
+use crate::columns::{fold_blocked, Accumulate, BLOCK};
 use crate::compiled::{pad, SIZES};
-use crate::rows::{Entries, Outputs, MAX_ROW_BLOCK};
+use crate::rows::{Map, RowBlock, Rows, MAX_ROW_BLOCK};
 use crate::{Result, SimError};
 
 /// The largest n the row kernels take; larger n take [`fold`].
-const ROW_MAX: usize = SIZES[SIZES.len() - 1];
+pub(crate) const ROW_MAX: usize = SIZES[SIZES.len() - 1];
 
 /// N = round(horizon / dt), the number of samples k = 0 … N−1.
 ///
@@ -30,7 +30,7 @@ pub fn samples(horizon: f64, dt: f64) -> Result<usize> {
     Ok(n as usize)
 }
 
-fn check(phi: MatRef<'_, f64>, x0: &[f64]) -> Result<()> {
+pub(crate) fn check(phi: MatRef<'_, f64>, x0: &[f64]) -> Result<()> {
     let n = phi.nrows();
     if phi.ncols() != n {
         return Err(SimError::Dimension {
@@ -59,7 +59,7 @@ fn check(phi: MatRef<'_, f64>, x0: &[f64]) -> Result<()> {
     Ok(())
 }
 
-fn finite(a: MatRef<'_, f64>) -> bool {
+pub(crate) fn finite(a: MatRef<'_, f64>) -> bool {
     (0..a.ncols()).all(|j| (0..a.nrows()).all(|i| a[(i, j)].is_finite()))
 }
 
@@ -73,17 +73,27 @@ pub fn fold_naive(
     f: impl Fn(&[f64]) -> f64,
 ) -> Result<f64> {
     check(phi, x0)?;
+    Ok(naive(phi, x0, steps, f))
+}
+
+/// [`fold_naive`] of any [`Accumulate`], for checked input.
+pub(crate) fn naive<T: Accumulate>(
+    phi: MatRef<'_, f64>,
+    x0: &[f64],
+    steps: usize,
+    f: impl Fn(&[f64]) -> T,
+) -> T {
     let n = x0.len();
     let a = dense(phi);
     let mut x = x0.to_vec();
     let mut next = vec![0.0; n];
-    let mut acc = 0.0;
+    let mut acc = T::zero();
     for _ in 0..steps {
-        acc += f(&x);
+        acc.add(f(&x));
         mat_vec(&a, n, &x, &mut next);
         std::mem::swap(&mut x, &mut next);
     }
-    Ok(acc)
+    acc
 }
 
 /// Σₖ₌₀^{N−1} f(x(k)) with x(k+1) = Φ x(k), nothing stored.
@@ -102,10 +112,20 @@ pub fn fold(
     f: impl Fn(&[f64]) -> f64,
 ) -> Result<f64> {
     check(phi, x0)?;
+    Ok(fold_checked(phi, x0, steps, f))
+}
+
+/// [`fold`] of any [`Accumulate`], for checked input.
+pub(crate) fn fold_checked<T: Accumulate>(
+    phi: MatRef<'_, f64>,
+    x0: &[f64],
+    steps: usize,
+    f: impl Fn(&[f64]) -> T,
+) -> T {
     if steps < 4 * BLOCK || x0.is_empty() {
-        return fold_naive(phi, x0, steps, f);
+        return naive(phi, x0, steps, f);
     }
-    Ok(fold_blocked(phi, x0, steps, &f))
+    fold_blocked(phi, x0, steps, &f)
 }
 
 /// Σₖ₌₀^{N−1} Σᵢ₌₀^{m−1} h(xᵢ(k)) with x(k+1) = Φ x(k): a separable sum over
@@ -141,13 +161,18 @@ pub fn fold_entries(
     let Some(p) = padded else {
         return fold(phi, x0, steps, sum);
     };
-    Ok(pulp::Arch::new().dispatch(Entries {
-        phi: &p.phi,
-        x0: &p.x0,
-        steps,
-        entries,
-        h: &h,
-    }))
+    let blocks = [RowBlock::Leading(entries)];
+    Ok(pulp::Arch::new()
+        .dispatch(Rows {
+            phi: &p.phi,
+            x0: &p.x0,
+            steps,
+            blocks: &blocks,
+            reducer: Map(&h),
+        })
+        .first()
+        .copied()
+        .unwrap_or(f64::NAN))
 }
 
 /// Σₖ₌₀^{N−1} Σᵢ₌₀^{m−1} h(yᵢ(k)) with y(k) = C x(k), x(k+1) = Φ x(k): a
@@ -213,25 +238,29 @@ pub fn fold_outputs(
         });
     };
     let c = compressed(output, &order[..used], p.size);
-    Ok(pulp::Arch::new().dispatch(Outputs {
-        phi: &p.phi,
-        x0: &p.x0,
-        steps,
-        c: &c,
-        used,
-        h: &h,
-    }))
+    let blocks = [RowBlock::Combined { c: &c, used }];
+    Ok(pulp::Arch::new()
+        .dispatch(Rows {
+            phi: &p.phi,
+            x0: &p.x0,
+            steps,
+            blocks: &blocks,
+            reducer: Map(&h),
+        })
+        .first()
+        .copied()
+        .unwrap_or(f64::NAN))
 }
 
 /// C = [I_m 0] exactly (m ≤ n): the outputs are the leading states.
-fn is_leading_selection(c: MatRef<'_, f64>) -> bool {
+pub(crate) fn is_leading_selection(c: MatRef<'_, f64>) -> bool {
     c.nrows() <= c.ncols()
         && (0..c.ncols())
             .all(|j| (0..c.nrows()).all(|i| c[(i, j)] == if i == j { 1.0 } else { 0.0 }))
 }
 
 /// Row-major m × width: row i holds C(i, columns[t]) at t, zeros after.
-fn compressed(c: MatRef<'_, f64>, columns: &[usize], width: usize) -> Vec<f64> {
+pub(crate) fn compressed(c: MatRef<'_, f64>, columns: &[usize], width: usize) -> Vec<f64> {
     let mut out = vec![0.0; c.nrows() * width];
     for (i, row) in out.chunks_exact_mut(width.max(1)).enumerate() {
         for (v, &j) in row.iter_mut().zip(columns) {

@@ -17,11 +17,16 @@
 //!   output rows from the state rows C reads (n² + m·u multiply–adds per
 //!   sample for u nonzero columns of C); C = [I_m 0] is [`fold_entries`]
 //!   exactly.
+//! * [`output_stats`]: Σ|y|, Σy² and max|y| of several output blocks
+//!   (the displacements C x and the inputs K x of a closed loop) from one
+//!   simulation, by the same row kernel; block 0's sums are
+//!   [`fold_outputs`]' to the bit.
 //! * [`trajectory`]: the states and the actuator forces at every sample, for
 //!   plots and CSV output.
 //!
 //! Inside: `fold.rs` holds the entry points and checks, `columns.rs` the
-//! column-block kernels of [`fold`], `rows.rs` the SIMD row kernels,
+//! column-block kernels of [`fold`], `rows.rs` the SIMD row kernel (one, generic over a reducer), `stats.rs`
+//! [`output_stats`],
 //! `double_double.rs` the powers Φᴮ, and `compiled.rs` the compiled state
 //! sizes every fixed-size kernel is padded to.
 
@@ -31,8 +36,10 @@ mod double_double;
 mod error;
 mod fold;
 mod rows;
+mod stats;
 mod trajectory;
 
 pub use error::{Result, SimError};
 pub use fold::{fold, fold_entries, fold_naive, fold_outputs, samples};
+pub use stats::{output_stats, OutputStats, MAX_OUTPUT_BLOCKS};
 pub use trajectory::{trajectory, Trajectory};

@@ -1,5 +1,5 @@
-//! The row-layout kernels behind [`crate::fold_entries`] and
-//! [`crate::fold_outputs`].
+//! The row-layout kernel behind [`crate::fold_entries`],
+//! [`crate::fold_outputs`] and [`crate::output_stats`].
 //!
 //! A block of B = C·L consecutive samples (L SIMD lanes, C independent
 //! chains) is kept as C sets of N SIMD rows: row i of chain c holds state i
@@ -7,6 +7,11 @@
 //! broadcast multiply–add per entry of Φᴮ and row, and the summand is
 //! formed on whole rows. The C chains are independent, so the multiply–add
 //! latency of one row product (N deep) overlaps with the others'.
+//!
+//! One kernel ([`Rows`]) serves them all: it reduces up to [`MAX_BLOCKS`]
+//! blocks of rows — the leading states themselves, or outputs y = C x
+//! formed from the state rows — in one pass, through a [`Reducer`]: Σ h(v)
+//! for the folds ([`Map`]), or Σ|v|, Σv², max|v| at once ([`Stats`]).
 
 use pulp::Simd;
 
@@ -17,149 +22,244 @@ use crate::fold::mat_vec;
 /// The largest block: 8 lanes × 4 chains.
 pub(crate) const MAX_ROW_BLOCK: usize = 32;
 
-/// Σₖ Σ_{i<entries} h(xᵢ(k)) as a pulp operation, compiled for the
-/// instruction set found at run time; the preparation (Φᴮ in double-double)
-/// runs inside it too, so its fused multiply–adds are single instructions.
-pub(crate) struct Entries<'a, H> {
-    /// Column-major, at a compiled size (x0.len()).
-    pub phi: &'a [f64],
-    pub x0: &'a [f64],
-    pub steps: usize,
-    pub entries: usize,
-    pub h: &'a H,
+/// The most row blocks one pass reduces separately (e.g. the displacements
+/// C x and the inputs K x of a closed loop).
+pub(crate) const MAX_BLOCKS: usize = 4;
+
+/// How the row kernel reduces the values it forms, one SIMD row (L
+/// consecutive samples of one state or output) at a time: a sum of h(v)
+/// ([`Map`]), or Σ|v|, Σv² and max|v| at once ([`Stats`]).
+pub(crate) trait Reducer: Copy {
+    /// The reduced value of one block.
+    type Total: Copy;
+    /// One accumulator (a SIMD row, or several).
+    type Acc<S: Simd>: Copy;
+    /// The empty accumulator.
+    fn zero<S: Simd>(self, simd: S) -> Self::Acc<S>;
+    /// `acc` with the row `v` added.
+    fn add<S: Simd>(self, simd: S, acc: Self::Acc<S>, v: S::f64s) -> Self::Acc<S>;
+    /// The total of the accumulators, in their order.
+    fn total<S: Simd>(self, simd: S, accs: &[Self::Acc<S>]) -> Self::Total;
+    /// `total` with one more sample's value `v`.
+    fn add_scalar(self, total: &mut Self::Total, v: f64);
 }
 
-/// Σₖ Σᵢ h(yᵢ(k)), y(k) = C x(k), as a pulp operation. The states are
-/// ordered so that the columns of C that are not zero come first.
-pub(crate) struct Outputs<'a, H> {
+/// Σ h(v).
+pub(crate) struct Map<'a, H>(pub &'a H);
+
+// Only a reference: copyable whatever H is.
+impl<H> Clone for Map<'_, H> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<H> Copy for Map<'_, H> {}
+
+impl<H: Fn(f64) -> f64> Reducer for Map<'_, H> {
+    type Total = f64;
+    type Acc<S: Simd> = S::f64s;
+
+    #[inline(always)]
+    fn zero<S: Simd>(self, simd: S) -> S::f64s {
+        simd.splat_f64s(0.0)
+    }
+    #[inline(always)]
+    fn add<S: Simd>(self, simd: S, acc: S::f64s, v: S::f64s) -> S::f64s {
+        simd.add_f64s(acc, mapped::<S>(v, self.0))
+    }
+    #[inline(always)]
+    fn total<S: Simd>(self, simd: S, accs: &[S::f64s]) -> f64 {
+        accs.iter().map(|&a| simd.reduce_sum_f64s(a)).sum()
+    }
+    #[inline(always)]
+    fn add_scalar(self, total: &mut f64, v: f64) {
+        *total += (self.0)(v);
+    }
+}
+
+/// Σ|v|, Σv² and max|v| of a block of outputs over the samples.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OutputStats {
+    /// Σₖ Σᵢ |yᵢ(k)|.
+    pub sum_abs: f64,
+    /// Σₖ Σᵢ yᵢ(k)².
+    pub sum_squares: f64,
+    /// maxₖ maxᵢ |yᵢ(k)| (0 for no outputs or no samples).
+    pub max_abs: f64,
+}
+
+/// The three lanes of [`OutputStats`]. Σ|v| and Σv² are formed exactly as
+/// [`Map`] forms them for h = |·| and h = v·v (no fused square), so they
+/// are the same to the bit.
+#[derive(Clone, Copy)]
+pub(crate) struct Stats;
+
+impl Reducer for Stats {
+    type Total = OutputStats;
+    type Acc<S: Simd> = [S::f64s; 3];
+
+    #[inline(always)]
+    fn zero<S: Simd>(self, simd: S) -> [S::f64s; 3] {
+        [simd.splat_f64s(0.0); 3]
+    }
+    #[inline(always)]
+    fn add<S: Simd>(self, simd: S, [abs, sq, max]: [S::f64s; 3], v: S::f64s) -> [S::f64s; 3] {
+        let a = simd.abs_f64s(v);
+        [
+            simd.add_f64s(abs, a),
+            simd.add_f64s(sq, simd.mul_f64s(v, v)),
+            simd.max_f64s(max, a),
+        ]
+    }
+    #[inline(always)]
+    fn total<S: Simd>(self, simd: S, accs: &[[S::f64s; 3]]) -> OutputStats {
+        OutputStats {
+            sum_abs: accs.iter().map(|a| simd.reduce_sum_f64s(a[0])).sum(),
+            sum_squares: accs.iter().map(|a| simd.reduce_sum_f64s(a[1])).sum(),
+            max_abs: accs
+                .iter()
+                .map(|a| simd.reduce_max_f64s(a[2]))
+                .fold(0.0, f64::max),
+        }
+    }
+    #[inline(always)]
+    fn add_scalar(self, total: &mut OutputStats, v: f64) {
+        total.sum_abs += v.abs();
+        total.sum_squares += v * v;
+        total.max_abs = total.max_abs.max(v.abs());
+    }
+}
+
+/// One block of rows the kernel reduces on its own.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum RowBlock<'a> {
+    /// The leading `count` states themselves (C = [I 0]), one accumulator
+    /// per state row.
+    Leading(usize),
+    /// Outputs y = C x: `c` row-major m × N (N = the compiled size), output
+    /// i = Σ_{j<used} c[i·N + j] xⱼ, reduced in four accumulators.
+    Combined {
+        /// The rows of C, row-major, N wide.
+        c: &'a [f64],
+        /// The leading states the rows read.
+        used: usize,
+    },
+}
+
+/// The reduction of every block of rows over x(k+1) = Φ x(k), k < steps, as
+/// a pulp operation compiled for the instruction set found at run time; the
+/// preparation (Φᴮ in double-double) runs inside it too, so its fused
+/// multiply–adds are single instructions.
+pub(crate) struct Rows<'a, R> {
     /// Column-major, at a compiled size N = x0.len().
     pub phi: &'a [f64],
     pub x0: &'a [f64],
     pub steps: usize,
-    /// m × N, row-major: output i is Σ_{j<used} c[i·N + j] xⱼ.
-    pub c: &'a [f64],
-    /// The leading states the outputs read; the rest are skipped.
-    pub used: usize,
-    pub h: &'a H,
+    /// At most [`MAX_BLOCKS`].
+    pub blocks: &'a [RowBlock<'a>],
+    pub reducer: R,
 }
 
-impl<H: Fn(f64) -> f64> pulp::WithSimd for Entries<'_, H> {
-    type Output = f64;
+impl<R: Reducer> pulp::WithSimd for Rows<'_, R> {
+    type Output = Vec<R::Total>;
 
     #[inline(always)]
-    fn with_simd<S: Simd>(self, simd: S) -> f64 {
-        // The callers pad to a compiled size.
-        at_size(self.x0.len(), (simd, self)).unwrap_or(f64::NAN)
+    fn with_simd<S: Simd>(self, simd: S) -> Vec<R::Total> {
+        // The callers pad to a compiled size and pass at most MAX_BLOCKS.
+        at_size(self.x0.len(), (simd, self)).unwrap_or_default()
     }
 }
 
-impl<H: Fn(f64) -> f64> pulp::WithSimd for Outputs<'_, H> {
-    type Output = f64;
+impl<S: Simd, R: Reducer> Kernel for (S, Rows<'_, R>) {
+    type Output = Vec<R::Total>;
 
     #[inline(always)]
-    fn with_simd<S: Simd>(self, simd: S) -> f64 {
-        at_size(self.x0.len(), (simd, self)).unwrap_or(f64::NAN)
+    fn run<const N: usize, const C: usize>(self) -> Vec<R::Total> {
+        rows_simd::<S, N, C, R>(self.0, self.1)
     }
 }
 
-impl<S: Simd, H: Fn(f64) -> f64> Kernel for (S, Entries<'_, H>) {
-    type Output = f64;
-
-    #[inline(always)]
-    fn run<const N: usize, const C: usize>(self) -> f64 {
-        entries_simd::<S, N, C>(self.0, self.1)
-    }
-}
-
-impl<S: Simd, H: Fn(f64) -> f64> Kernel for (S, Outputs<'_, H>) {
-    type Output = f64;
-
-    #[inline(always)]
-    fn run<const N: usize, const C: usize>(self) -> f64 {
-        outputs_simd::<S, N, C>(self.0, self.1)
-    }
-}
-
-/// Σ over the leading `entries` state rows.
+/// The blocks' reductions: leading state rows directly, output rows formed
+/// from the first `used` state rows after every block (N² + m·used
+/// multiply–adds per sample), all from one run of [`drive`].
 #[inline(always)]
-fn entries_simd<S: Simd, const N: usize, const C: usize>(
+fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
     simd: S,
-    Entries {
+    Rows {
         phi,
         x0,
         steps,
-        entries,
-        h,
-    }: Entries<'_, impl Fn(f64) -> f64>,
-) -> f64 {
-    let zero = simd.splat_f64s(0.0);
-    // One accumulator per row: the sums' add chains stay short.
-    let mut acc = [zero; N];
-    let (last, live) = drive::<S, N, C>(simd, phi, x0, steps, |chain| {
-        for i in 0..N {
-            if i < entries {
-                acc[i] = simd.add_f64s(acc[i], mapped::<S>(chain[i], h));
-            }
-        }
-    });
-    let mut total: f64 = acc[..entries]
+        blocks,
+        reducer: r,
+    }: Rows<'_, R>,
+) -> Vec<R::Total> {
+    if blocks.len() > MAX_BLOCKS {
+        return Vec::new();
+    }
+    let rows: Vec<Vec<[f64; N]>> = blocks
         .iter()
-        .map(|&a| simd.reduce_sum_f64s(a))
-        .sum();
-    for (c, chain) in last.iter().enumerate() {
-        for &row in &chain[..entries] {
-            add_live::<S>(&mut total, row, c, live, h);
-        }
-    }
-    total
-}
-
-/// Σ over the output rows y = C x, formed from the first `used` state rows
-/// after every block: N² + m·used multiply–adds per sample.
-#[inline(always)]
-fn outputs_simd<S: Simd, const N: usize, const C: usize>(
-    simd: S,
-    Outputs {
-        phi,
-        x0,
-        steps,
-        c,
-        used,
-        h,
-    }: Outputs<'_, impl Fn(f64) -> f64>,
-) -> f64 {
-    let rows: Vec<[f64; N]> = c
-        .chunks_exact(N)
-        .map(|r| {
-            let mut row = [0.0; N];
-            row.copy_from_slice(r);
-            row
+        .map(|b| match *b {
+            RowBlock::Leading(_) => Vec::new(),
+            RowBlock::Combined { c, .. } => c
+                .chunks_exact(N)
+                .map(|r| {
+                    let mut row = [0.0; N];
+                    row.copy_from_slice(r);
+                    row
+                })
+                .collect(),
         })
         .collect();
-    let zero = simd.splat_f64s(0.0);
-    // Four accumulators, outputs taken four at a time: short add chains
-    // whatever m is.
-    let mut acc = [zero; 4];
+    let zero = r.zero(simd);
+    // One accumulator per leading row, four per block of outputs (taken
+    // four at a time): short add chains whatever the sizes.
+    let mut lead = [[zero; N]; MAX_BLOCKS];
+    let mut comb = [[zero; 4]; MAX_BLOCKS];
     let (last, live) = drive::<S, N, C>(simd, phi, x0, steps, |chain| {
-        for group in rows.chunks(4) {
-            for (a, row) in acc.iter_mut().zip(group) {
-                *a = simd.add_f64s(*a, mapped::<S>(output::<S, N>(simd, row, chain, used), h));
+        for (b, block) in blocks.iter().enumerate() {
+            match *block {
+                RowBlock::Leading(count) => {
+                    for i in 0..N {
+                        if i < count {
+                            lead[b][i] = r.add(simd, lead[b][i], chain[i]);
+                        }
+                    }
+                }
+                RowBlock::Combined { used, .. } => {
+                    for group in rows[b].chunks(4) {
+                        for (a, row) in comb[b].iter_mut().zip(group) {
+                            *a = r.add(simd, *a, output::<S, N>(simd, row, chain, used));
+                        }
+                    }
+                }
             }
         }
     });
-    let mut total: f64 = acc.iter().map(|&a| simd.reduce_sum_f64s(a)).sum();
-    for (ch, chain) in last.iter().enumerate() {
-        for row in &rows {
-            add_live::<S>(
-                &mut total,
-                output::<S, N>(simd, row, chain, used),
-                ch,
-                live,
-                h,
-            );
-        }
-    }
-    total
+    blocks
+        .iter()
+        .enumerate()
+        .map(|(b, block)| match *block {
+            RowBlock::Leading(count) => {
+                let mut total = r.total(simd, &lead[b][..count.min(N)]);
+                for (c, chain) in last.iter().enumerate() {
+                    for &row in &chain[..count.min(N)] {
+                        add_live::<S, R>(&mut total, row, c, live, r);
+                    }
+                }
+                total
+            }
+            RowBlock::Combined { used, .. } => {
+                let mut total = r.total(simd, &comb[b]);
+                for (ch, chain) in last.iter().enumerate() {
+                    for row in &rows[b] {
+                        let y = output::<S, N>(simd, row, chain, used);
+                        add_live::<S, R>(&mut total, y, ch, live, r);
+                    }
+                }
+                total
+            }
+        })
+        .collect()
 }
 
 /// Σ_{j<used} row[j]·xⱼ on whole rows (row[0]·x₀ at least, 0 when used = 0
@@ -255,21 +355,22 @@ fn drive<S: Simd, const N: usize, const C: usize>(
     (x, steps - start)
 }
 
-/// total += h(v) for the lanes of `row` (chain `chain` of the last block)
-/// whose samples are among the first `live` of the block, one at a time.
+/// total += the reduced v for the lanes of `row` (chain `chain` of the
+/// last block) whose samples are among the first `live` of the block, one
+/// at a time.
 #[inline(always)]
-fn add_live<S: Simd>(
-    total: &mut f64,
+fn add_live<S: Simd, R: Reducer>(
+    total: &mut R::Total,
     row: S::f64s,
     chain: usize,
     live: usize,
-    h: &impl Fn(f64) -> f64,
+    r: R,
 ) {
     let lanes = S::F64_LANES;
     let row: &[f64] = pulp::bytemuck::cast_slice(std::slice::from_ref(&row));
     for (l, &v) in row.iter().enumerate() {
         if chain * lanes + l < live {
-            *total += h(v);
+            r.add_scalar(total, v);
         }
     }
 }
@@ -285,7 +386,7 @@ fn mapped<S: Simd>(mut x: S::f64s, h: &impl Fn(f64) -> f64) -> S::f64s {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::compiled::SIZES;
     use crate::fold::tests::{outputs_naive, rotations, shapes};
@@ -294,9 +395,9 @@ mod tests {
     /// `op()` on every instruction set this CPU can run, not only the one
     /// `Arch::new()` picks: the scalar fallback (1 lane), AVX2 (4) and
     /// AVX-512 (8) have different block sizes and tails.
-    fn on_every_isa<O: pulp::WithSimd<Output = f64>>(
+    pub(crate) fn on_every_isa<T, O: pulp::WithSimd<Output = T>>(
         op: impl Fn() -> O,
-    ) -> Vec<(&'static str, f64)> {
+    ) -> Vec<(&'static str, T)> {
         let mut got = vec![("scalar", Simd::vectorize(pulp::Scalar::new(), op()))];
         #[cfg(target_arch = "x86_64")]
         {
@@ -320,8 +421,10 @@ mod tests {
     }
 
     /// Every instruction set's result within 1e-12 of `want`.
-    fn assert_agree(got: Vec<(&str, f64)>, want: f64, case: &str) {
+    fn assert_agree(got: Vec<(&str, Vec<f64>)>, want: f64, case: &str) {
         for (isa, g) in got {
+            assert_eq!(g.len(), 1, "{isa}, {case}");
+            let g = g[0];
             assert!(
                 (g - want).abs() <= 1e-12 * want,
                 "{isa}, {case}: {g} vs {want}"
@@ -340,12 +443,13 @@ mod tests {
                 .flat_map(|s| [1, n / 2, n].map(|e| (s, e)))
             {
                 let sum = |x: &[f64]| x[..entries].iter().map(|v| v.abs()).sum();
-                let op = || Entries {
+                let blocks = [RowBlock::Leading(entries)];
+                let op = || Rows {
                     phi: a,
                     x0,
                     steps,
-                    entries,
-                    h: &f64::abs,
+                    blocks: &blocks,
+                    reducer: Map(&f64::abs),
                 };
                 let want = fold_naive(phi, x0, steps, sum).unwrap();
                 assert_agree(
@@ -372,13 +476,13 @@ mod tests {
                 // Row-major m × n, as `fold_outputs` lays it out.
                 let c: Vec<f64> = (0..m * n).map(|k| shape[(k / n, k % n)]).collect();
                 for steps in STEPS {
-                    let op = || Outputs {
+                    let blocks = [RowBlock::Combined { c: &c, used }];
+                    let op = || Rows {
                         phi: a,
                         x0,
                         steps,
-                        c: &c,
-                        used,
-                        h: &square,
+                        blocks: &blocks,
+                        reducer: Map(&square),
                     };
                     let want = outputs_naive(phi, shape.as_ref(), x0, steps, square);
                     let case = format!("n = {n}, u = {used}, m = {m}, {steps} steps");

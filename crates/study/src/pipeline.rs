@@ -3,14 +3,15 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::time::Duration;
 
 use faer::Mat;
 use quell_criterion::{Criterion, Design};
 use quell_linalg::{zoh, Discretised};
 use quell_lqr::{dlqr_with, DareOptions, Dlqr, Weights};
 use quell_search::{
-    Executor, Exhaustive, Ga, Infeasible, Observer, Placement, RandomSearch, SearchReport,
-    SearchSpace,
+    Budget, Executor, Exhaustive, Ga, Infeasible, Observer, Placement, RandomSearch, SearchReport,
+    SearchSpace, Strategy,
 };
 
 use crate::config::{self, Config, SearchConfig, Validated};
@@ -126,9 +127,14 @@ impl Study {
             &self.weights,
             &self.options,
         )?;
+        // G and the placement's columns of H, for the gramian criteria.
+        let continuous = self.valid.model.system.state_space(&locations)?;
         let cost = self.criterion.evaluate(&Design {
             closed_loop: lqr.closed_loop.as_ref(),
+            gain: lqr.k.as_ref(),
             riccati: lqr.p.as_ref(),
+            continuous_a: continuous.g.as_ref(),
+            continuous_b: continuous.h.as_ref(),
             initial_state: &self.valid.initial_state,
             samples: self.valid.samples,
             displacements: self.valid.output.as_ref(),
@@ -155,11 +161,62 @@ impl Study {
         locs
     }
 
+    /// Replaces the criterion that ranks the placements: any implementation
+    /// of [`Criterion`], e.g. one written outside quell. results.json then
+    /// names it (`criterion` = its `name()`).
+    pub fn with_criterion(mut self, criterion: Box<dyn Criterion>) -> Self {
+        self.criterion = criterion;
+        self
+    }
+
+    /// The criterion that ranks the placements.
+    pub fn criterion(&self) -> &dyn Criterion {
+        self.criterion.as_ref()
+    }
+
+    /// The executor's budget from `search.max_evaluations`, `time_limit_s`
+    /// and `target_cost`.
+    fn budget(&self) -> Budget {
+        let b = &self.config.search.budget;
+        Budget {
+            max_evaluations: b.max_evaluations,
+            time_limit: b.time_limit_s.map(Duration::from_secs_f64),
+            target_cost: b.target_cost,
+        }
+    }
+
     /// Runs the configured search; `observer` sees every batch.
     ///
     /// Infeasible placements are part of the results, with their reasons;
     /// [`StudyResults::require_feasible`] tells whether any placement worked.
     pub fn run(&self, observer: Option<&mut dyn Observer>) -> Result<StudyResults> {
+        match &self.config.search.strategy {
+            SearchConfig::Exhaustive(_) => self.run_seeded(&mut Exhaustive::new(), None, observer),
+            SearchConfig::Random(p) => {
+                self.run_seeded(&mut RandomSearch::new(*p)?, Some(p.seed), observer)
+            }
+            SearchConfig::Ga(p) => self.run_seeded(&mut Ga::new(*p)?, Some(p.seed), observer),
+        }
+    }
+
+    /// Runs any strategy — a built-in or one written outside quell — over
+    /// this study's placements, with the config's budget; the results are
+    /// those [`Study::run`] gives (the same results.json schema), naming the
+    /// strategy by its `name()`.
+    pub fn run_with(
+        &self,
+        strategy: &mut dyn Strategy,
+        observer: Option<&mut dyn Observer>,
+    ) -> Result<StudyResults> {
+        self.run_seeded(strategy, None, observer)
+    }
+
+    fn run_seeded(
+        &self,
+        strategy: &mut dyn Strategy,
+        seed: Option<u64>,
+        observer: Option<&mut dyn Observer>,
+    ) -> Result<StudyResults> {
         let acts = &self.config.actuators;
         let space = SearchSpace::new(acts.candidates.len(), acts.count)?;
         let designs: Mutex<HashMap<Vec<usize>, DesignSummary>> = Mutex::new(HashMap::new());
@@ -179,15 +236,11 @@ impl Study {
                 Err(e) => Err(Infeasible(e.to_string())),
             }
         };
-        let mut exec = Executor::new(&space, &problem);
+        let mut exec = Executor::new(&space, &problem).budget(self.budget());
         if let Some(obs) = observer {
             exec = exec.observer(obs);
         }
-        let (report, seed): (SearchReport, Option<u64>) = match &self.config.search {
-            SearchConfig::Exhaustive(_) => (exec.run(Exhaustive::new())?, None),
-            SearchConfig::Random(p) => (exec.run(RandomSearch::new(*p)?)?, Some(p.seed)),
-            SearchConfig::Ga(p) => (exec.run(Ga::new(*p)?)?, Some(p.seed)),
-        };
+        let report: SearchReport = exec.run(strategy)?;
         let designs = designs.into_inner().unwrap_or_else(|e| e.into_inner());
         Ok(StudyResults::assemble(self, &report, seed, designs))
     }

@@ -147,7 +147,7 @@ impl StudyResults {
         let space = SearchSpaceSize::of(study);
         Self {
             quell_version: env!("CARGO_PKG_VERSION").to_string(),
-            criterion: study.config().criterion.clone(),
+            criterion: study.criterion().name().to_string(),
             samples: study.samples(),
             model: study.model().summary(),
             initial_state: study.initial_state().to_vec(),
@@ -164,7 +164,7 @@ impl StudyResults {
                     .history
                     .iter()
                     .map(|g| GenerationSummary {
-                        generation: g.generation,
+                        generation: g.iteration,
                         best: finite(g.best),
                         mean: finite(g.mean),
                         infeasible: g.infeasible,
@@ -173,6 +173,11 @@ impl StudyResults {
             },
             config: study.config().clone(),
         }
+    }
+
+    /// results.json's text (pretty-printed), as `cargo xtask study` writes it.
+    pub fn to_json(&self) -> Result<String> {
+        Ok(serde_json::to_string_pretty(self)?)
     }
 
     /// Fails with [`StudyError::NoFeasible`] when no placement could be controlled.

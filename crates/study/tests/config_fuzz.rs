@@ -435,7 +435,7 @@ fn check_valid(study: &Study, text: &str) {
         quell_criterion::BUILT_IN.contains(&cfg.criterion.as_str()),
         "{text}"
     );
-    match &cfg.search {
+    match &cfg.search.strategy {
         SearchConfig::Exhaustive(_) => {}
         SearchConfig::Random(p) => p.validate().unwrap(),
         SearchConfig::Ga(p) => p.validate().unwrap(),

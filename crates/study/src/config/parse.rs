@@ -5,7 +5,8 @@ use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
 use super::schema::{
-    ActuatorConfig, Config, ControlConfig, PlantConfig, SearchConfig, SimulationConfig,
+    ActuatorConfig, BudgetConfig, Config, ControlConfig, PlantConfig, SearchConfig, SearchSection,
+    SimulationConfig, BUDGET_FIELDS,
 };
 use crate::ConfigError;
 
@@ -98,8 +99,8 @@ fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {
 /// The strategies, as `"strategy"` names them.
 const STRATEGIES: &str = "`exhaustive`, `random`, `ga`";
 
-/// The `search` object: `"strategy"`, then that strategy's settings.
-fn parse_search(value: serde_json::Value) -> Result<SearchConfig, ConfigError> {
+/// The `search` object: `"strategy"`, the budget, then that strategy's settings.
+pub(super) fn parse_search(value: serde_json::Value) -> Result<SearchSection, ConfigError> {
     let serde_json::Value::Object(mut map) = value else {
         return Err(ConfigError::new(
             "search",
@@ -123,16 +124,26 @@ fn parse_search(value: serde_json::Value) -> Result<SearchConfig, ConfigError> {
             ))
         }
     };
-    let rest = serde_json::Value::Object(map);
-    match strategy.as_str() {
-        "exhaustive" => Ok(SearchConfig::Exhaustive(settings(rest)?)),
-        "random" => Ok(SearchConfig::Random(settings(rest)?)),
-        "ga" => Ok(SearchConfig::Ga(settings(rest)?)),
-        other => Err(ConfigError::new(
-            "search.strategy",
-            format!("unknown strategy `{other}`, expected one of {STRATEGIES}"),
-        )),
+    let mut budget = serde_json::Map::new();
+    for field in BUDGET_FIELDS {
+        if let Some(v) = map.remove(field) {
+            budget.insert(field.to_string(), v);
+        }
     }
+    let budget: BudgetConfig = settings(serde_json::Value::Object(budget))?;
+    let rest = serde_json::Value::Object(map);
+    let strategy = match strategy.as_str() {
+        "exhaustive" => SearchConfig::Exhaustive(settings(rest)?),
+        "random" => SearchConfig::Random(settings(rest)?),
+        "ga" => SearchConfig::Ga(settings(rest)?),
+        other => {
+            return Err(ConfigError::new(
+                "search.strategy",
+                format!("unknown strategy `{other}`, expected one of {STRATEGIES}"),
+            ))
+        }
+    };
+    Ok(SearchSection { strategy, budget })
 }
 
 /// One strategy's settings, errors under `search.`.

@@ -21,8 +21,8 @@ pub struct Config {
     pub simulation: SimulationConfig,
     /// The criterion's name (see `quell_criterion::BUILT_IN`).
     pub criterion: String,
-    /// The search strategy and its settings.
-    pub search: SearchConfig,
+    /// The search strategy, its settings and the shared budget.
+    pub search: SearchSection,
 }
 
 /// The structure to control.
@@ -222,6 +222,57 @@ pub struct StaticLoad {
     pub node: usize,
     /// F (N), positive along the displacement.
     pub force: f64,
+}
+
+/// `search`: the strategy with its settings, and the budget every strategy
+/// gets from the executor (`max_evaluations`, `time_limit_s`, `target_cost`).
+///
+/// In JSON it is one object: `{"strategy": "ga", "population": 20,
+/// "max_evaluations": 500}`; [`super::parse`] reads it with JSON paths.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchSection {
+    /// The strategy and its own settings.
+    pub strategy: SearchConfig,
+    /// The shared budget.
+    pub budget: BudgetConfig,
+}
+
+/// The budget of a search: each limit, when given, stops any strategy.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BudgetConfig {
+    /// Stop after this many distinct placements (≥ 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_evaluations: Option<usize>,
+    /// Stop after the first batch that ends past this wall-clock time (s, > 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_limit_s: Option<f64>,
+    /// Stop as soon as the best J is at least as good as this (criterion units).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_cost: Option<f64>,
+}
+
+/// The budget's field names, as they appear in `search`.
+pub const BUDGET_FIELDS: [&str; 3] = ["max_evaluations", "time_limit_s", "target_cost"];
+
+impl Serialize for SearchSection {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error;
+        let mut v = serde_json::to_value(&self.strategy).map_err(S::Error::custom)?;
+        let budget = serde_json::to_value(self.budget).map_err(S::Error::custom)?;
+        if let (Some(map), serde_json::Value::Object(extra)) = (v.as_object_mut(), budget) {
+            map.extend(extra);
+        }
+        v.serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for SearchSection {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let value = serde_json::Value::deserialize(deserializer)?;
+        super::parse::parse_search(value).map_err(D::Error::custom)
+    }
 }
 
 /// The search strategy, tagged by `"strategy"`.

@@ -118,10 +118,25 @@ impl Config {
         let initial_state = initial_state(&sim.initial_state, &model, static_state)?;
         quell_criterion::by_name(&self.criterion)
             .map_err(|e| ConfigError::new("criterion", e.to_string()))?;
-        match &self.search {
+        match &self.search.strategy {
             SearchConfig::Exhaustive(_) => {}
             SearchConfig::Random(r) => r.validate().map_err(search_error)?,
             SearchConfig::Ga(g) => g.validate().map_err(search_error)?,
+        }
+        let b = &self.search.budget;
+        if b.max_evaluations == Some(0) {
+            return Err(ConfigError::new(
+                "search.max_evaluations",
+                "must be ≥ 1, got 0",
+            ));
+        }
+        if let Some(t) = b.time_limit_s {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(ConfigError::new(
+                    "search.time_limit_s",
+                    format!("must be finite and > 0 (seconds), got {t}"),
+                ));
+            }
         }
         let output = model.output();
         Ok(Validated {
