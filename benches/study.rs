@@ -1,4 +1,5 @@
-//! The whole paper study in-process, and an exhaustive search at 1 and 2 threads.
+//! The whole paper study in-process, an exhaustive search at 1 and 2 threads,
+//! and the beam studies (one patch of 20 elements; two patches of 40 elements).
 
 #![allow(missing_docs, clippy::expect_used)]
 
@@ -47,5 +48,55 @@ fn exhaustive(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, paper_study, exhaustive);
+/// docs/examples/cantilever-one-patch.json: a 20-element cantilever, 6 modes
+/// (12 states), 20 displacement outputs, one patch on any element, 10 000 samples.
+const CANTILEVER: &str = include_str!("../docs/examples/cantilever-one-patch.json");
+
+/// The cantilever with `elements` elements and `count` patches on any of them;
+/// the static tip load starts it (node `elements` is the tip).
+fn beam_config(elements: usize, count: usize) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(CANTILEVER).expect("the example is JSON");
+    v["plant"]["beam"]["elements"] = elements.into();
+    v["actuators"]["candidates"] = (1..=elements).collect::<Vec<_>>().into();
+    v["actuators"]["count"] = count.into();
+    v["simulation"]["initial_state"]["static_load"]["node"] = elements.into();
+    v.to_string()
+}
+
+fn beam_study(c: &mut Criterion) {
+    let study = Study::from_json(CANTILEVER).expect("the example config is valid");
+    // 20 placements, each: columns of the study's ZOH, DLQR (12 states), ρ(A − BK),
+    // 10 000 steps of Σ|C x| over 20 outputs; on one thread (the default pool
+    // would split 20 placements over both cores).
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("thread pool");
+    c.bench_function("beam_study", |b| {
+        b.iter(|| pool.install(|| study.run(None).map(|r| r.best.map(|b| b.cost))))
+    });
+}
+
+fn beam_study_2of40(c: &mut Criterion) {
+    let study = Study::from_json(&beam_config(40, 2)).expect("valid config");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("thread pool");
+    // 780 placements (~0.1 s a study): a small sample keeps CI's quick run short.
+    let mut g = c.benchmark_group("beam_study_2of40");
+    g.sample_size(10);
+    g.bench_function("threads_2", |b| {
+        b.iter(|| pool.install(|| study.run(None).map(|r| r.evaluated.len())))
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    paper_study,
+    exhaustive,
+    beam_study,
+    beam_study_2of40
+);
 criterion_main!(benches);

@@ -1,18 +1,26 @@
-//! `cargo xtask bench-compare`: the paper's study timed in quell, python-control
-//! and SciPy in one run, with a check that all three agree on J.
+//! `cargo xtask bench-compare`: quell's studies timed in quell, python-control
+//! and SciPy in one run, with a check that all three agree on J. Two studies
+//! ([`Case`]), both single-actuator: the paper's (3 locations on a 2-mass
+//! chain) and the beam's (docs/examples/cantilever-one-patch.json: one patch
+//! on any of 20 elements of a cantilever, 12 modal states, 20 outputs).
 //!
-//! 1. J per location from quell, in-process (`Study::run` on the paper's config).
-//! 2. The Python venv at `target/reference-venv` (the one of
+//! 1. The Python venv at `target/reference-venv` (the one of
 //!    `scripts/reference/run.sh`): created with `python3 -m venv` if missing, then
 //!    `pip install -r scripts/reference/requirements.txt` (pinned versions).
-//! 3. `scripts/bench/paper_study.py`: the study with python-control and with
-//!    SciPy, timed with `time.perf_counter`, as JSON on stdout.
-//! 4. `cargo bench -p quell --bench study -- paper_study` (criterion), whose
-//!    median is read from `target/criterion/paper_study/new/estimates.json`.
-//! 5. The table: median per study, ratio to quell, J per location; then the
-//!    agreement check (1e-6 relative, and the same best location).
 //!
-//! Everything is single-threaded: `RAYON_NUM_THREADS=1` for the bench and
+//! Then for each study:
+//!
+//! 2. J per location from quell, in-process (`Study::run` on the config).
+//! 3. `scripts/bench/<study>.py`: the study with python-control and with
+//!    SciPy, timed with `time.perf_counter`, as JSON on stdout.
+//! 4. `cargo bench -p quell --bench study -- --exact <bench>` (criterion), whose
+//!    median is read from `target/criterion/<bench>/new/estimates.json`.
+//! 5. The tables: median per study, ratio to quell, best location; J per
+//!    location; then the agreement check (1e-6 relative, and the same best
+//!    location).
+//!
+//! Everything is single-threaded: `RAYON_NUM_THREADS=1` for the bench (the
+//! beam bench also installs a 1-thread pool itself) and
 //! `OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=MKL_NUM_THREADS=1` for Python.
 //!
 //! Exit status: 0 when every step ran and all implementations agree; 1 otherwise.
@@ -32,16 +40,82 @@ const J_TOLERANCE: f64 = 1e-6;
 /// Arguments of `cargo xtask bench-compare`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Smoke run: 3 Python repetitions per implementation, and criterion with
-    /// `--warm-up-time 1 --measurement-time 2`.
+    /// Smoke run: the fewest Python repetitions (3 of the paper's study, 1 of
+    /// the beam's) with no minimum time, and criterion with `--warm-up-time 1
+    /// --measurement-time 2`.
     #[arg(long)]
     quick: bool,
+    /// Which studies to compare.
+    #[arg(long, value_enum, default_value_t = Which::All)]
+    study: Which,
     /// The Python 3 (3.11 or later) that creates the venv when it is missing.
     #[arg(long, default_value = "python3")]
     python: PathBuf,
     /// The venv; default: target/reference-venv in the workspace.
     #[arg(long)]
     venv: Option<PathBuf>,
+}
+
+/// The `--study` choices.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+enum Which {
+    /// Both studies.
+    All,
+    /// The paper's 2-mass chain.
+    Paper,
+    /// The 20-element cantilever.
+    Beam,
+}
+
+/// One study compared across the implementations.
+#[derive(Debug, Clone, Copy)]
+struct Case {
+    /// Its name in messages (`the paper's study`).
+    name: &'static str,
+    /// The first line of its table.
+    title: &'static str,
+    /// The study config (single-actuator, exhaustive).
+    config: &'static str,
+    /// The timing script in `scripts/bench/`.
+    script: &'static str,
+    /// The criterion bench id in `benches/study.rs` (also its folder under
+    /// `target/criterion`).
+    bench: &'static str,
+    /// `--min-reps` and `--min-time` (s) of the script: normal, then quick.
+    python_reps: [(&'static str, &'static str); 2],
+}
+
+/// The paper's study (Singhal, Sharma & Mangal).
+const PAPER: Case = Case {
+    name: "the paper's study",
+    title: "the paper's study (3 placements, each ZOH + DLQR + 10 000-sample closed loop)",
+    config: PAPER_CONFIG,
+    script: "paper_study.py",
+    bench: "paper_study",
+    python_reps: [("20", "2"), ("3", "0")],
+};
+
+/// The cantilever with one patch; benches/study.rs embeds the same file.
+const BEAM: Case = Case {
+    name: "the beam study",
+    title: "the beam study (20-element cantilever, 12 states, 20 outputs; 20 placements, \
+            each ZOH + DLQR + 10 000-sample closed loop)",
+    config: include_str!("../../docs/examples/cantilever-one-patch.json"),
+    script: "beam_study.py",
+    bench: "beam_study",
+    // One Python study takes 0.5–1 s.
+    python_reps: [("3", "5"), ("1", "0")],
+};
+
+impl Which {
+    /// The studies chosen, in the order they run.
+    fn cases(self) -> Vec<Case> {
+        match self {
+            Which::All => vec![PAPER, BEAM],
+            Which::Paper => vec![PAPER],
+            Which::Beam => vec![BEAM],
+        }
+    }
 }
 
 /// Why bench-compare failed.
@@ -69,7 +143,7 @@ enum Error {
     /// Some output is not what was expected.
     Malformed { what: String, detail: String },
     /// quell's own study failed.
-    Study(String),
+    Study { case: &'static str, detail: String },
 }
 
 impl fmt::Display for Error {
@@ -101,7 +175,7 @@ impl fmt::Display for Error {
                 path.display()
             ),
             Error::Malformed { what, detail } => write!(f, "unexpected {what}: {detail}"),
-            Error::Study(e) => write!(f, "quell's paper study failed: {e}"),
+            Error::Study { case, detail } => write!(f, "quell: {case} failed: {detail}"),
         }
     }
 }
@@ -141,20 +215,29 @@ fn workspace_root() -> PathBuf {
     manifest.parent().unwrap_or(manifest).to_path_buf()
 }
 
-/// Every step; `Ok(false)` when all ran but the implementations disagree.
+/// Every step; `Ok(false)` when all ran but the implementations disagree on
+/// some study.
 fn execute(args: &Args) -> Result<bool, Error> {
     let root = workspace_root();
-    let (locations, quell_j, quell_best) = quell_costs()?;
-
     let venv = args
         .venv
         .clone()
         .unwrap_or_else(|| root.join("target").join("reference-venv"));
     let python = prepare_venv(&args.python, &venv, &root)?;
-    let python_rows = run_python(&python, &root, args.quick, &locations)?;
+    let mut agree = true;
+    for case in args.study.cases() {
+        agree &= compare(&case, &python, &root, args.quick)?;
+    }
+    Ok(agree)
+}
+
+/// One study in all implementations; `Ok(false)` when they disagree.
+fn compare(case: &Case, python: &Path, root: &Path, quick: bool) -> Result<bool, Error> {
+    let (locations, quell_j, quell_best) = quell_costs(case)?;
+    let python_rows = run_python(case, python, root, quick, &locations)?;
 
     let started = SystemTime::now();
-    let quell_ns = run_criterion(&root, args.quick, started)?;
+    let quell_ns = run_criterion(case, root, quick, started)?;
 
     let mut rows = vec![Row {
         name: "quell".to_string(),
@@ -164,17 +247,21 @@ fn execute(args: &Args) -> Result<bool, Error> {
         best: quell_best,
     }];
     rows.extend(python_rows);
-    print!("{}", table(&rows, &locations));
+    print!("{}", table(case.title, &rows, &locations));
     let problems = disagreements(&rows, &locations);
     if problems.is_empty() {
         println!(
-            "J agrees across all implementations to {J_TOLERANCE:e} relative \
+            "{}: J agrees across all implementations to {J_TOLERANCE:e} relative \
              (largest difference {:.1e}); best location {quell_best} in all",
+            case.name,
             largest_difference(&rows)
         );
         Ok(true)
     } else {
-        eprintln!("error: the implementations disagree on J (tolerance {J_TOLERANCE:e} relative):");
+        eprintln!(
+            "error: {}: the implementations disagree on J (tolerance {J_TOLERANCE:e} relative):",
+            case.name
+        );
         for p in problems {
             eprintln!("  {p}");
         }
@@ -182,21 +269,25 @@ fn execute(args: &Args) -> Result<bool, Error> {
     }
 }
 
-/// quell's J per single-actuator location of the paper's study, ascending by
+/// quell's J per single-actuator location of a study, ascending by
 /// location, and the best location.
-fn quell_costs() -> Result<(Vec<usize>, Vec<f64>, usize), Error> {
-    let study = Study::from_json(PAPER_CONFIG).map_err(|e| Error::Study(e.to_string()))?;
-    let results = study.run(None).map_err(|e| Error::Study(e.to_string()))?;
+fn quell_costs(case: &Case) -> Result<(Vec<usize>, Vec<f64>, usize), Error> {
+    let fail = |detail: String| Error::Study {
+        case: case.name,
+        detail,
+    };
+    let study = Study::from_json(case.config).map_err(|e| fail(e.to_string()))?;
+    let results = study.run(None).map_err(|e| fail(e.to_string()))?;
     let mut pairs = Vec::new();
     for e in &results.evaluated {
         let [location] = e.locations[..] else {
-            return Err(Error::Study(format!(
+            return Err(fail(format!(
                 "placement {:?} is not a single location",
                 e.locations
             )));
         };
         let Some(cost) = e.cost else {
-            return Err(Error::Study(format!(
+            return Err(fail(format!(
                 "location {location} is infeasible: {}",
                 e.error.as_deref().unwrap_or("no reason given")
             )));
@@ -207,9 +298,9 @@ fn quell_costs() -> Result<(Vec<usize>, Vec<f64>, usize), Error> {
     let best = match &results.best {
         Some(b) => match b.locations[..] {
             [l] => l,
-            _ => return Err(Error::Study(format!("best placement {:?}", b.locations))),
+            _ => return Err(fail(format!("best placement {:?}", b.locations))),
         },
-        None => return Err(Error::Study("no feasible placement".to_string())),
+        None => return Err(fail("no feasible placement".to_string())),
     };
     Ok((
         pairs.iter().map(|&(l, _)| l).collect(),
@@ -327,22 +418,27 @@ fn check_python_version(python: &Path) -> Result<(), Error> {
     }
 }
 
-/// Runs `scripts/bench/paper_study.py` and returns its two rows.
+/// Runs the case's script in `scripts/bench/` and returns its two rows.
 fn run_python(
+    case: &Case,
     python: &Path,
     root: &Path,
     quick: bool,
     locations: &[usize],
 ) -> Result<Vec<Row>, Error> {
-    let script = root.join("scripts").join("bench").join("paper_study.py");
+    let script = root.join("scripts").join("bench").join(case.script);
     if let Err(source) = std::fs::metadata(&script) {
         return Err(Error::Read {
             path: script,
             source,
         });
     }
-    let (reps, seconds) = if quick { ("3", "0") } else { ("20", "2") };
-    eprintln!("bench-compare: timing python-control and SciPy (at least {reps} studies and {seconds} s each)");
+    let (reps, seconds) = case.python_reps[usize::from(quick)];
+    eprintln!(
+        "bench-compare: {}: timing python-control and SciPy (at least {reps} studies and \
+         {seconds} s each)",
+        case.name
+    );
     let out = Command::new(python)
         .arg(&script)
         .args(["--min-reps", reps, "--min-time", seconds])
@@ -363,7 +459,13 @@ fn run_python(
             hint: String::new(),
         });
     }
-    parse_python(&String::from_utf8_lossy(&out.stdout), locations)
+    parse_python(&String::from_utf8_lossy(&out.stdout), locations).map_err(|e| match e {
+        Error::Malformed { detail, .. } => Error::Malformed {
+            what: format!("output of {}", case.script),
+            detail,
+        },
+        other => other,
+    })
 }
 
 /// One thread for every BLAS numpy may be built with.
@@ -377,12 +479,12 @@ fn single_thread_blas() -> [(&'static str, &'static str); 3] {
 
 fn malformed(detail: impl Into<String>) -> Error {
     Error::Malformed {
-        what: "output of paper_study.py".into(),
+        what: "output of the timing script".into(),
         detail: detail.into(),
     }
 }
 
-/// The rows of paper_study.py's JSON, checked to cover `locations` in order.
+/// The rows of a timing script's JSON, checked to cover `locations` in order.
 fn parse_python(text: &str, locations: &[usize]) -> Result<Vec<Row>, Error> {
     let v: Value = serde_json::from_str(text).map_err(|e| malformed(e.to_string()))?;
     let versions: Vec<String> = ["python", "numpy", "scipy", "control"]
@@ -452,23 +554,20 @@ fn criterion_home(root: &Path) -> PathBuf {
     target.join("criterion")
 }
 
-/// Runs the criterion bench `paper_study` and returns its median, ns.
-fn run_criterion(root: &Path, quick: bool, started: SystemTime) -> Result<f64, Error> {
+/// Runs the case's criterion bench and returns its median, ns.
+fn run_criterion(case: &Case, root: &Path, quick: bool, started: SystemTime) -> Result<f64, Error> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(&cargo);
-    cmd.args([
-        "bench",
-        "-p",
-        "quell",
-        "--bench",
-        "study",
-        "--",
-        "paper_study",
-    ]);
+    // --exact: `beam_study` alone, not `beam_study_2of40/…` too.
+    let bench_args = [
+        "bench", "-p", "quell", "--bench", "study", "--", "--exact", case.bench,
+    ];
+    cmd.args(bench_args);
     if quick {
         cmd.args(["--warm-up-time", "1", "--measurement-time", "2"]);
     }
-    eprintln!("bench-compare: cargo bench -p quell --bench study -- paper_study");
+    let shown = format!("`cargo {}`", bench_args.join(" "));
+    eprintln!("bench-compare: {shown}");
     let status = cmd
         .env("RAYON_NUM_THREADS", "1")
         .current_dir(root)
@@ -481,13 +580,13 @@ fn run_criterion(root: &Path, quick: bool, started: SystemTime) -> Result<f64, E
         })?;
     if !status.success() {
         return Err(Error::Failed {
-            step: "`cargo bench -p quell --bench study -- paper_study`".into(),
+            step: shown,
             status,
             hint: String::new(),
         });
     }
     let path = criterion_home(root)
-        .join("paper_study")
+        .join(case.bench)
         .join("new")
         .join("estimates.json");
     let fresh = std::fs::metadata(&path)
@@ -540,35 +639,38 @@ fn ratio(x: f64) -> String {
     }
 }
 
-/// The table; `rows[0]` is quell.
-fn table(rows: &[Row], locations: &[usize]) -> String {
+/// The tables: time and best location per implementation, then J per
+/// location (one column per implementation); `rows[0]` is quell.
+fn table(title: &str, rows: &[Row], locations: &[usize]) -> String {
     let base = rows.first().map_or(f64::NAN, |r| r.median_ns);
-    let mut s = String::from(
-        "\nthe paper's study (3 placements, each ZOH + DLQR + 10 000-sample closed loop), \
-         one thread\n",
-    );
-    let mut header = format!(
-        "{:<16} {:>12} {:>9}",
+    let mut s = format!("\n{title}, one thread\n");
+    s.push_str(&format!(
+        "{:<16} {:>12} {:>9}  best\n",
         "implementation", "median/study", "vs quell"
-    );
-    for l in locations {
-        header.push_str(&format!("  {:>14}", format!("J({l})")));
-    }
-    header.push_str("  best");
-    s.push_str(&header);
-    s.push('\n');
+    ));
     for r in rows {
-        let mut line = format!(
-            "{:<16} {:>12} {:>9}",
+        s.push_str(&format!(
+            "{:<16} {:>12} {:>9}  {:>4}\n",
             r.name,
             human(r.median_ns),
-            ratio(r.median_ns / base)
-        );
-        for j in &r.j {
-            line.push_str(&format!("  {j:>14.10}"));
+            ratio(r.median_ns / base),
+            r.best
+        ));
+    }
+    s.push('\n');
+    s.push_str(&format!("{:<8}", "J"));
+    for r in rows {
+        s.push_str(&format!("  {:>16}", r.name));
+    }
+    s.push('\n');
+    for (i, l) in locations.iter().enumerate() {
+        s.push_str(&format!("{:<8}", format!("J({l})")));
+        for r in rows {
+            match r.j.get(i) {
+                Some(j) => s.push_str(&format!("  {j:>16.10}")),
+                None => s.push_str(&format!("  {:>16}", "—")),
+            }
         }
-        line.push_str(&format!("  {:>4}", r.best));
-        s.push_str(&line);
         s.push('\n');
     }
     s.push('\n');
@@ -720,22 +822,55 @@ mod tests {
         quell.median_ns = 100_000.0;
         let mut pc = row("python-control", vec![2.2, 4.9, 1.7], 3);
         pc.median_ns = 47_000_000.0;
-        let t = table(&[quell, pc], &[1, 2, 3]);
+        let t = table("the paper's study", &[quell, pc], &[1, 2, 3]);
         assert!(t.contains("100.0 µs"), "{t}");
         assert!(t.contains("47.00 ms"), "{t}");
         assert!(t.contains("470×"), "{t}");
         assert!(t.contains("1.00×"), "{t}");
         assert!(t.contains("J(3)"), "{t}");
+        assert!(t.starts_with("\nthe paper's study, one thread\n"), "{t}");
+        // J(2) of both implementations on one line.
+        let line = t.lines().find(|l| l.starts_with("J(2)")).unwrap();
+        assert_eq!(line.matches("4.9000000000").count(), 2, "{t}");
     }
 
     #[test]
     fn quell_finds_the_papers_costs() {
-        let (locations, j, best) = quell_costs().unwrap();
+        let (locations, j, best) = quell_costs(&PAPER).unwrap();
         assert_eq!(locations, vec![1, 2, 3]);
         assert_eq!(best, 3);
         for (got, want) in j.iter().zip([2.2392, 4.8963, 1.7075]) {
             assert!((got - want).abs() < 1e-4, "{got} vs {want}");
         }
+    }
+
+    #[test]
+    fn quell_finds_the_beams_costs() {
+        // SciPy's J of the same cantilever (scripts/reference/beams.py), for the
+        // locations the fixture covers.
+        let path = workspace_root().join("tests/fixtures/beams.json");
+        let fixture: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let case = &fixture["cases"][0];
+        assert_eq!(case["name"], "cantilever, one patch");
+        assert_eq!(
+            case["initial_states"][0],
+            serde_json::from_str::<Value>(BEAM.config).unwrap()["simulation"]["initial_state"]
+        );
+        let (locations, j, best) = quell_costs(&BEAM).unwrap();
+        assert_eq!(locations, (1..=20).collect::<Vec<_>>());
+        let placements = case["placements"].as_array().unwrap();
+        assert_eq!(placements.len(), 3);
+        for p in placements {
+            let l = p["locations"][0].as_u64().unwrap() as usize;
+            let want = p["j"]["sum_abs_displacement"][0].as_f64().unwrap();
+            assert!(
+                relative(j[l - 1], want) < 1e-9,
+                "J({l}) = {} vs {want}",
+                j[l - 1]
+            );
+        }
+        let least = j.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(j[best - 1], least);
     }
 
     #[test]
