@@ -20,7 +20,7 @@
 //! overrides the case counts.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use std::cell::Cell;
+use quell_test_support::run;
 
 use faer::Mat;
 use proptest::prelude::*;
@@ -33,44 +33,6 @@ const U: f64 = f64::EPSILON / 2.0;
 const TAYLOR_C: f64 = 16.0;
 /// Constant of the semigroup comparison.
 const SEMI_C: f64 = 64.0;
-
-fn config(default: u32) -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default);
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
-
-/// Runs a property with shrinking; `property` returns the error in units of
-/// its tolerance (≤ 1 passes), and the worst is printed at the end.
-fn run<S: Strategy>(name: &str, cases: u32, strategy: S, property: impl Fn(S::Value) -> f64)
-where
-    S::Value: std::fmt::Debug,
-{
-    // A fixed seed: CI runs the same cases every time.
-    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
-        config(cases),
-        proptest::test_runner::TestRng::deterministic_rng(
-            proptest::test_runner::RngAlgorithm::ChaCha,
-        ),
-    );
-    let worst = Cell::new(0.0f64);
-    let result = runner.run(&strategy, |v| {
-        let ratio = property(v);
-        worst.set(worst.get().max(ratio));
-        prop_assert!(ratio <= 1.0, "error / tolerance = {ratio}");
-        Ok(())
-    });
-    eprintln!("{name}: worst error / tolerance = {:.3}", worst.get());
-    if let Err(e) = result {
-        panic!("{name}: {e}");
-    }
-}
 
 /// How the state matrix G is made.
 #[derive(Debug, Clone, Copy)]

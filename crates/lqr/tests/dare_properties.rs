@@ -41,14 +41,6 @@ use rand_chacha::ChaCha8Rng;
 /// Relative residual bound of property 1.
 const RESIDUAL_TOL: f64 = 1e-9;
 
-fn cases(default: u32) -> ProptestConfig {
-    let n = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default);
-    ProptestConfig::with_cases(n)
-}
-
 fn uniform(rng: &mut ChaCha8Rng, rows: usize, cols: usize) -> Mat<f64> {
     Mat::from_fn(rows, cols, |_, _| rng.random_range(-1.0..1.0))
 }
@@ -336,15 +328,8 @@ fn run<S: Strategy>(
 ) where
     S::Value: std::fmt::Debug,
 {
-    let mut config = cases(default_cases);
-    config.failure_persistence = None;
     // A fixed seed: CI runs the same cases every time.
-    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
-        config,
-        proptest::test_runner::TestRng::deterministic_rng(
-            proptest::test_runner::RngAlgorithm::ChaCha,
-        ),
-    );
+    let mut runner = quell_test_support::runner(default_cases);
     let worst = std::cell::Cell::new((0.0f64, 0.0f64, 0usize));
     let result = runner.run(&strategy, |value| {
         if let Some(c) = property(value) {

@@ -18,20 +18,9 @@
 use faer::Side;
 use proptest::prelude::*;
 use quell_plant::{Chain, PlantError};
+use quell_test_support::config;
 
 const U: f64 = f64::EPSILON / 2.0;
-
-fn config(default: u32) -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default);
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
 
 /// A positive value spread over many decades.
 fn positive() -> impl Strategy<Value = f64> {

@@ -28,54 +28,18 @@
 //! `PROPTEST_CASES` overrides the case counts.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+use quell_test_support::run;
 use std::cell::Cell;
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 use proptest::prelude::*;
-use proptest::test_runner::{RngAlgorithm, TestRng, TestRunner};
 use quell_sim::{fold, fold_entries, fold_naive, fold_outputs, trajectory, SimError};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// The documented agreement of `fold` with `fold_naive` (docs/architecture.md).
 const FOLD_TOL: f64 = 1e-12;
-
-fn config(default: u32) -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default);
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
-
-/// Runs a property with shrinking; `property` returns its error in units of
-/// the tolerance (≤ 1 passes); the worst is printed at the end.
-fn run<S: Strategy>(name: &str, cases: u32, strategy: S, property: impl Fn(S::Value) -> f64)
-where
-    S::Value: std::fmt::Debug,
-{
-    // A fixed seed: CI runs the same cases every time (PROPTEST_CASES widens them).
-    let mut runner = TestRunner::new_with_rng(
-        config(cases),
-        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
-    );
-    let worst = Cell::new(0.0f64);
-    let result = runner.run(&strategy, |v| {
-        let ratio = property(v);
-        worst.set(worst.get().max(ratio));
-        prop_assert!(ratio <= 1.0, "error / tolerance = {ratio:e}");
-        Ok(())
-    });
-    eprintln!("{name}: worst error / tolerance = {:.3e}", worst.get());
-    if let Err(e) = result {
-        panic!("{name}: {e}");
-    }
-}
 
 /// How the stable Φ is made.
 #[derive(Debug, Clone, Copy)]
