@@ -14,6 +14,62 @@ fn paper_study(c: &mut Criterion) {
     });
 }
 
+/// The paper study's three placements with every time-domain criterion
+/// (Σ|q|, Σq², Σuᵀu, max|u|) from one simulation each (`evaluate_all`):
+/// ZOH, DLQR and the 10 000-step pass per placement, as `paper_study` does
+/// with one criterion.
+fn criteria_paper_all(c: &mut Criterion) {
+    use quell::criterion::{by_name, evaluate_all, Design};
+    use quell::linalg::zoh;
+    use quell::lqr::{dlqr, DareOptions};
+    let study = Study::from_json(PAPER_CONFIG).expect("the paper's config is valid");
+    let v = study.validated();
+    let dt = study.config().control.dt;
+    let names = [
+        "sum_abs_displacement",
+        "sum_squared_displacement",
+        "control_effort",
+        "peak_input",
+    ];
+    let criteria: Vec<_> = names
+        .iter()
+        .map(|n| by_name(n).expect("built in"))
+        .collect();
+    let refs: Vec<&dyn quell::criterion::Criterion> = criteria.iter().map(|c| c.as_ref()).collect();
+    assert!(refs.iter().all(|c| c.uses_transient()));
+    let mut g = c.benchmark_group("criteria");
+    g.bench_function("paper_all", |b| {
+        b.iter(|| {
+            (1..=3)
+                .map(|loc| {
+                    let ss = v.model.system.state_space(&[loc]).expect("location");
+                    let d = zoh(ss.g.as_ref(), ss.h.as_ref(), dt).expect("zoh");
+                    let lqr = dlqr(
+                        d.a.as_ref(),
+                        d.b.as_ref(),
+                        v.q.as_ref(),
+                        v.r.as_ref(),
+                        &DareOptions::default(),
+                    )
+                    .expect("dlqr");
+                    let design = Design {
+                        closed_loop: lqr.closed_loop.as_ref(),
+                        gain: lqr.k.as_ref(),
+                        riccati: lqr.p.as_ref(),
+                        continuous_a: ss.g.as_ref(),
+                        continuous_b: ss.h.as_ref(),
+                        initial_state: &v.initial_state,
+                        samples: v.samples,
+                        displacements: v.output.as_ref(),
+                    };
+                    evaluate_all(&refs, &design)
+                })
+                .collect::<Vec<_>>()
+        })
+    });
+    g.finish();
+}
+
 /// 2 of 13 elements on a 12-mass chain: 78 placements, 24 states, 5 000 samples.
 fn exhaustive_config() -> String {
     let n = 12;
@@ -95,6 +151,7 @@ fn beam_study_2of40(c: &mut Criterion) {
 criterion_group!(
     benches,
     paper_study,
+    criteria_paper_all,
     exhaustive,
     beam_study,
     beam_study_2of40
