@@ -1,5 +1,6 @@
 //! `cargo xtask …`: the project's automation, run through the alias in
-//! `.cargo/config.toml` (built with optimisations).
+//! `.cargo/config.toml` (built with optimisations). `study` and
+//! `export-model` are the `quell` binary's code (crate `quell-cli`).
 //!
 //! * `cargo xtask study [--config FILE] [--out DIR] [--quiet]`: a placement study.
 //! * `cargo xtask export-model [--config FILE] --out DIR`: a plant's matrices as
@@ -9,13 +10,12 @@
 //!   python-control and SciPy, with a check that J agrees.
 
 mod bench_compare;
-mod export_model;
-mod progress;
-mod study;
 
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use quell_cli::{export_model, study};
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "quell project automation")]
@@ -34,10 +34,22 @@ enum Command {
     BenchCompare(bench_compare::Args),
 }
 
+/// `cargo xtask study`'s default `--out`: target/quell-study in the workspace
+/// (an xtask-only default; `quell study` writes ./quell-study).
+fn default_out() -> PathBuf {
+    // xtask lives one level below the workspace root.
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .parent()
+        .unwrap_or(manifest)
+        .join("target")
+        .join("quell-study")
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Study(args) => study::run(&args),
+        Command::Study(args) => study::run(&args, &default_out()),
         Command::BenchCompare(args) => bench_compare::run(&args),
         Command::ExportModel(args) => export_model::run(&args),
     }

@@ -1,4 +1,4 @@
-//! `cargo xtask export-model --config C --out DIR`: the physical M, K, F
+//! `quell export-model --config C --out DIR` (and `cargo xtask export-model`): the physical M, K, F
 //! (and C) of any plant as Matrix Market files, with a `config.json` that is
 //! the same study reading them back through `plant.fe_model`.
 //!
@@ -14,15 +14,15 @@ use quell_study::config::{self, PlantConfig};
 use quell_study::output::Staging;
 use quell_study::PAPER_CONFIG;
 
-/// Arguments of `cargo xtask export-model`.
-#[derive(clap::Args)]
+/// Arguments of `quell export-model` / `cargo xtask export-model`.
+#[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// The study config (JSON); default: the paper's study.
     #[arg(long)]
-    config: Option<PathBuf>,
+    pub config: Option<PathBuf>,
     /// Output folder for M.mtx, K.mtx, F.mtx, C.mtx (when the model has one) and config.json.
     #[arg(long)]
-    out: PathBuf,
+    pub out: PathBuf,
 }
 
 /// Exports and maps failures to exit statuses.

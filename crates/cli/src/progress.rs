@@ -1,4 +1,4 @@
-//! The search's progress bar on stderr.
+//! The search's progress bar on stderr (`quell study`, `cargo xtask study`).
 //!
 //! The bar draws to a hidden target at first and moves to stderr only once
 //! the search has run for [`DELAY`], so a short study prints nothing extra.

@@ -1,4 +1,4 @@
-//! `cargo xtask study`.
+//! `quell study` (and `cargo xtask study`, which runs this same code).
 //!
 //! Validates the config, runs the search (with a progress bar on a terminal),
 //! and writes the outputs of `docs/results.md` into a staging folder beside
@@ -20,34 +20,54 @@ use crate::progress::SearchProgress;
 /// Rows of the printed table and table.md before they switch to "best N".
 const TABLE_ROWS: usize = 30;
 
-/// Arguments of `cargo xtask study`.
-#[derive(clap::Args)]
+/// The output folder of `quell study` without `--out`: `./quell-study`,
+/// relative to the current folder (never to where the program was built).
+pub const DEFAULT_OUT: &str = "quell-study";
+
+/// Arguments of `quell study` / `cargo xtask study`.
+#[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// The study config (JSON); default: the paper's study (docs/examples/paper.json).
     #[arg(long)]
-    config: Option<PathBuf>,
-    /// Output folder; default: target/quell-study in the workspace.
+    pub config: Option<PathBuf>,
+    /// Output folder; default: ./quell-study (`cargo xtask study`: target/quell-study in the workspace).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub out: Option<PathBuf>,
     /// Print only errors (no table, no progress bar).
     #[arg(long)]
-    quiet: bool,
+    pub quiet: bool,
 }
 
-fn default_out() -> PathBuf {
-    // xtask lives one level below the workspace root.
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    manifest
-        .parent()
-        .unwrap_or(manifest)
-        .join("target")
-        .join("quell-study")
-}
-
-/// Runs the study and maps failures to exit statuses.
-pub fn run(args: &Args) -> ExitCode {
+/// Runs the study into `args.out` (or `default_out`) and maps failures to
+/// exit statuses.
+pub fn run(args: &Args, default_out: &Path) -> ExitCode {
     // Validation comes first: an invalid config creates no folder at all.
-    let loaded = match &args.config {
+    let study = match load(args.config.as_deref()) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out.to_path_buf());
+    let outcome = (|| -> Result<StudyResults, Box<dyn std::error::Error>> {
+        let mut progress = SearchProgress::new(&study, !args.quiet);
+        let results = study.run(Some(&mut progress));
+        progress.finish();
+        let results = results?;
+        write_outputs(&study, &results, &out, args.quiet)?;
+        Ok(results)
+    })();
+    finish(outcome)
+}
+
+/// The study of `--config` (the paper's when `None`), or the message of an
+/// invalid or unreadable config.
+pub fn load(config: Option<&Path>) -> Result<Study, String> {
+    match config {
         None => Study::from_json(PAPER_CONFIG)
             .map_err(|e| format!("invalid config (the paper's study, embedded): {e}")),
         Some(path) => match std::fs::read_to_string(path) {
@@ -56,16 +76,12 @@ pub fn run(args: &Args) -> ExitCode {
             Ok(_) => Study::from_file(path)
                 .map_err(|e| format!("invalid config {}: {e}", path.display())),
         },
-    };
-    let study = match loaded {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let out = args.out.clone().unwrap_or_else(default_out);
-    match execute(&study, &out, args.quiet) {
+    }
+}
+
+/// Exit status of a finished run: 0 if a placement is feasible, else 1.
+pub(crate) fn finish(outcome: Result<StudyResults, Box<dyn std::error::Error>>) -> ExitCode {
+    match outcome {
         Ok(results) => match results.require_feasible() {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -80,24 +96,23 @@ pub fn run(args: &Args) -> ExitCode {
     }
 }
 
-/// Runs the search and writes every output; prints the table unless `quiet`.
-fn execute(
+/// Writes every output of a finished study into `out` atomically
+/// (results.json, table.md, trajectories, figures, report.html); prints the
+/// table unless `quiet`. Shared by `study` and `merge`.
+pub fn write_outputs(
     study: &Study,
+    results: &StudyResults,
     out: &Path,
     quiet: bool,
-) -> Result<StudyResults, Box<dyn std::error::Error>> {
+) -> Result<PathBuf, Box<dyn std::error::Error>> {
     let staging = Staging::new(out)?;
-    let mut progress = SearchProgress::new(study, !quiet);
-    let results = study.run(Some(&mut progress));
-    progress.finish();
-    let results = results?;
-    staging.write("results.json", serde_json::to_string_pretty(&results)?)?;
+    staging.write("results.json", serde_json::to_string_pretty(results)?)?;
     staging.write("table.md", results.table_markdown(TABLE_ROWS))?;
-    let sim = quell_report::simulate(study, &results, quell_report::SHOWN_PLACEMENTS)?;
+    let sim = quell_report::simulate(study, results, quell_report::SHOWN_PLACEMENTS)?;
     quell_report::csv::write(&staging, &sim)?;
-    let figures = quell_report::figures::all(&sim, &results)?;
+    let figures = quell_report::figures::all(&sim, results)?;
     quell_report::figures::write(&staging, &figures)?;
-    let html = quell_report::html::report(study, &results, &sim, &figures);
+    let html = quell_report::html::report(study, results, &sim, &figures);
     staging.write("report.html", html)?;
     let written = staging.commit()?;
     if !quiet {
@@ -118,5 +133,5 @@ fn execute(
             sim.responses.len()
         );
     }
-    Ok(results)
+    Ok(written)
 }

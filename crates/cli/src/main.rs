@@ -1,0 +1,38 @@
+//! `quell`: the placement study's command line.
+//!
+//! * `quell study [--config FILE] [--out DIR] [--quiet]`: a placement study
+//!   (without `--out`: `./quell-study`).
+//! * `quell export-model [--config FILE] --out DIR`: a plant's matrices as
+//!   Matrix Market files, with a config that reads them back.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use quell_cli::{export_model, study};
+
+#[derive(Parser)]
+#[command(
+    name = "quell",
+    version,
+    about = "Optimal actuator placement for LQR vibration suppression"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a placement study: without --config, the paper's.
+    Study(study::Args),
+    /// Write a plant's M, K, F (and C) as Matrix Market files with a config reading them back.
+    ExportModel(export_model::Args),
+}
+
+fn main() -> ExitCode {
+    match Cli::parse().command {
+        Command::Study(args) => study::run(&args, Path::new(study::DEFAULT_OUT)),
+        Command::ExportModel(args) => export_model::run(&args),
+    }
+}

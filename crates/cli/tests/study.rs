@@ -1,0 +1,140 @@
+//! `quell study` and `quell export-model` as a user runs them: the same
+//! results as the library's `Study::run`, the default output folder in the
+//! current folder, exit status 2 and nothing written for a bad config.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use common::{chain_2_of_8, ok, quell_in, read_json};
+use quell_study::Study;
+use serde_json::{json, Value};
+
+/// The library's results of a config file, as JSON.
+fn library(config: &std::path::Path) -> Value {
+    let study = Study::from_file(config).unwrap();
+    serde_json::from_str(&study.run(None).unwrap().to_json().unwrap()).unwrap()
+}
+
+#[test]
+fn study_without_out_writes_quell_study_in_the_current_folder() {
+    let root = tempfile::tempdir().unwrap();
+    let stdout = ok(root.path(), &["study"]);
+    let out = root.path().join("quell-study");
+    for f in ["results.json", "table.md", "report.html"] {
+        assert!(out.join(f).is_file(), "{f} missing; stdout: {stdout}");
+    }
+    let results = read_json(&out.join("results.json"));
+    let expected: Value = serde_json::from_str(
+        &Study::from_json(quell_study::PAPER_CONFIG)
+            .unwrap()
+            .run(None)
+            .unwrap()
+            .to_json()
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(results, expected);
+    // The paper's Table 1: J = 2.24, 4.90, 1.71 for an actuator at 1, 2, 3.
+    let j: Vec<String> = results["evaluated"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| quell_study::results::sig3(e["cost"].as_f64().unwrap()))
+        .collect();
+    assert_eq!(j, ["2.24", "4.90", "1.71"]);
+    assert_eq!(results["best"]["locations"], json!([3]));
+    assert!(stdout.contains("best: 3"), "{stdout}");
+}
+
+#[test]
+fn study_with_config_and_out_equals_the_library_run() {
+    let root = tempfile::tempdir().unwrap();
+    let config = root.path().join("chain.json");
+    std::fs::write(&config, chain_2_of_8(json!({"strategy": "exhaustive"}))).unwrap();
+    let out = root.path().join("deep/out");
+    let stdout = ok(
+        root.path(),
+        &[
+            "study",
+            "--quiet",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(stdout.is_empty(), "--quiet prints nothing: {stdout}");
+    let results = read_json(&out.join("results.json"));
+    assert_eq!(results, library(&config));
+    assert_eq!(results["evaluated"].as_array().unwrap().len(), 28);
+    assert!(!root.path().join("quell-study").exists());
+}
+
+#[test]
+fn an_invalid_config_exits_2_and_writes_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let config = root.path().join("bad.json");
+    std::fs::write(
+        &config,
+        chain_2_of_8(json!({"strategy": "exhaustive"})).replace("\"count\": 2", "\"count\": 9"),
+    )
+    .unwrap();
+    let output = quell_in(
+        root.path(),
+        &["study", "--config", config.to_str().unwrap()],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("actuators.count"), "{stderr}");
+    assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn export_model_then_study_is_the_same_study() {
+    let root = tempfile::tempdir().unwrap();
+    let config = root.path().join("chain.json");
+    std::fs::write(&config, chain_2_of_8(json!({"strategy": "exhaustive"}))).unwrap();
+    let model = root.path().join("model");
+    ok(
+        root.path(),
+        &[
+            "export-model",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            model.to_str().unwrap(),
+        ],
+    );
+    for f in ["M.mtx", "K.mtx", "F.mtx", "C.mtx", "config.json"] {
+        assert!(model.join(f).is_file(), "{f}");
+    }
+    let original = library(&config);
+    let out = root.path().join("again");
+    ok(
+        root.path(),
+        &[
+            "study",
+            "--quiet",
+            "--config",
+            model.join("config.json").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let again = read_json(&out.join("results.json"));
+    assert_eq!(again["best"]["locations"], original["best"]["locations"]);
+    let costs = |v: &Value| -> Vec<f64> {
+        v["evaluated"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["cost"].as_f64().unwrap())
+            .collect()
+    };
+    let (a, b) = (costs(&original), costs(&again));
+    assert_eq!(a.len(), 28);
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-9 * x.abs(), "{x} vs {y}");
+    }
+}
