@@ -65,6 +65,16 @@ pub enum PlacementError {
     /// No stabilising LQR gain (not stabilisable, no convergence, unstable loop).
     #[error("LQR: {0}")]
     Lqr(#[from] quell_lqr::LqrError),
+    /// The transient's peak input exceeds `control.max_input`.
+    #[error("peak input {peak:.1} {unit} exceeds max_input {max} {unit}")]
+    InputLimit {
+        /// maxₖ maxⱼ |uⱼ(k)|.
+        peak: f64,
+        /// The limit.
+        max: f64,
+        /// N or V.
+        unit: &'static str,
+    },
     /// The criterion could not be evaluated.
     #[error("criterion: {0}")]
     Criterion(#[from] quell_criterion::CriterionError),

@@ -6,7 +6,7 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use faer::Mat;
-use quell_criterion::{Criterion, Design};
+use quell_criterion::{evaluate_all, Criterion, Design, PeakInput, Sense};
 use quell_linalg::{zoh, Discretised};
 use quell_lqr::{dlqr_with, DareOptions, Dlqr, Weights};
 use quell_search::{
@@ -23,6 +23,8 @@ pub struct Study {
     config: Config,
     valid: Validated,
     criterion: Box<dyn Criterion>,
+    /// `criteria`: evaluated for every placement beside the ranking one.
+    extra: Vec<Box<dyn Criterion>>,
     /// Q and R, checked once for every placement's design.
     weights: Weights,
     /// A = e^{G dt} and B for every location at once (B = Γ H, Γ = ∫₀^dt e^{Gs} ds):
@@ -42,6 +44,9 @@ pub struct PlacementDesign {
     pub lqr: Dlqr,
     /// The criterion's value J.
     pub cost: f64,
+    /// The extra criteria's values (`criteria` of the config), in its order;
+    /// `None` where one could not be evaluated (e.g. no gramian of an undamped plant).
+    pub criteria: Vec<(String, Option<f64>)>,
 }
 
 impl Study {
@@ -56,6 +61,15 @@ impl Study {
         let valid = config.validate(base)?;
         let criterion = quell_criterion::by_name(&config.criterion)
             .map_err(|e| ConfigError::new("criterion", e.to_string()))?;
+        let extra = config
+            .criteria
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                quell_criterion::by_name(name)
+                    .map_err(|e| ConfigError::new(format!("criteria[{i}]"), e.to_string()))
+            })
+            .collect::<std::result::Result<Vec<_>, _>>()?;
         // Config validation has checked Q and R already, naming their paths.
         let weights = Weights::new(valid.q.as_ref(), valid.r.as_ref())
             .map_err(|e| ConfigError::new("control", e.to_string()))?;
@@ -64,6 +78,7 @@ impl Study {
             config,
             valid,
             criterion,
+            extra,
             weights,
             discrete,
             options: DareOptions::default(),
@@ -129,7 +144,7 @@ impl Study {
         )?;
         // G and the placement's columns of H, for the gramian criteria.
         let continuous = self.valid.model.system.state_space(&locations)?;
-        let cost = self.criterion.evaluate(&Design {
+        let design = Design {
             closed_loop: lqr.closed_loop.as_ref(),
             gain: lqr.k.as_ref(),
             riccati: lqr.p.as_ref(),
@@ -138,13 +153,54 @@ impl Study {
             initial_state: &self.valid.initial_state,
             samples: self.valid.samples,
             displacements: self.valid.output.as_ref(),
-        })?;
+        };
+        // One simulation serves the ranking criterion, the extra ones and the
+        // input limit's peak |u|.
+        let peak = PeakInput;
+        let mut all: Vec<&dyn Criterion> = vec![self.criterion.as_ref()];
+        all.extend(self.extra.iter().map(|c| c.as_ref()));
+        let limit = self.config.control.max_input;
+        if limit.is_some() {
+            all.push(&peak);
+        }
+        let mut values = evaluate_all(&all, &design).into_iter();
+        let cost = values.next().unwrap_or_else(|| Ok(f64::NAN))?;
+        let criteria: Vec<(String, Option<f64>)> = self
+            .extra
+            .iter()
+            .zip(values.by_ref())
+            .map(|(c, v)| (c.name().to_string(), v.ok()))
+            .collect();
+        if let Some(max) = limit {
+            let peak = values.next().unwrap_or_else(|| Ok(f64::NAN))?;
+            if !(peak <= max) {
+                return Err(PlacementError::InputLimit {
+                    peak,
+                    max,
+                    unit: self.input_unit(),
+                });
+            }
+        }
         Ok(PlacementDesign {
             locations,
             discrete,
             lqr,
             cost,
+            criteria,
         })
+    }
+
+    /// The actuators' input unit: V for piezo patches, N for forces.
+    pub fn input_unit(&self) -> &'static str {
+        match self.valid.model.kind {
+            crate::ModelKind::Beam => "V",
+            _ => "N",
+        }
+    }
+
+    /// Whether the ranking criterion is maximised; the search then minimises −J.
+    pub fn maximises(&self) -> bool {
+        self.criterion.sense() == Sense::Maximise
     }
 
     /// Locations of a search placement (indices into the candidate list), ascending.
@@ -181,7 +237,7 @@ impl Study {
         Budget {
             max_evaluations: b.max_evaluations,
             time_limit: b.time_limit_s.map(Duration::from_secs_f64),
-            target_cost: b.target_cost,
+            target_cost: b.target_cost.map(|t| if self.maximises() { -t } else { t }),
         }
     }
 
@@ -224,7 +280,8 @@ impl Study {
             let locs = self.locations_of(p);
             match self.design(&locs) {
                 Ok(d) => {
-                    let cost = d.cost;
+                    // The search minimises: −J for a maximised criterion.
+                    let cost = if self.maximises() { -d.cost } else { d.cost };
                     let summary = DesignSummary::of(&d);
                     // A poisoned lock means another evaluation panicked; keep its data.
                     designs

@@ -2,7 +2,7 @@
 //!
 //! The schema is documented in `docs/results.md`; fields are only ever added.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 
 use quell_search::SearchReport;
@@ -20,6 +20,10 @@ pub struct StudyResults {
     pub quell_version: String,
     /// The criterion's name.
     pub criterion: String,
+    /// `minimise` or `maximise`: which way the criterion ranks (`best`, the
+    /// table's ratio and the bar chart follow it; `cost` is J as defined).
+    #[serde(default = "minimise")]
+    pub sense: String,
     /// N, samples of the transient (k = 0 … N−1).
     pub samples: usize,
     /// The structure: kind, DOFs, states, natural frequencies of the kept modes.
@@ -51,6 +55,19 @@ pub struct EvaluatedPlacement {
     pub spectral_radius: Option<f64>,
     /// Relative Riccati residual; `null` if infeasible.
     pub riccati_residual: Option<f64>,
+    /// The config's extra `criteria` (name → value; `null` where one could
+    /// not be evaluated); absent without extra criteria or when infeasible.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub criteria: BTreeMap<String, Option<f64>>,
+    /// `true` when no other evaluated placement is at least as good on every
+    /// criterion (the ranking one and the extra ones, each in its sense) and
+    /// better on one; absent (false) otherwise and without extra criteria.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub pareto: bool,
+}
+
+fn minimise() -> String {
+    "minimise".to_string()
 }
 
 /// The best placement.
@@ -101,6 +118,7 @@ pub(crate) struct DesignSummary {
     gain: Vec<Vec<f64>>,
     spectral_radius: f64,
     residual: f64,
+    criteria: BTreeMap<String, Option<f64>>,
 }
 
 impl DesignSummary {
@@ -109,6 +127,7 @@ impl DesignSummary {
             gain: rows(&d.lqr.k),
             spectral_radius: d.lqr.spectral_radius,
             residual: d.lqr.residual,
+            criteria: d.criteria.iter().cloned().collect(),
         }
     }
 }
@@ -124,7 +143,9 @@ impl StudyResults {
         seed: Option<u64>,
         designs: HashMap<Vec<usize>, DesignSummary>,
     ) -> Self {
-        let evaluated = report
+        // The search minimised −J for a maximised criterion: back to J.
+        let sign = if study.maximises() { -1.0 } else { 1.0 };
+        let mut evaluated: Vec<EvaluatedPlacement> = report
             .evaluated
             .iter()
             .map(|e| {
@@ -132,22 +153,28 @@ impl StudyResults {
                 let d = designs.get(&locations);
                 EvaluatedPlacement {
                     gain: d.map(|d| d.gain.clone()),
-                    cost: e.cost.as_ref().ok().copied(),
+                    cost: e.cost.as_ref().ok().map(|c| sign * c),
                     error: e.cost.as_ref().err().map(|i| i.0.clone()),
                     spectral_radius: d.map(|d| d.spectral_radius),
                     riccati_residual: d.map(|d| d.residual),
+                    criteria: d.map(|d| d.criteria.clone()).unwrap_or_default(),
+                    pareto: false,
                     locations,
                 }
             })
             .collect();
+        if !study.config().criteria.is_empty() {
+            mark_pareto(study, &mut evaluated);
+        }
         let best = report.best.as_ref().map(|b| BestPlacement {
             locations: study.locations_of(&b.placement),
-            cost: b.cost,
+            cost: sign * b.cost,
         });
         let space = SearchSpaceSize::of(study);
         Self {
             quell_version: env!("CARGO_PKG_VERSION").to_string(),
             criterion: study.criterion().name().to_string(),
+            sense: study.criterion().sense().as_str().to_string(),
             samples: study.samples(),
             model: study.model().summary(),
             initial_state: study.initial_state().to_vec(),
@@ -165,8 +192,8 @@ impl StudyResults {
                     .iter()
                     .map(|g| GenerationSummary {
                         generation: g.iteration,
-                        best: finite(g.best),
-                        mean: finite(g.mean),
+                        best: finite(sign * g.best),
+                        mean: finite(sign * g.mean),
                         infeasible: g.infeasible,
                     })
                     .collect(),
@@ -178,6 +205,31 @@ impl StudyResults {
     /// results.json's text (pretty-printed), as `cargo xtask study` writes it.
     pub fn to_json(&self) -> Result<String> {
         Ok(serde_json::to_string_pretty(self)?)
+    }
+
+    /// Whether the criterion is maximised.
+    pub fn maximises(&self) -> bool {
+        self.sense == "maximise"
+    }
+
+    /// How much worse J is than J_best, ≥ 1: J / J_best when minimising,
+    /// J_best / J when maximising; two decimals.
+    pub fn ratio(&self, j: f64, best: f64) -> String {
+        let r = if self.maximises() { best / j } else { j / best };
+        format!("{r:.2}")
+    }
+
+    /// Orders placements best first in the criterion's sense (infeasible
+    /// last), ties by location.
+    pub fn by_rank(&self, a: &EvaluatedPlacement, b: &EvaluatedPlacement) -> std::cmp::Ordering {
+        if self.maximises() {
+            let key = |e: &EvaluatedPlacement| e.cost.map_or(f64::INFINITY, |c| -c);
+            key(a)
+                .total_cmp(&key(b))
+                .then_with(|| a.locations.cmp(&b.locations))
+        } else {
+            by_cost(a, b)
+        }
     }
 
     /// Fails with [`StudyError::NoFeasible`] when no placement could be controlled.
@@ -202,7 +254,7 @@ impl StudyResults {
         if rows.len() <= limit {
             rows.sort_by(|a, b| a.locations.cmp(&b.locations));
         } else {
-            rows.sort_by(|a, b| by_cost(a, b));
+            rows.sort_by(|a, b| self.by_rank(a, b));
             rows.truncate(limit);
         }
         rows
@@ -229,7 +281,7 @@ impl StudyResults {
             };
             match (r.cost, &r.gain) {
                 (Some(j), Some(k)) => {
-                    let ratio = best.map_or("–".to_string(), |b| format!("{:.2}", j / b));
+                    let ratio = best.map_or("–".to_string(), |b| self.ratio(j, b));
                     let _ = writeln!(
                         out,
                         "| {locs}{mark} | {} | {ratio} | {} |",
@@ -268,7 +320,7 @@ impl StudyResults {
                 (Some(j), Some(k)) => [
                     placement_label(&r.locations),
                     sig3(j),
-                    best.map_or("–".into(), |b| format!("{:.2}", j / b)),
+                    best.map_or("–".into(), |b| self.ratio(j, b)),
                     gain_label(k),
                 ],
                 _ => [
@@ -320,6 +372,53 @@ impl SearchSpaceSize {
             .and_then(|s| s.size())
             .and_then(|s| u64::try_from(s).ok());
         Self(size)
+    }
+}
+
+/// Marks the Pareto front over the ranking criterion and the extra ones,
+/// each in its sense, among feasible placements with every value. Sorted by
+/// the ranking criterion first, a placement can only be dominated by one
+/// before it, so each is compared with the front found so far.
+fn mark_pareto(study: &Study, evaluated: &mut [EvaluatedPlacement]) {
+    let mut senses = vec![study.maximises()];
+    let names = &study.config().criteria;
+    senses.extend(names.iter().map(|n| {
+        quell_criterion::by_name(n).is_ok_and(|c| c.sense() == quell_criterion::Sense::Maximise)
+    }));
+    // Each value as "lower is better".
+    let point = |e: &EvaluatedPlacement| -> Option<Vec<f64>> {
+        let mut v = vec![e.cost?];
+        for n in names {
+            v.push((*e.criteria.get(n)?)?);
+        }
+        Some(
+            v.iter()
+                .zip(&senses)
+                .map(|(x, &max)| if max { -x } else { *x })
+                .collect(),
+        )
+    };
+    let mut order: Vec<(usize, Vec<f64>)> = evaluated
+        .iter()
+        .enumerate()
+        .filter_map(|(i, e)| point(e).map(|p| (i, p)))
+        .collect();
+    order.sort_by(|a, b| {
+        a.1.iter()
+            .zip(&b.1)
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let dominates = |p: &[f64], q: &[f64]| {
+        p.iter().zip(q).all(|(a, b)| a <= b) && p.iter().zip(q).any(|(a, b)| a < b)
+    };
+    let mut front: Vec<Vec<f64>> = Vec::new();
+    for (i, p) in order {
+        if !front.iter().any(|f| dominates(f, &p)) {
+            evaluated[i].pareto = true;
+            front.push(p);
+        }
     }
 }
 

@@ -23,6 +23,8 @@ struct RawConfig {
     control: ControlConfig,
     simulation: SimulationConfig,
     criterion: String,
+    #[serde(default)]
+    criteria: Vec<String>,
     search: serde_json::Value,
 }
 
@@ -47,6 +49,7 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
         control: raw.control,
         simulation: raw.simulation,
         criterion: raw.criterion,
+        criteria: raw.criteria,
         search: parse_search(raw.search)?,
     })
 }

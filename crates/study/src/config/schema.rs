@@ -19,8 +19,13 @@ pub struct Config {
     pub control: ControlConfig,
     /// The transient that the criterion scores.
     pub simulation: SimulationConfig,
-    /// The criterion's name (see `quell_criterion::BUILT_IN`).
+    /// The criterion's name (see `quell_criterion::BUILT_IN`): it ranks the placements.
     pub criterion: String,
+    /// Extra criteria evaluated for every placement (optional), in the same
+    /// simulation pass; each evaluated entry lists them and whether it is on
+    /// the Pareto front.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub criteria: Vec<String>,
     /// The search strategy, its settings and the shared budget.
     pub search: SearchSection,
 }
@@ -182,6 +187,10 @@ pub struct ControlConfig {
     pub q: Weight,
     /// Input weight R (count×count), symmetric positive definite.
     pub r: Weight,
+    /// The actuators' limit (N, or V for patches): a placement whose peak |u|
+    /// over the transient exceeds it is infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_input: Option<f64>,
 }
 
 /// The transient scored by the criterion.

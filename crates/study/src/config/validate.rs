@@ -118,6 +118,24 @@ impl Config {
         let initial_state = initial_state(&sim.initial_state, &model, static_state)?;
         quell_criterion::by_name(&self.criterion)
             .map_err(|e| ConfigError::new("criterion", e.to_string()))?;
+        for (i, name) in self.criteria.iter().enumerate() {
+            let path = format!("criteria[{i}]");
+            quell_criterion::by_name(name).map_err(|e| ConfigError::new(&path, e.to_string()))?;
+            if self.criteria[..i].contains(name) {
+                return Err(ConfigError::new(
+                    path,
+                    format!("criterion `{name}` is listed twice"),
+                ));
+            }
+        }
+        if let Some(max) = ctl.max_input {
+            if !(max.is_finite() && max > 0.0) {
+                return Err(ConfigError::new(
+                    "control.max_input",
+                    format!("must be finite and > 0, got {max}"),
+                ));
+            }
+        }
         match &self.search.strategy {
             SearchConfig::Exhaustive(_) => {}
             SearchConfig::Random(r) => r.validate().map_err(search_error)?,
