@@ -17,6 +17,15 @@ impl Exhaustive {
     pub fn new() -> Self {
         Self::default()
     }
+
+    /// An exhaustive search that starts at the placement of lexicographic
+    /// rank `rank` (the first `rank` placements are skipped without being
+    /// enumerated); a shard's start.
+    pub fn from_rank(space: &SearchSpace, rank: u128) -> Self {
+        Self {
+            iter: Some(space.combinations_from(rank)),
+        }
+    }
 }
 
 impl Strategy for Exhaustive {

@@ -46,6 +46,7 @@ pub mod exhaustive;
 pub mod ga;
 mod problem;
 pub mod random;
+pub mod shard;
 mod space;
 mod strategy;
 
@@ -55,5 +56,6 @@ pub use exhaustive::Exhaustive;
 pub use ga::{Ga, GaParams, Generation};
 pub use problem::{Cost, Infeasible, Problem};
 pub use random::{RandomParams, RandomSearch};
+pub use shard::{Shard, Slice};
 pub use space::{Combinations, Placement, SearchSpace};
 pub use strategy::{Ask, Iteration, Strategy, Termination, Told};

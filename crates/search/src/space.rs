@@ -84,6 +84,16 @@ impl SearchSpace {
         }
     }
 
+    /// The placements of rank `rank` onwards in lexicographic order, lazily
+    /// (empty when `rank` ≥ C(n, k)); `combinations_from(0)` is
+    /// [`SearchSpace::combinations`].
+    pub fn combinations_from(&self, rank: u128) -> Combinations {
+        Combinations {
+            n: self.candidates,
+            next: self.unrank(rank).map(|p| p.0),
+        }
+    }
+
     /// The first placement in lexicographic order, {0, 1, …, k−1}.
     pub fn first(&self) -> Placement {
         Placement((0..self.count).collect())
