@@ -164,7 +164,7 @@ impl Study {
             all.push(&peak);
         }
         let mut values = evaluate_all(&all, &design).into_iter();
-        let cost = values.next().unwrap_or_else(|| Ok(f64::NAN))?;
+        let cost = values.next().unwrap_or(Ok(f64::NAN))?;
         let criteria: Vec<(String, Option<f64>)> = self
             .extra
             .iter()
@@ -172,8 +172,9 @@ impl Study {
             .map(|(c, v)| (c.name().to_string(), v.ok()))
             .collect();
         if let Some(max) = limit {
-            let peak = values.next().unwrap_or_else(|| Ok(f64::NAN))?;
-            if !(peak <= max) {
+            let peak = values.next().unwrap_or(Ok(f64::NAN))?;
+            // A NaN peak is no proof of staying within the limit.
+            if peak.is_nan() || peak > max {
                 return Err(PlacementError::InputLimit {
                     peak,
                     max,
