@@ -15,6 +15,7 @@ pub mod model;
 pub mod output;
 pub mod pipeline;
 pub mod results;
+pub mod shard;
 
 pub use config::Config;
 pub use error::{ConfigError, PlacementError, Result, StudyError};

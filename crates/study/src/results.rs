@@ -38,6 +38,9 @@ pub struct StudyResults {
     pub search: SearchSummary,
     /// The config, as read (with defaults filled in).
     pub config: Config,
+    /// A shard's part (`quell study --shard I/N`): which shard, of which config; absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<crate::shard::ShardInfo>,
 }
 
 /// One evaluated placement.
@@ -199,6 +202,7 @@ impl StudyResults {
                     .collect(),
             },
             config: study.config().clone(),
+            shard: None,
         }
     }
 
