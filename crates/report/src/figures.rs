@@ -7,6 +7,8 @@
 //!   ([`Simulation::shown_outputs`]) — the paper's Figs 8–13.
 //! * `figures/cost.svg`: J per placement, the best highlighted.
 //! * `figures/convergence.svg` (GA only): best-so-far and mean cost per generation.
+//! * `figures/structure.svg`, `figures/modes.svg`, `figures/modal-input.svg`:
+//!   the structure (see [`crate::structure`]).
 //!
 //! Lines are decimated uniformly to at most [`MAX_POINTS`] points (see
 //! [`decimate`]); the CSV files keep every sample. Text is SVG `<text>` in
@@ -33,7 +35,8 @@ pub const MAX_POINTS: usize = 2000;
 /// Width and height of the response and convergence figures (px).
 const SIZE: (u32, u32) = (800, 450);
 
-const FONT: &str = "sans-serif";
+/// The font family of every figure's text (generic: no font files needed).
+pub(crate) const FONT: &str = "sans-serif";
 
 /// Uncontrolled line: a muted blue.
 const OPEN: RGBColor = RGBColor(90, 120, 200);
@@ -97,7 +100,8 @@ pub fn criterion_axis(criterion: &str) -> String {
     }
 }
 
-fn plot_err<E: std::fmt::Display>(file: String) -> impl Fn(E) -> ReportError {
+/// Maps a plotters error to [`ReportError::Plot`] naming the figure's file.
+pub(crate) fn plot_err<E: std::fmt::Display>(file: String) -> impl Fn(E) -> ReportError {
     move |e| ReportError::Plot {
         figure: file.clone(),
         message: e.to_string(),
@@ -434,12 +438,14 @@ pub fn convergence_figure(results: &StudyResults) -> Result<Option<Figure>> {
     }))
 }
 
-/// Every figure: J per placement, convergence (GA), then each placement's
-/// responses, mass by mass.
+/// Every figure: J per placement, convergence (GA), the structure's (see
+/// [`crate::structure::figures`]: the beam drawing, mode shapes, modal input),
+/// then each placement's responses, mass by mass.
 pub fn all(sim: &Simulation, results: &StudyResults) -> Result<Vec<Figure>> {
     let mut figures = Vec::new();
     figures.extend(cost_figure(results)?);
     figures.extend(convergence_figure(results)?);
+    figures.extend(crate::structure::figures(&sim.structure, results)?);
     for r in &sim.responses {
         for &output in &sim.shown_outputs {
             figures.push(response_figure(sim, r, output)?);

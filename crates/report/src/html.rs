@@ -1,14 +1,17 @@
-//! `report.html`: one self-contained page — the config, the outcome, the
+//! `report.html`: one self-contained page — the outcome, the config, the
+//! structure (model summary, beam drawing, mode shapes, modal input), the
 //! table, and every figure inlined as SVG text (no external files, scripts,
 //! fonts or styles; the trajectory CSVs are linked relatively).
 
 use std::fmt::Write as _;
 
-use quell_study::config::{PlantConfig, Weight, WeightName};
+use quell_study::config::{InitialState, PlantConfig, Weight, WeightName};
 use quell_study::results::{gain_label, placement_label, sig3};
+use quell_study::ModelKind;
 use quell_study::{Study, StudyResults};
 
 use crate::figures::{response_file, Figure};
+use crate::structure;
 use crate::{csv, Simulation, CHART_PLACEMENTS};
 
 /// Escapes text for HTML content and attribute values.
@@ -166,17 +169,7 @@ pub fn config_summary(study: &Study) -> String {
             study.samples()
         ),
     );
-    let x0 = study.initial_state();
-    let (q0, v0) = x0.split_at(n.min(x0.len()));
-    row(
-        &mut out,
-        "initial state",
-        &escape(&format!(
-            "q(0) = [{}] m, q̇(0) = [{}] m/s",
-            list(q0),
-            list(v0)
-        )),
-    );
+    row(&mut out, "initial state", &escape(&initial_state(study)));
     row(&mut out, "criterion", &escape(&c.criterion));
     let search = serde_json::to_value(&c.search).unwrap_or_default();
     let settings: Vec<String> = search
@@ -198,6 +191,122 @@ pub fn config_summary(study: &Study) -> String {
         format!("{strategy}: {}", settings.join(", "))
     };
     row(&mut out, "search", &escape(&text));
+    out.push_str("</table>\n");
+    out
+}
+
+/// The initial-state row: the configured form, then x(0) as simulated —
+/// q(0), q̇(0) in m and m/s, or η(0), η̇(0) for modal models (mass-normalised
+/// modal coordinates).
+pub fn initial_state(study: &Study) -> String {
+    let model = study.model();
+    let n = model.coordinates();
+    let at = match model.kind {
+        ModelKind::Beam => "node",
+        ModelKind::Chain => "mass",
+        ModelKind::SecondOrder | ModelKind::FeModel => "DOF",
+    };
+    let form = match &study.config().simulation.initial_state {
+        InitialState::State(_) => "as given".to_string(),
+        InitialState::Mode {
+            mode,
+            peak_displacement,
+        } => format!(
+            "mode {mode}{} alone, scaled to a peak displacement of {peak_displacement} m, at rest",
+            model
+                .natural_frequencies_hz
+                .get(mode.saturating_sub(1))
+                .map_or(String::new(), |f| format!(" ({} Hz)", sig3(*f)))
+        ),
+        InitialState::StaticLoad { static_load } => format!(
+            "the static deflection under F = {} N at {at} {}, at rest",
+            static_load.force, static_load.node
+        ),
+    };
+    let x0 = study.initial_state();
+    let (q0, v0) = x0.split_at(n.min(x0.len()));
+    let values = if model.modal {
+        format!(
+            "η(0) = [{}], η̇(0) = [{}] (modal coordinates, mass-normalised modes)",
+            list(q0),
+            list(v0)
+        )
+    } else {
+        format!("q(0) = [{}] m, q̇(0) = [{}] m/s", list(q0), list(v0))
+    };
+    format!("{form}: {values}")
+}
+
+/// The model the controller sees: kind, DOFs, states, the natural
+/// frequencies of its (kept) modes, and the reduction's warnings.
+pub fn structure_summary(study: &Study) -> String {
+    let model = study.model();
+    let s = model.summary();
+    let mut out = String::from("<table class=\"structure\">\n");
+    let kind = match s.kind {
+        ModelKind::Chain => "chain of masses between two walls".to_string(),
+        ModelKind::SecondOrder => "second-order system M q̈ + C q̇ + K q = F u".to_string(),
+        ModelKind::Beam => format!(
+            "Euler–Bernoulli beam ({}), modal",
+            model.beam.as_ref().map_or("?", |b| b.supports.as_str())
+        ),
+        ModelKind::FeModel => format!(
+            "FE model from files, {}",
+            if model.modal { "modal" } else { "unreduced" }
+        ),
+    };
+    row(&mut out, "kind", &escape(&kind));
+    row(
+        &mut out,
+        "degrees of freedom",
+        &escape(&if model.modal {
+            format!(
+                "{} (of the structure, before reduction); {} modal coordinates kept",
+                s.dofs,
+                model.coordinates()
+            )
+        } else {
+            s.dofs.to_string()
+        }),
+    );
+    row(
+        &mut out,
+        "states",
+        &escape(&format!(
+            "{} ({})",
+            s.states,
+            if model.modal {
+                "η and η̇"
+            } else {
+                "q and q̇"
+            }
+        )),
+    );
+    let f: Vec<String> = s
+        .natural_frequencies_hz
+        .iter()
+        .enumerate()
+        .map(|(i, f)| format!("{}: {}", i + 1, sig3(*f)))
+        .collect();
+    row(
+        &mut out,
+        if model.modal {
+            "natural frequencies of the kept modes (Hz)"
+        } else {
+            "natural frequencies (Hz)"
+        },
+        &escape(&f.join(", ")),
+    );
+    let warnings = if s.warnings.is_empty() {
+        "none".to_string()
+    } else {
+        s.warnings
+            .iter()
+            .map(|w| escape(w))
+            .collect::<Vec<_>>()
+            .join("<br>")
+    };
+    row(&mut out, "warnings of the reduction", &warnings);
     out.push_str("</table>\n");
     out
 }
@@ -316,13 +425,19 @@ pub fn report(
     out.push_str(&outcome_summary(results));
     out.push_str("<h2>Configuration</h2>\n");
     out.push_str(&config_summary(study));
+    let by_file = |file: &str| figures.iter().find(|f| f.file == file);
+    out.push_str("<h2>Structure</h2>\n");
+    out.push_str(&structure_summary(study));
+    for file in structure::FILES {
+        if let Some(f) = by_file(file) {
+            figure(&mut out, f);
+        }
+    }
     out.push_str("<h2>Placements</h2>\n");
     out.push_str(&table(results));
-    let by_file = |file: &str| figures.iter().find(|f| f.file == file);
-    for f in figures
-        .iter()
-        .filter(|f| !f.file.starts_with("figures/response-"))
-    {
+    for f in figures.iter().filter(|f| {
+        !f.file.starts_with("figures/response-") && !structure::FILES.contains(&f.file.as_str())
+    }) {
         figure(&mut out, f);
     }
     if !sim.responses.is_empty() {

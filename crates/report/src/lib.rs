@@ -6,6 +6,9 @@
 //! * [`csv`] writes `trajectories/<placement>.csv`.
 //! * [`figures`] draws `figures/*.svg`: responses (the paper's Figs 8–13),
 //!   J per placement, GA convergence.
+//! * [`structure`] draws the structure: `figures/modes.svg` (mode shapes),
+//!   `figures/structure.svg` (a beam, its supports and J per patch site) and
+//!   `figures/modal-input.svg` (|φᵢᵀ f| of modal models).
 //! * [`html`] builds `report.html`, with the config, the table and every figure inline.
 //!
 //! Every writer takes the [`Study`](quell_study::Study) and its
@@ -18,6 +21,7 @@ pub mod csv;
 pub mod figures;
 pub mod html;
 mod simulate;
+pub mod structure;
 
 pub use simulate::{output_at, shown_placements, simulate, Response, Simulation, SHOWN_OUTPUTS};
 

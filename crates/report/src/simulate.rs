@@ -49,6 +49,8 @@ pub struct Simulation {
     pub samples: usize,
     /// One per placement shown, best (least J) first.
     pub responses: Vec<Response>,
+    /// What the structure figures show of the model (modes, beam layout, modal input).
+    pub structure: crate::structure::Structure,
 }
 
 /// The feasible placements to show, best (least J) first: all of them when
@@ -128,6 +130,7 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
         shown_outputs,
         samples,
         responses,
+        structure: crate::structure::Structure::of(model),
     })
 }
 

@@ -60,7 +60,8 @@ fn figures_are_decimated_labelled_svg() {
     assert_eq!(files[0], "figures/cost.svg");
     assert!(files.contains(&"figures/response-3-m1.svg"));
     assert!(files.contains(&"figures/response-2-m2.svg"));
-    assert_eq!(figs.len(), 1 + 3 * 2);
+    assert!(files.contains(&"figures/modes.svg"));
+    assert_eq!(figs.len(), 2 + 3 * 2);
     for f in &figs {
         assert!(
             f.svg.starts_with("<svg") && f.svg.trim_end().ends_with("</svg>"),
@@ -112,7 +113,8 @@ fn two_actuators_with_ga_write_everything() {
     assert_eq!(sim.responses[0].controlled.forces.ncols(), 2);
     let figs = figures::all(&sim, &results).unwrap();
     assert!(figs.iter().any(|f| f.file == "figures/convergence.svg"));
-    assert_eq!(figs.len(), 2 + 3 * 4);
+    assert!(figs.iter().any(|f| f.file == "figures/modes.svg"));
+    assert_eq!(figs.len(), 3 + 3 * 4);
     let label = &sim.responses[0].label;
     assert!(label.contains('+'));
 
@@ -134,4 +136,271 @@ fn two_actuators_with_ga_write_everything() {
         .is_file());
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(page.contains("GA convergence") && page.contains("seed"));
+}
+
+/// A polyline of a plotters SVG: stroke width, opacity, points in px.
+type Polyline = (String, String, Vec<(f64, f64)>);
+
+fn polylines(svg: &str) -> Vec<Polyline> {
+    svg.lines()
+        .filter(|l| l.starts_with("<polyline"))
+        .map(|l| {
+            let attr = |name: &str| {
+                l.split(&format!(" {name}=\""))
+                    .nth(1)
+                    .unwrap()
+                    .split('"')
+                    .next()
+                    .unwrap()
+                    .to_string()
+            };
+            let points = attr("points")
+                .split_whitespace()
+                .map(|p| {
+                    let (x, y) = p.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect();
+            (attr("stroke-width"), attr("opacity"), points)
+        })
+        .collect()
+}
+
+/// The mode lines of modes.svg (stroke width 2; axes are 1) and the y (px)
+/// of the zero line (the one drawn at half opacity).
+fn mode_lines(svg: &str) -> (Vec<Vec<(f64, f64)>>, f64) {
+    let all = polylines(svg);
+    let zero = all.iter().find(|(_, o, _)| o == "0.5").unwrap();
+    assert_eq!(zero.2[0].1, zero.2[1].1, "the zero line is level");
+    let y = zero.2[0].1;
+    let lines = all
+        .into_iter()
+        .filter(|(w, _, _)| w == "2")
+        .map(|(_, _, p)| p)
+        .collect();
+    (lines, y)
+}
+
+fn figure<'a>(figs: &'a [figures::Figure], file: &str) -> &'a figures::Figure {
+    figs.iter()
+        .find(|f| f.file == file)
+        .unwrap_or_else(|| panic!("{file} missing"))
+}
+
+#[test]
+fn the_chain_report_shows_its_modes() {
+    let study = paper();
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
+    let figs = figures::all(&sim, &results).unwrap();
+    // No beam drawing and no modal input for a chain (physical coordinates).
+    assert!(!figs
+        .iter()
+        .any(|f| f.file == "figures/structure.svg" || f.file == "figures/modal-input.svg"));
+    let modes = figure(&figs, "figures/modes.svg");
+    // M = diag(10, 5), K = [[1500, −500], [−500, 833⅓]]: det(K − λM) = 0 is
+    // 50λ² − 15833⅓λ + 10⁶ = 0.
+    let (a, b, c): (f64, f64, f64) = (
+        50.0,
+        -(1500.0 * 5.0 + 2500.0 / 3.0 * 10.0),
+        1500.0 * 2500.0 / 3.0 - 250_000.0,
+    );
+    let root: f64 = (b * b - 4.0 * a * c).sqrt();
+    let lambda = [(-b - root) / (2.0 * a), (-b + root) / (2.0 * a)];
+    for (i, l) in lambda.iter().enumerate() {
+        let hz = l.sqrt() / (2.0 * std::f64::consts::PI);
+        let label = format!("mode {}: {} Hz", i + 1, quell_study::results::sig3(hz));
+        assert!(modes.svg.contains(&label), "{label}");
+    }
+    let (lines, zero) = mode_lines(&modes.svg);
+    assert_eq!(lines.len(), 2);
+    for (i, line) in lines.iter().enumerate() {
+        assert_eq!(line.len(), 2, "one point per mass");
+        // Mode i: x₁/x₂ = 500 / (1500 − 10λᵢ); the peak (+1) is mass 2 for both.
+        let ratio = 500.0 / (1500.0 - 10.0 * lambda[i]);
+        let peak = line[1].1;
+        let drawn = (line[0].1 - zero) / (peak - zero);
+        // Pixels are whole: about 1/170 of the unit.
+        assert!(
+            (drawn - ratio).abs() < 0.015,
+            "mode {}: {drawn} vs {ratio}",
+            i + 1
+        );
+    }
+    let page = html::report(&study, &results, &sim, &figs);
+    assert!(page.contains("<h2>Structure</h2>") && page.contains("id=\"figures/modes.svg\""));
+    assert!(page.contains("as given: q(0) = [0.001, 0] m, q̇(0) = [0, 0] m/s"));
+    // Everything it had: the table, the bar chart, every response figure.
+    assert!(page.contains("id=\"figures/cost.svg\""));
+    for f in figs
+        .iter()
+        .filter(|f| f.file.starts_with("figures/response-"))
+    {
+        assert!(page.contains(&format!("id=\"{}\"", f.file)), "{}", f.file);
+    }
+    assert_eq!(page.matches("<figure").count(), figs.len());
+}
+
+/// The cantilever example with a 0.2 s horizon (the figures do not depend on it).
+fn cantilever(file: &str, search: Option<serde_json::Value>) -> Study {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../docs/examples")
+            .join(file),
+    )
+    .unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["simulation"]["horizon"] = serde_json::json!(0.2);
+    if let Some(s) = search {
+        v["search"] = s;
+    }
+    Study::from_json(&v.to_string()).unwrap()
+}
+
+#[test]
+fn a_beam_report_draws_the_structure() {
+    let study = cantilever("cantilever-one-patch.json", None);
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
+    let figs = figures::all(&sim, &results).unwrap();
+
+    // The beam: one patch per candidate site (elements 1 … 20), coloured by
+    // J from yellow (least) to dark purple (largest), the best labelled.
+    let drawing = &figure(&figs, "figures/structure.svg").svg;
+    assert_eq!(drawing.matches("class=\"site\"").count(), 20);
+    assert_eq!(drawing.matches("class=\"bar\"").count(), 20);
+    assert!(drawing.contains("class=\"support\""), "the clamped wall");
+    let best = results.best.as_ref().unwrap();
+    assert_eq!(best.locations.len(), 1);
+    assert!(drawing.contains(&format!("best: element {}", best.locations[0])));
+    let costs: Vec<f64> = (1..=20)
+        .map(|e| {
+            results
+                .evaluated
+                .iter()
+                .find(|p| p.locations == [e])
+                .unwrap()
+                .cost
+                .unwrap()
+        })
+        .collect();
+    let sites = quell_report::structure::site_costs(&results);
+    assert_eq!(sites.len(), 20);
+    let (lo, hi) = costs.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &j| {
+        (lo.min(j), hi.max(j))
+    });
+    for (e, j) in sites {
+        assert_eq!(j, Some(costs[e - 1]), "one actuator: the placement's J");
+        let c = quell_report::structure::viridis(1.0 - (costs[e - 1] - lo) / (hi - lo));
+        let fill = format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2);
+        let rect = drawing
+            .lines()
+            .find(|l| l.contains(&format!("class=\"site\" data-element=\"{e}\"")))
+            .unwrap();
+        assert!(
+            rect.contains(&format!("fill=\"{fill}\"")),
+            "element {e}: {rect}"
+        );
+    }
+    assert_eq!(best.cost, lo);
+
+    // Four mode shapes of a cantilever: w = 0 at the clamped node, the
+    // first one's shape is the analytical φ₁ (βL = 1.8751…), peak at the tip.
+    let modes = &figure(&figs, "figures/modes.svg").svg;
+    let (lines, zero) = mode_lines(modes);
+    assert_eq!(lines.len(), 4);
+    assert!(lines.iter().all(|l| l.len() == 21 && l[0].1 == zero));
+    let bl: f64 = 1.875_104_068_711_961;
+    let sigma = (bl.cosh() + bl.cos()) / (bl.sinh() + bl.sin());
+    let phi = |s: f64| {
+        let b = bl * s;
+        b.cosh() - b.cos() - sigma * (b.sinh() - b.sin())
+    };
+    let first = &lines[0];
+    let unit = first[20].1 - zero;
+    for node in [5, 10, 15] {
+        let drawn = (first[node].1 - zero) / unit;
+        let exact = phi(node as f64 / 20.0) / phi(1.0);
+        assert!(
+            (drawn - exact).abs() < 0.015,
+            "node {node}: {drawn} vs {exact}"
+        );
+    }
+    // f₁ = (βL)² / (2π L²) √(EI / ρA) with E = 70 GPa, b = 20 mm, t = 2 mm, ρ = 2700 kg/m³.
+    let (e, b, t, rho, l): (f64, f64, f64, f64, f64) = (70e9, 0.02, 0.002, 2700.0, 0.5);
+    let f1 = bl * bl / (2.0 * std::f64::consts::PI * l * l)
+        * (e * b * t * t * t / 12.0 / (rho * b * t)).sqrt();
+    assert!(modes.contains(&format!("mode 1: {} Hz", quell_study::results::sig3(f1))));
+
+    // The modal input: one cell per mode and location, rows named by frequency.
+    let input = &figure(&figs, "figures/modal-input.svg").svg;
+    let freqs = &study.model().natural_frequencies_hz;
+    assert_eq!(freqs.len(), 6);
+    for (i, f) in freqs.iter().enumerate() {
+        let label = format!("{} ({} Hz)", i + 1, quell_study::results::sig3(*f));
+        assert!(input.contains(&label), "{label}");
+    }
+    let strongest = viridis_hex(1.0);
+    assert!(input.contains(&format!("fill=\"{strongest}\"")));
+
+    // The page: a Structure section with the summary and the three figures,
+    // x(0) named as the static load and given as η(0).
+    let page = html::report(&study, &results, &sim, &figs);
+    let structure = page.split("<h2>Structure</h2>").nth(1).unwrap();
+    let structure = structure.split("<h2>").next().unwrap();
+    for file in quell_report::structure::FILES {
+        assert!(structure.contains(&format!("id=\"{file}\"")), "{file}");
+    }
+    assert!(structure.contains("40 (of the structure, before reduction); 6 modal coordinates kept"));
+    assert!(structure.contains(&format!("1: {}", quell_study::results::sig3(freqs[0]))));
+    assert!(page.contains("the static deflection under F = 0.05 N at node 20, at rest: η(0) = ["));
+    assert_eq!(page.matches("<figure").count(), figs.len());
+}
+
+/// Viridis at t as the plotters SVG writes colours (upper-case hex).
+fn viridis_hex(t: f64) -> String {
+    let c = quell_report::structure::viridis(t);
+    format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
+}
+
+#[test]
+fn two_patches_colour_each_site_by_its_best_placement() {
+    let study = cantilever(
+        "cantilever-two-patches-ga.json",
+        Some(serde_json::json!({"strategy": "ga", "seed": 3, "population": 12, "generations": 4})),
+    );
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, 2).unwrap();
+    let figs = figures::all(&sim, &results).unwrap();
+    let drawing = &figure(&figs, "figures/structure.svg");
+    assert_eq!(drawing.svg.matches("class=\"site\"").count(), 40);
+    assert!(drawing
+        .caption
+        .contains("the best J among the evaluated placements of 2 patches"));
+    let best = results.best.as_ref().unwrap();
+    assert_eq!(drawing.svg.matches("class=\"best\"").count(), 2);
+    let sites = quell_report::structure::site_costs(&results);
+    for &e in &best.locations {
+        assert!(drawing.svg.contains(&format!("best: element {e}")));
+        // No placement beats the best, so a site of the best has the best's J.
+        assert_eq!(sites[e - 1], (e, Some(best.cost)));
+    }
+    // Sites in no feasible evaluated placement are grey, the others not.
+    for (e, j) in sites {
+        let rect = drawing
+            .svg
+            .lines()
+            .find(|l| l.contains(&format!("class=\"site\" data-element=\"{e}\"")))
+            .unwrap();
+        assert_eq!(rect.contains("fill=\"#bdbdbd\""), j.is_none(), "{rect}");
+        let in_feasible = results
+            .evaluated
+            .iter()
+            .any(|p| p.cost.is_some() && p.locations.contains(&e));
+        assert_eq!(j.is_some(), in_feasible, "element {e}");
+    }
+    let page = html::report(&study, &results, &sim, &figs);
+    assert!(page.contains(
+        "mode 1 (6.58 Hz) alone, scaled to a peak displacement of 0.002 m, at rest: η(0) = ["
+    ));
 }
