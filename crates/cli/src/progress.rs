@@ -41,6 +41,8 @@ impl<'a> SearchProgress<'a> {
             .and_then(|s| u64::try_from(s).ok());
         let (len, count_asked, unit) = match &study.config().search.strategy {
             SearchConfig::Exhaustive(_) => (space, false, "placements"),
+            // Greedy's length is not known in advance: a spinner-like count.
+            SearchConfig::Greedy(_) => (None, false, "placements"),
             SearchConfig::Random(p) => (
                 Some(space.map_or(p.samples as u64, |s| s.min(p.samples as u64))),
                 false,
@@ -57,6 +59,9 @@ impl<'a> SearchProgress<'a> {
                 true,
                 "evaluations",
             ),
+            // Other strategies (greedy): no known length, count evaluations asked.
+            #[allow(unreachable_patterns)]
+            _ => (None, true, "evaluations"),
         };
         let bar = ProgressBar::with_draw_target(len, ProgressDrawTarget::hidden());
         let template =

@@ -36,6 +36,10 @@ pub struct Args {
     /// Print only errors (no table, no progress bar).
     #[arg(long)]
     pub quiet: bool,
+    /// Run only shard I of N (`I/N`, 0 ≤ I < N) or `auto` (Slurm array / Kubernetes
+    /// Indexed Job environment); --out then gets a part (results.json only) for `quell merge`.
+    #[arg(long, value_name = "I/N|auto")]
+    pub shard: Option<String>,
 }
 
 /// Runs the study into `args.out` (or `default_out`) and maps failures to
@@ -49,10 +53,25 @@ pub fn run(args: &Args, default_out: &Path) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let shard = match args
+        .shard
+        .as_deref()
+        .map(|s| crate::shard::parse(s, |k| std::env::var(k).ok()))
+    {
+        None => None,
+        Some(Ok(s)) => Some(s),
+        Some(Err(e)) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| default_out.to_path_buf());
+    if let Some(shard) = shard {
+        return run_part(&study, shard, &out, args.quiet);
+    }
     let outcome = (|| -> Result<StudyResults, Box<dyn std::error::Error>> {
         let mut progress = SearchProgress::new(&study, !args.quiet);
         let results = study.run(Some(&mut progress));
@@ -62,6 +81,38 @@ pub fn run(args: &Args, default_out: &Path) -> ExitCode {
         Ok(results)
     })();
     finish(outcome)
+}
+
+/// One shard: its part folder holds results.json (with `shard`) and no report.
+/// Exit status 0 even when none of the shard's placements is feasible: only
+/// the merge can tell whether the study has a feasible placement.
+fn run_part(study: &Study, shard: quell_search::Shard, out: &Path, quiet: bool) -> ExitCode {
+    let outcome = (|| -> Result<PathBuf, Box<dyn std::error::Error>> {
+        let mut progress = SearchProgress::new(study, !quiet);
+        let results = study.run_shard(shard, Some(&mut progress));
+        progress.finish();
+        let results = results?;
+        let staging = Staging::replacing(out, &["results.json"], "a previous shard part")?;
+        staging.write("results.json", serde_json::to_string_pretty(&results)?)?;
+        Ok(staging.commit()?)
+    })();
+    match outcome {
+        Ok(dir) => {
+            if !quiet {
+                println!(
+                    "wrote shard {} of {} to {}",
+                    shard.index(),
+                    shard.count(),
+                    dir.display()
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
 }
 
 /// The study of `--config` (the paper's when `None`), or the message of an

@@ -5,7 +5,7 @@
 //! so the N parts hold exactly the placements of one run, in its order; the
 //! GA runs one island per shard, seeded `seed + I` (wrapping).
 
-use quell_search::{shard, Ga, SearchSpace, Shard};
+use quell_search::{shard, Ga, SearchError, SearchSpace, Shard};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Config, SearchConfig};
@@ -61,6 +61,12 @@ impl Study {
                 self.run_with(&mut shard::random(&space, *p, shard)?, observer)?,
                 Some(p.seed),
             ),
+            // Greedy is deterministic and cheap: every shard runs it whole,
+            // and the merge keeps one copy of its placements.
+            SearchConfig::Greedy(_) => (
+                self.run_with(&mut quell_search::Greedy::new(), observer)?,
+                None,
+            ),
             SearchConfig::Ga(p) => {
                 let mut island = *p;
                 island.seed = p.seed.wrapping_add(shard.index() as u64);
@@ -68,6 +74,21 @@ impl Study {
                     self.run_with(&mut Ga::new(island)?, observer)?,
                     Some(island.seed),
                 )
+            }
+            // Adaptive strategies (greedy) cannot be split: their next ask depends on every cost.
+            #[allow(unreachable_patterns)]
+            other => {
+                let name = serde_json::to_value(other)?
+                    .get("strategy")
+                    .and_then(|v| v.as_str())
+                    .unwrap_or("this")
+                    .to_string();
+                return Err(SearchError::Parameter {
+                    field: "shard",
+                    rule: "only exhaustive, random and ga searches split into shards",
+                    value: name,
+                }
+                .into());
             }
         };
         results.search.seed = seed;

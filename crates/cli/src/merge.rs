@@ -1,0 +1,205 @@
+//! `quell merge --out DIR PART...`: the full outputs of a sharded study.
+//!
+//! Every part is read and checked before anything is written: each must be a
+//! shard part (results.json with `shard`) whose digest is its own config's
+//! (a part edited or truncated by hand is damaged), all of one config, and
+//! together exactly shards 0 … N−1 once each. Any refusal is exit status 2,
+//! naming the part.
+//!
+//! Exhaustive and random: the parts' evaluations concatenated in shard order
+//! are one run's (same order, same best — the first of least cost — same
+//! counts). GA: every island's distinct placements (first island first), the
+//! best over all islands, the evaluations summed, and per generation the best
+//! over the islands so far, the mean of their means and the infeasible summed.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use quell_study::config::SearchConfig;
+use quell_study::results::{GenerationSummary, StudyResults};
+use quell_study::shard::config_digest;
+use quell_study::Study;
+
+/// Arguments of `quell merge`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Output folder for the merged study (results.json, table.md, figures, report.html).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print only errors.
+    #[arg(long)]
+    pub quiet: bool,
+    /// The part folders written by `quell study --shard I/N --out PART`, any order.
+    #[arg(required = true, value_name = "PART")]
+    pub parts: Vec<PathBuf>,
+}
+
+/// Merges and maps failures to exit statuses (2: the parts; 1: no feasible
+/// placement or the outputs cannot be written).
+pub fn run(args: &Args) -> ExitCode {
+    let (study, merged) = match load(&args.parts) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let outcome =
+        crate::study::write_outputs(&study, &merged, &args.out, args.quiet).map(|_| merged);
+    crate::study::finish(outcome)
+}
+
+/// Reads and checks the parts; the study (file names in its config relative
+/// to the current folder) and the merged results.
+pub fn load(parts: &[PathBuf]) -> Result<(Study, StudyResults), String> {
+    let mut read: Vec<(usize, &Path, StudyResults)> = Vec::with_capacity(parts.len());
+    for part in parts {
+        let file = part.join("results.json");
+        let damaged = |why: String| format!("part {}: damaged: {why}", part.display());
+        let text = std::fs::read_to_string(&file)
+            .map_err(|e| damaged(format!("cannot read {}: {e}", file.display())))?;
+        let results: StudyResults = serde_json::from_str(&text).map_err(|e| {
+            damaged(format!(
+                "{} is not a study's results.json: {e}",
+                file.display()
+            ))
+        })?;
+        let Some(info) = results.shard.clone() else {
+            return Err(format!(
+                "part {}: not a shard part (results.json has no `shard`; write it with `quell study --shard I/N`)",
+                part.display()
+            ));
+        };
+        let own = config_digest(&results.config).map_err(|e| damaged(e.to_string()))?;
+        if own != info.config_digest {
+            return Err(damaged(format!(
+                "its config's digest is {own}, its shard.config_digest {}",
+                info.config_digest
+            )));
+        }
+        if let Some((_, first_part, first)) = read.first() {
+            let expected = first
+                .shard
+                .as_ref()
+                .map(|s| (s.config_digest.clone(), s.count));
+            if expected.as_ref().map(|e| &e.0) != Some(&info.config_digest) {
+                return Err(format!(
+                    "part {}: a different config from part {} (digest {} vs {})",
+                    part.display(),
+                    first_part.display(),
+                    info.config_digest,
+                    expected.map(|e| e.0).unwrap_or_default()
+                ));
+            }
+            if expected.map(|e| e.1) != Some(info.count) {
+                return Err(format!(
+                    "part {}: shard {}/{}, but part {} is of {} shards",
+                    part.display(),
+                    info.index,
+                    info.count,
+                    first_part.display(),
+                    first.shard.as_ref().map_or(0, |s| s.count)
+                ));
+            }
+        }
+        if let Some((_, other, _)) = read.iter().find(|(i, _, _)| *i == info.index) {
+            return Err(format!(
+                "part {}: shard {} of {} repeated (also part {})",
+                part.display(),
+                info.index,
+                info.count,
+                other.display()
+            ));
+        }
+        read.push((info.index, part.as_path(), results));
+    }
+    let count = read
+        .first()
+        .and_then(|r| r.2.shard.as_ref())
+        .map_or(0, |s| s.count);
+    let missing: Vec<String> = (0..count)
+        .filter(|i| !read.iter().any(|r| r.0 == *i))
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!("missing shard part(s) {}", missing.join(", ")));
+    }
+    read.sort_by_key(|r| r.0);
+    let mut parts = read.into_iter().map(|r| r.2);
+    let first = parts
+        .next()
+        .ok_or_else(|| "no parts to merge".to_string())?;
+    let study = Study::new(first.config.clone())
+        .map_err(|e| format!("the parts' config is invalid here: {e}"))?;
+    Ok((study, merge(first, parts.collect())))
+}
+
+/// The merged results of parts in shard order (checked by [`load`]).
+fn merge(mut merged: StudyResults, rest: Vec<StudyResults>) -> StudyResults {
+    let ga = matches!(merged.config.search.strategy, SearchConfig::Ga(_));
+    let seed = match &merged.config.search.strategy {
+        SearchConfig::Exhaustive(_) | SearchConfig::Greedy(_) => None,
+        SearchConfig::Random(p) => Some(p.seed),
+        SearchConfig::Ga(p) => Some(p.seed),
+        // Strategies that do not shard (greedy) never reach a part.
+        #[allow(unreachable_patterns)]
+        _ => merged.search.seed,
+    };
+    let mut histories = vec![std::mem::take(&mut merged.search.history)];
+    let mut terminations = vec![merged.search.termination.clone()];
+    let mut evaluations = merged.search.evaluations;
+    for mut p in rest {
+        histories.push(std::mem::take(&mut p.search.history));
+        if !terminations.contains(&p.search.termination) {
+            terminations.push(p.search.termination.clone());
+        }
+        evaluations += p.search.evaluations;
+        for e in p.evaluated {
+            // Islands may meet the same placement; one run's memo keeps the first.
+            if !ga || !merged.evaluated.iter().any(|m| m.locations == e.locations) {
+                merged.evaluated.push(e);
+            }
+        }
+        if let Some(b) = p.best {
+            // Strictly less: ties go to the first evaluated, as in one run.
+            if merged.best.as_ref().is_none_or(|m| b.cost < m.cost) {
+                merged.best = Some(b);
+            }
+        }
+    }
+    merged.search.seed = seed;
+    merged.search.evaluations = evaluations;
+    merged.search.unique_evaluations = merged.evaluated.len();
+    merged.search.termination = terminations.join(",");
+    merged.search.history = merge_histories(&histories);
+    merged.shard = None;
+    merged
+}
+
+/// Per generation: best so far over every island (an island that stopped
+/// keeps its last best), the mean of the islands' means, infeasible summed.
+fn merge_histories(histories: &[Vec<GenerationSummary>]) -> Vec<GenerationSummary> {
+    let len = histories.iter().map(Vec::len).max().unwrap_or(0);
+    (0..len)
+        .map(|g| {
+            let best = histories
+                .iter()
+                .filter_map(|h| h.get(g).or(h.last()).and_then(|s| s.best))
+                .reduce(f64::min);
+            let means: Vec<f64> = histories
+                .iter()
+                .filter_map(|h| h.get(g).and_then(|s| s.mean))
+                .collect();
+            GenerationSummary {
+                generation: g,
+                best,
+                mean: (!means.is_empty()).then(|| means.iter().sum::<f64>() / means.len() as f64),
+                infeasible: histories
+                    .iter()
+                    .filter_map(|h| h.get(g))
+                    .map(|s| s.infeasible)
+                    .sum(),
+            }
+        })
+        .collect()
+}

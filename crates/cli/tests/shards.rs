@@ -1,0 +1,207 @@
+//! `quell study --shard I/N` then `quell merge`: for exhaustive and random
+//! search the merged results.json is the one-process run's; the GA keeps
+//! every island; bad sets of parts are refused with exit 2 and nothing written.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{chain_2_of_8, ok, quell_in, read_json};
+use serde_json::{json, Value};
+
+/// Writes the config, runs `shards` parts and the one-process study; returns (parts, one run).
+fn parts(root: &Path, search: Value, shards: usize) -> (Vec<PathBuf>, Value) {
+    let config = root.join("chain.json");
+    std::fs::write(&config, chain_2_of_8(search)).unwrap();
+    let c = config.to_str().unwrap();
+    let mut out = Vec::new();
+    for i in 0..shards {
+        let part = root.join(format!("part{i}"));
+        let shard = format!("{i}/{shards}");
+        ok(
+            root,
+            &[
+                "study",
+                "--quiet",
+                "--config",
+                c,
+                "--out",
+                part.to_str().unwrap(),
+                "--shard",
+                &shard,
+            ],
+        );
+        assert!(part.join("results.json").is_file());
+        assert!(!part.join("report.html").exists(), "a part has no report");
+        out.push(part);
+    }
+    let one = root.join("one");
+    ok(
+        root,
+        &[
+            "study",
+            "--quiet",
+            "--config",
+            c,
+            "--out",
+            one.to_str().unwrap(),
+        ],
+    );
+    (out, read_json(&one.join("results.json")))
+}
+
+fn merge(root: &Path, out: &Path, parts: &[PathBuf]) -> std::process::Output {
+    let mut args = vec!["merge", "--quiet", "--out", out.to_str().unwrap()];
+    args.extend(parts.iter().map(|p| p.to_str().unwrap()));
+    quell_in(root, &args)
+}
+
+#[test]
+fn exhaustive_and_random_shards_merge_to_the_one_run() {
+    for search in [
+        json!({"strategy": "exhaustive"}),
+        json!({"strategy": "random", "seed": 3, "samples": 17}),
+    ] {
+        let root = tempfile::tempdir().unwrap();
+        let (parts, one) = parts(root.path(), search.clone(), 3);
+        let sizes: Vec<usize> = parts
+            .iter()
+            .map(|p| {
+                read_json(&p.join("results.json"))["evaluated"]
+                    .as_array()
+                    .unwrap()
+                    .len()
+            })
+            .collect();
+        let total = one["evaluated"].as_array().unwrap().len();
+        assert_eq!(sizes.iter().sum::<usize>(), total, "{search}");
+        assert!(
+            sizes
+                .iter()
+                .all(|&s| s + 1 >= total / 3 && s <= total / 3 + 1),
+            "{sizes:?}"
+        );
+        let out = root.path().join("merged");
+        // Any order of parts on the command line.
+        let reversed: Vec<PathBuf> = parts.iter().rev().cloned().collect();
+        let output = merge(root.path(), &out, &reversed);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let merged = read_json(&out.join("results.json"));
+        assert_eq!(merged, one, "{search}: merged results.json = one run's");
+        assert!(out.join("report.html").is_file() && out.join("table.md").is_file());
+    }
+}
+
+#[test]
+fn ga_islands_merge_keeping_every_evaluation_and_the_best() {
+    let root = tempfile::tempdir().unwrap();
+    let search = json!({"strategy": "ga", "seed": 5, "population": 6, "generations": 4});
+    let (parts, _) = parts(root.path(), search, 2);
+    let islands: Vec<Value> = parts
+        .iter()
+        .map(|p| read_json(&p.join("results.json")))
+        .collect();
+    assert_eq!(islands[0]["search"]["seed"], json!(5));
+    assert_eq!(islands[1]["search"]["seed"], json!(6));
+    let out = root.path().join("merged");
+    let output = merge(root.path(), &out, &parts);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let merged = read_json(&out.join("results.json"));
+    let locs = |v: &Value| -> Vec<Value> {
+        v["evaluated"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["locations"].clone())
+            .collect()
+    };
+    let all = locs(&merged);
+    for island in &islands {
+        for l in locs(island) {
+            assert!(all.contains(&l), "{l} kept");
+        }
+    }
+    let best = islands
+        .iter()
+        .map(|i| i["best"]["cost"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(merged["best"]["cost"].as_f64().unwrap(), best);
+    let evals: u64 = islands
+        .iter()
+        .map(|i| i["search"]["evaluations"].as_u64().unwrap())
+        .sum();
+    assert_eq!(merged["search"]["evaluations"].as_u64().unwrap(), evals);
+    assert!(merged.get("shard").is_none());
+}
+
+#[test]
+fn bad_sets_of_parts_are_refused_and_nothing_is_written() {
+    let root = tempfile::tempdir().unwrap();
+    let (parts, _) = parts(root.path(), json!({"strategy": "exhaustive"}), 3);
+    // A part of another config: the same chain, random search.
+    let other_root = root.path().join("other");
+    std::fs::create_dir(&other_root).unwrap();
+    let (other, _) = parts_of_other(&other_root);
+    let damaged = root.path().join("damaged");
+    std::fs::create_dir(&damaged).unwrap();
+    let text = std::fs::read_to_string(parts[2].join("results.json")).unwrap();
+    std::fs::write(damaged.join("results.json"), &text[..text.len() / 2]).unwrap();
+    let cases: Vec<(&str, Vec<PathBuf>, String)> = vec![
+        ("missing", parts[..2].to_vec(), "2/3".to_string()),
+        (
+            "repeated",
+            vec![parts[0].clone(), parts[1].clone(), parts[1].clone()],
+            parts[1].display().to_string(),
+        ),
+        (
+            "other config",
+            vec![parts[0].clone(), parts[1].clone(), other[2].clone()],
+            other[2].display().to_string(),
+        ),
+        (
+            "damaged",
+            vec![parts[0].clone(), parts[1].clone(), damaged.clone()],
+            damaged.display().to_string(),
+        ),
+    ];
+    for (case, set, named) in cases {
+        let out = root.path().join("merged");
+        let output = merge(root.path(), &out, &set);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{case}: {stderr}");
+        assert!(stderr.contains(&named), "{case}: names {named}: {stderr}");
+        assert!(!out.exists(), "{case}: nothing written");
+    }
+}
+
+fn parts_of_other(root: &Path) -> (Vec<PathBuf>, Value) {
+    parts(
+        root,
+        json!({"strategy": "random", "seed": 1, "samples": 9}),
+        3,
+    )
+}
+
+#[test]
+fn shard_auto_needs_the_environment() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("part");
+    let output = quell_in(
+        root.path(),
+        &["study", "--shard", "auto", "--out", out.to_str().unwrap()],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("SLURM_ARRAY_TASK_ID"), "{stderr}");
+    assert!(!out.exists());
+}
