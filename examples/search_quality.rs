@@ -5,7 +5,7 @@
 #[path = "../tests/common/quality.rs"]
 mod quality;
 
-use quell::search::{Executor, Ga, GaParams, Placement, RandomParams, RandomSearch};
+use quell::search::{Executor, Ga, GaParams, Greedy, Placement, RandomParams, RandomSearch};
 
 fn main() {
     let (space, table) = quality::cost_table();
@@ -18,7 +18,14 @@ fn main() {
         eprintln!("no feasible placement");
         return;
     };
-    let lookup = |p: &Placement| table[p].clone();
+    let partial = quality::partial_table();
+    let lookup = |p: &Placement| {
+        table
+            .get(p)
+            .or_else(|| partial.get(p))
+            .cloned()
+            .unwrap_or_else(|| Err(quell::search::Infeasible("not in the table".into())))
+    };
     let seeds = 0..100u64;
     println!(
         "optimum (0-based element indices): {:?}\n",
@@ -59,6 +66,16 @@ fn main() {
         println!(
             "| GA | population {pop}, {gens} generations, duplicate_retries {retries} | {hits} % | {:.1} | {max} |",
             total as f64 / 100.0
+        );
+    }
+    if let Ok(r) = Executor::new(&space, &lookup).run(Greedy::new()) {
+        let hit = r.best.is_some_and(|b| b.placement == optimum);
+        println!(
+            "| greedy | deterministic (forward, then 1-swap to a local optimum) | {} % | {} (+ {} partial) | {} |",
+            if hit { 100 } else { 0 },
+            r.unique_evaluations,
+            r.partial_evaluations,
+            r.unique_evaluations + r.partial_evaluations
         );
     }
     for samples in [28, 56, 112, 168, 224, 280] {

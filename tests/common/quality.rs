@@ -34,9 +34,28 @@ pub fn config() -> String {
 
 /// Every placement's cost, by exhaustive study, keyed by search placement.
 pub fn cost_table() -> (SearchSpace, HashMap<Placement, Cost>) {
-    let study = Study::from_json(&config()).expect("the quality config is valid");
+    (
+        SearchSpace::new(16, 3).expect("3 of 16"),
+        costs_of(&config()),
+    )
+}
+
+/// The costs of the partial placements of 1 and 2 actuators (greedy's
+/// forward steps), by exhaustive studies of the same chain with fewer
+/// actuators (R's leading block, as the study weights a partial placement).
+pub fn partial_table() -> HashMap<Placement, Cost> {
+    let mut table = HashMap::new();
+    for count in [1, 2] {
+        let mut v: serde_json::Value = serde_json::from_str(&config()).expect("JSON");
+        v["actuators"]["count"] = count.into();
+        table.extend(costs_of(&v.to_string()));
+    }
+    table
+}
+
+fn costs_of(config: &str) -> HashMap<Placement, Cost> {
+    let study = Study::from_json(config).expect("the quality config is valid");
     let results = study.run(None).expect("the exhaustive study runs");
-    let space = SearchSpace::new(16, 3).expect("3 of 16");
     let mut table = HashMap::new();
     for e in &results.evaluated {
         // Candidates are 1 … 16 in order, so index = location − 1.
@@ -46,5 +65,5 @@ pub fn cost_table() -> (SearchSpace, HashMap<Placement, Cost>) {
             .ok_or_else(|| quell::search::Infeasible(e.error.clone().unwrap_or_default()));
         table.insert(Placement::new(idx).expect("distinct"), cost);
     }
-    (space, table)
+    table
 }

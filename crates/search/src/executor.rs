@@ -35,6 +35,10 @@ pub struct SearchReport {
     pub evaluations: usize,
     /// Distinct placements evaluated (= `evaluated.len()`).
     pub unique_evaluations: usize,
+    /// Distinct partial placements (fewer than k locations, e.g. greedy's
+    /// forward steps) evaluated; they are not placements of the space, so
+    /// they are neither in `evaluated` nor candidates for `best`.
+    pub partial_evaluations: usize,
     /// Why the search stopped.
     pub termination: Termination,
     /// What the strategy reported after each batch (a GA's generations);
@@ -152,24 +156,30 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
     /// Fails only if the strategy asks for a placement outside the space.
     pub fn run<S: Strategy>(mut self, mut strategy: S) -> Result<SearchReport> {
         let started = Instant::now();
-        let mut index: HashMap<Placement, usize> = HashMap::new();
+        // Where each placement asked for is: `evaluated` (full) or `partial`.
+        let mut index: HashMap<Placement, (bool, usize)> = HashMap::new();
         let mut evaluated: Vec<Evaluated> = Vec::new();
+        let mut partial: Vec<Evaluated> = Vec::new();
         let mut best: Option<Best> = None;
         let mut evaluations = 0usize;
         let mut history = Vec::new();
         let budget = self.budget;
+        let space = self.space;
+        // A strategy may also ask for partial placements: 1 … k−1 distinct candidates.
+        let admits = |p: &Placement| {
+            let i = p.indices();
+            !i.is_empty() && i.len() <= space.count() && i.iter().all(|&c| c < space.candidates())
+        };
         let termination = loop {
-            if budget
-                .max_evaluations
-                .is_some_and(|max| evaluated.len() >= max)
-            {
+            let spent = evaluated.len() + partial.len();
+            if budget.max_evaluations.is_some_and(|max| spent >= max) {
                 break Termination::MaxEvaluations;
             }
             let batch = match strategy.ask(self.space) {
                 Ask::Stop(t) => break t,
                 Ask::Evaluate(batch) => batch,
             };
-            if let Some(bad) = batch.iter().find(|p| !self.space.contains(p)) {
+            if let Some(bad) = batch.iter().find(|p| !admits(p)) {
                 return Err(SearchError::StrategyBug {
                     strategy: strategy.name().to_string(),
                     placement: bad.indices().to_vec(),
@@ -179,19 +189,22 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
             let mut fresh: Vec<Placement> = Vec::new();
             for p in &batch {
                 if !index.contains_key(p) {
-                    index.insert(p.clone(), usize::MAX);
+                    index.insert(p.clone(), (false, usize::MAX));
                     fresh.push(p.clone());
                 }
             }
-            let left = budget
-                .max_evaluations
-                .map_or(usize::MAX, |max| max - evaluated.len());
+            let left = budget.max_evaluations.map_or(usize::MAX, |max| max - spent);
             let cut = fresh.len() > left;
             for p in fresh.drain(left.min(fresh.len())..) {
                 index.remove(&p);
             }
             let costs = self.evaluate(&fresh);
             for (placement, cost) in fresh.into_iter().zip(costs) {
+                if !space.contains(&placement) {
+                    index.insert(placement.clone(), (true, partial.len()));
+                    partial.push(Evaluated { placement, cost });
+                    continue;
+                }
                 if let Ok(c) = cost {
                     // Ties keep the earlier placement.
                     if best.as_ref().is_none_or(|b| c < b.cost) {
@@ -201,7 +214,7 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                         });
                     }
                 }
-                index.insert(placement.clone(), evaluated.len());
+                index.insert(placement.clone(), (false, evaluated.len()));
                 evaluated.push(Evaluated { placement, cost });
             }
             if cut {
@@ -213,9 +226,16 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
             evaluations += batch.len();
             let told: Vec<Told<'_>> = batch
                 .iter()
-                .map(|p| Told {
-                    placement: p,
-                    cost: &evaluated[index[p]].cost,
+                .map(|p| {
+                    let (is_partial, i) = index[p];
+                    Told {
+                        placement: p,
+                        cost: if is_partial {
+                            &partial[i].cost
+                        } else {
+                            &evaluated[i].cost
+                        },
+                    }
                 })
                 .collect();
             strategy.tell(&told);
@@ -244,6 +264,7 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
         Ok(SearchReport {
             strategy: strategy.name().to_string(),
             unique_evaluations: evaluated.len(),
+            partial_evaluations: partial.len(),
             evaluated,
             best,
             evaluations,

@@ -26,6 +26,8 @@ pub enum Termination {
     TimeLimit,
     /// The best cost reached the executor's `target_cost`.
     TargetCost,
+    /// No neighbour improves on the current placement (greedy's swap phase).
+    LocalOptimum,
     /// A strategy's own reason (snake_case by convention, e.g. `cooled`).
     Custom(String),
 }
@@ -41,6 +43,7 @@ impl Termination {
             Self::MaxEvaluations => "max_evaluations",
             Self::TimeLimit => "time_limit",
             Self::TargetCost => "target_cost",
+            Self::LocalOptimum => "local_optimum",
             Self::Custom(reason) => reason,
         }
     }

@@ -10,8 +10,8 @@ use quell_criterion::{evaluate_all, Criterion, Design, PeakInput, Sense};
 use quell_linalg::{zoh, Discretised};
 use quell_lqr::{dlqr_with, DareOptions, Dlqr, Weights};
 use quell_search::{
-    Budget, Executor, Exhaustive, Ga, Infeasible, Observer, Placement, RandomSearch, SearchReport,
-    SearchSpace, Strategy,
+    Budget, Executor, Exhaustive, Ga, Greedy, Infeasible, Observer, Placement, RandomSearch,
+    SearchReport, SearchSpace, Strategy,
 };
 
 use crate::config::{self, Config, SearchConfig, Validated};
@@ -136,10 +136,23 @@ impl Study {
                 all.b[(i, locations[j] - 1)]
             }),
         };
+        // A partial placement (fewer actuators than actuators.count, e.g.
+        // greedy's forward steps) is weighted by R's leading block.
+        let partial;
+        let weights = if locations.len() == self.config.actuators.count {
+            &self.weights
+        } else {
+            let m = locations.len();
+            partial = Weights::new(
+                self.valid.q.as_ref(),
+                self.valid.r.as_ref().submatrix(0, 0, m, m),
+            )?;
+            &partial
+        };
         let lqr = dlqr_with(
             discrete.a.as_ref(),
             discrete.b.as_ref(),
-            &self.weights,
+            weights,
             &self.options,
         )?;
         // G and the placement's columns of H, for the gramian criteria.
@@ -253,6 +266,7 @@ impl Study {
                 self.run_seeded(&mut RandomSearch::new(*p)?, Some(p.seed), observer)
             }
             SearchConfig::Ga(p) => self.run_seeded(&mut Ga::new(*p)?, Some(p.seed), observer),
+            SearchConfig::Greedy(_) => self.run_seeded(&mut Greedy::new(), None, observer),
         }
     }
 

@@ -69,6 +69,10 @@ pub struct EvaluatedPlacement {
     pub pareto: bool,
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
 fn minimise() -> String {
     "minimise".to_string()
 }
@@ -93,6 +97,10 @@ pub struct SearchSummary {
     pub evaluations: usize,
     /// Distinct placements evaluated.
     pub unique_evaluations: usize,
+    /// Distinct partial placements (fewer actuators; greedy's forward steps)
+    /// evaluated; not listed in `evaluated`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub partial_evaluations: usize,
     /// C(n, k), the size of the search space (`null` beyond 2⁶⁴).
     pub space_size: Option<u64>,
     /// Why the search stopped.
@@ -188,6 +196,7 @@ impl StudyResults {
                 seed,
                 evaluations: report.evaluations,
                 unique_evaluations: report.unique_evaluations,
+                partial_evaluations: report.partial_evaluations,
                 space_size: space.0,
                 termination: report.termination.as_str().to_string(),
                 history: report

@@ -436,7 +436,7 @@ fn check_valid(study: &Study, text: &str) {
         "{text}"
     );
     match &cfg.search.strategy {
-        SearchConfig::Exhaustive(_) => {}
+        SearchConfig::Exhaustive(_) | SearchConfig::Greedy(_) => {}
         SearchConfig::Random(p) => p.validate().unwrap(),
         SearchConfig::Ga(p) => p.validate().unwrap(),
     }

@@ -100,7 +100,7 @@ fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {
 }
 
 /// The strategies, as `"strategy"` names them.
-const STRATEGIES: &str = "`exhaustive`, `random`, `ga`";
+const STRATEGIES: &str = "`exhaustive`, `random`, `ga`, `greedy`";
 
 /// The `search` object: `"strategy"`, the budget, then that strategy's settings.
 pub(super) fn parse_search(value: serde_json::Value) -> Result<SearchSection, ConfigError> {
@@ -139,6 +139,7 @@ pub(super) fn parse_search(value: serde_json::Value) -> Result<SearchSection, Co
         "exhaustive" => SearchConfig::Exhaustive(settings(rest)?),
         "random" => SearchConfig::Random(settings(rest)?),
         "ga" => SearchConfig::Ga(settings(rest)?),
+        "greedy" => SearchConfig::Greedy(settings(rest)?),
         other => {
             return Err(ConfigError::new(
                 "search.strategy",

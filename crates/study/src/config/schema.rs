@@ -294,7 +294,14 @@ pub enum SearchConfig {
     Random(RandomParams),
     /// The genetic algorithm.
     Ga(GaParams),
+    /// Greedy forward selection, then 1-swap local search.
+    Greedy(GreedyConfig),
 }
+
+/// Settings of the greedy search (none).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GreedyConfig {}
 
 /// Settings of the exhaustive search (none yet).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]

@@ -137,7 +137,7 @@ impl Config {
             }
         }
         match &self.search.strategy {
-            SearchConfig::Exhaustive(_) => {}
+            SearchConfig::Exhaustive(_) | SearchConfig::Greedy(_) => {}
             SearchConfig::Random(r) => r.validate().map_err(search_error)?,
             SearchConfig::Ga(g) => g.validate().map_err(search_error)?,
         }
