@@ -61,12 +61,6 @@ impl Study {
                 self.run_with(&mut shard::random(&space, *p, shard)?, observer)?,
                 Some(p.seed),
             ),
-            // Greedy is deterministic and cheap: every shard runs it whole,
-            // and the merge keeps one copy of its placements.
-            SearchConfig::Greedy(_) => (
-                self.run_with(&mut quell_search::Greedy::new(), observer)?,
-                None,
-            ),
             SearchConfig::Ga(p) => {
                 let mut island = *p;
                 island.seed = p.seed.wrapping_add(shard.index() as u64);
@@ -76,7 +70,6 @@ impl Study {
                 )
             }
             // Adaptive strategies (greedy) cannot be split: their next ask depends on every cost.
-            #[allow(unreachable_patterns)]
             other => {
                 let name = serde_json::to_value(other)?
                     .get("strategy")
