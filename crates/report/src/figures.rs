@@ -7,6 +7,8 @@
 //!   ([`Simulation::shown_outputs`]) — the paper's Figs 8–13.
 //! * `figures/cost.svg`: J per placement, the best highlighted.
 //! * `figures/convergence.svg` (GA only): best-so-far and mean cost per generation.
+//! * `figures/pareto-<name>.svg` (one per extra criterion): J against that
+//!   criterion over the feasible placements, the Pareto front marked.
 //! * `figures/structure.svg`, `figures/modes.svg`, `figures/modal-input.svg`:
 //!   the structure (see [`crate::structure`]).
 //!
@@ -89,15 +91,60 @@ fn tick(v: f64, span: f64) -> String {
     }
 }
 
+/// What a criterion measures, with its unit (u: actuator forces in N, or
+/// patch voltages in V; W: the controllability gramian of the open loop).
+pub fn criterion_measure(criterion: &str) -> String {
+    match criterion {
+        "sum_abs_displacement" => "sum over samples of |q| (m)".to_string(),
+        "sum_squared_displacement" => "sum over samples of q^2 (m^2)".to_string(),
+        "quadratic_cost" => "x0' P x0 (LQR cost)".to_string(),
+        "expected_quadratic_cost" => "trace P (LQR cost)".to_string(),
+        "control_effort" => "sum over samples of u^2 (N^2 or V^2)".to_string(),
+        "peak_input" => "max over samples of |u| (N or V)".to_string(),
+        "hac_liu" => "tr W (prod eig W)^(1/2n) (Hac & Liu)".to_string(),
+        "open_loop_h2" => "tr(C W C') (open-loop H2 norm^2, m^2)".to_string(),
+        other => other.to_string(),
+    }
+}
+
 /// The J axis label of a criterion, with its unit.
 pub fn criterion_axis(criterion: &str) -> String {
     match criterion {
-        "sum_abs_displacement" => "J = sum over samples of |q| (m)".to_string(),
-        "sum_squared_displacement" => "J = sum over samples of q^2 (m^2)".to_string(),
-        "quadratic_cost" => "J = x0' P x0 (LQR cost)".to_string(),
-        "expected_quadratic_cost" => "J = trace P (LQR cost)".to_string(),
+        "sum_abs_displacement"
+        | "sum_squared_displacement"
+        | "quadratic_cost"
+        | "expected_quadratic_cost"
+        | "control_effort"
+        | "peak_input"
+        | "hac_liu"
+        | "open_loop_h2" => format!("J = {}", criterion_measure(criterion)),
         other => format!("J ({other})"),
     }
+}
+
+/// "higher is better" or "lower is better".
+pub fn better(maximises: bool) -> &'static str {
+    if maximises {
+        "higher is better"
+    } else {
+        "lower is better"
+    }
+}
+
+/// The J axis label with the direction that is better, e.g.
+/// "J = sum over samples of |q| (m); lower is better".
+pub fn ranked_axis(results: &StudyResults) -> String {
+    format!(
+        "{}; {}",
+        criterion_axis(&results.criterion),
+        better(results.maximises())
+    )
+}
+
+/// Whether an extra criterion is maximised (unknown names: minimised, as
+/// the study ranks them).
+fn maximised(criterion: &str) -> bool {
+    quell_criterion::by_name(criterion).is_ok_and(|c| c.sense() == quell_criterion::Sense::Maximise)
 }
 
 /// Maps a plotters error to [`ReportError::Plot`] naming the figure's file.
@@ -218,10 +265,11 @@ pub fn response_figure(sim: &Simulation, response: &Response, mass: usize) -> Re
     })
 }
 
-/// J per placement as bars, the best in red; `None` if no placement is feasible.
+/// J per placement as bars, the best in the criterion's sense (least J, or
+/// largest when maximised) in red; `None` if no placement is feasible.
 ///
 /// The placements are those of the table: all in lexicographic order when
-/// there are at most [`CHART_PLACEMENTS`], else that many best by J.
+/// there are at most [`CHART_PLACEMENTS`], else that many best first.
 pub fn cost_figure(results: &StudyResults) -> Result<Option<Figure>> {
     let file = "figures/cost.svg".to_string();
     let err = plot_err(file.clone());
@@ -250,10 +298,15 @@ pub fn cost_figure(results: &StudyResults) -> Result<Option<Figure>> {
         .clamp(640, 1600);
     let title = format!("J per placement ({})", results.criterion);
     let caption = format!(
-        "The criterion J ({}) of {} placement{}; the best in red.",
+        "The criterion J ({}) of {} placement{}; the best ({} J) in red.",
         results.criterion,
         n,
-        if n == 1 { "" } else { "s" }
+        if n == 1 { "" } else { "s" },
+        if results.maximises() {
+            "largest"
+        } else {
+            "least"
+        }
     );
     let mut svg = String::new();
     {
@@ -278,7 +331,7 @@ pub fn cost_figure(results: &StudyResults) -> Result<Option<Figure>> {
             .x_labels(n)
             .x_label_formatter(&label)
             .x_desc("placement (actuator locations)")
-            .y_desc(criterion_axis(&results.criterion))
+            .y_desc(ranked_axis(results))
             .axis_desc_style((FONT, 16))
             .label_style((FONT, 13))
             .light_line_style(RGBColor(242, 242, 242))
@@ -319,6 +372,196 @@ pub fn cost_figure(results: &StudyResults) -> Result<Option<Figure>> {
         caption,
         svg,
     }))
+}
+
+/// The file of the trade-off figure of extra criterion `name`.
+pub fn pareto_file(name: &str) -> String {
+    format!("figures/pareto-{name}.svg")
+}
+
+/// A feasible placement on a trade-off figure: label, J, the extra
+/// criterion, whether it is on the Pareto front.
+type TradeOff = (String, f64, f64, bool);
+
+/// An axis range over `values` with 8 % padding (±50 % of |v|, or ±1, when
+/// all are equal).
+fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if !lo.is_finite() {
+        (0.0, 1.0)
+    } else if hi > lo {
+        let pad = 0.08 * (hi - lo);
+        (lo - pad, hi + pad)
+    } else {
+        let pad = if lo == 0.0 { 1.0 } else { 0.5 * lo.abs() };
+        (lo - pad, lo + pad)
+    }
+}
+
+/// The ranking criterion J (x) against extra criterion `name` (y) over the
+/// feasible evaluated placements with both values; `None` if there are none.
+///
+/// The Pareto-front placements ([`EvaluatedPlacement::pareto`]
+/// (quell_study::results::EvaluatedPlacement::pareto), over J and every
+/// extra criterion) are red discs labelled with their placement and joined
+/// in order of J; the others are hollow blue circles. Markers, the front's
+/// line and its labels are hand-written SVG (`class="placement"`,
+/// `class="placement pareto"`, `class="front"`, `class="front-label"`) over
+/// the plotters axes.
+pub fn pareto_figure(results: &StudyResults, name: &str) -> Result<Option<Figure>> {
+    let file = pareto_file(name);
+    let err = plot_err(file.clone());
+    let mut points: Vec<TradeOff> = results
+        .evaluated
+        .iter()
+        .filter_map(|e| {
+            let y = (*e.criteria.get(name)?)?;
+            let x = e.cost?;
+            (x.is_finite() && y.is_finite())
+                .then(|| (placement_label(&e.locations), x, y, e.pareto))
+        })
+        .collect();
+    if points.is_empty() {
+        return Ok(None);
+    }
+    points.sort_by(|a, b| a.1.total_cmp(&b.1).then_with(|| a.2.total_cmp(&b.2)));
+    let (x0, x1) = padded(points.iter().map(|p| p.1));
+    let (y0, y1) = padded(points.iter().map(|p| p.2));
+    let front = points.iter().filter(|p| p.3).count();
+    let title = format!("Trade-off: {} against {name}", results.criterion);
+    let caption = format!(
+        "J ({}) against {name} for {} feasible placement{}; the {front} on the Pareto front \
+         (no other placement at least as good on J and every extra criterion, and better on one) \
+         in red, labelled and joined in order of J.",
+        results.criterion,
+        points.len(),
+        if points.len() == 1 { "" } else { "s" },
+    );
+    let mut svg = String::new();
+    let mut drawn: Vec<(i32, i32)> = Vec::new();
+    let legend_y;
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        // The title, then a band for the legend, then the plot.
+        let titled = root
+            .margin(14, 0, 0, 0)
+            .titled(&title, (FONT, 20))
+            .map_err(&err)?;
+        let (band, plot) = titled.split_vertically(22);
+        legend_y = band.get_pixel_range().1.start + 11;
+        let mut chart = ChartBuilder::on(&plot)
+            .margin(14)
+            .margin_top(4)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(&err)?;
+        chart
+            .configure_mesh()
+            .x_desc(ranked_axis(results))
+            .y_desc(format!(
+                "{}; {}",
+                criterion_measure(name),
+                better(maximised(name))
+            ))
+            .x_label_formatter(&|v| tick(*v, x1 - x0))
+            .y_label_formatter(&|v| tick(*v, y1 - y0))
+            .axis_desc_style((FONT, 16))
+            .label_style((FONT, 13))
+            .light_line_style(RGBColor(242, 242, 242))
+            .draw()
+            .map_err(&err)?;
+        drawn.extend(points.iter().map(|p| chart.backend_coord(&(p.1, p.2))));
+        root.present().map_err(&err)?;
+    }
+    let colour = |c: RGBColor| format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2);
+    let (red, blue) = (colour(CONTROLLED), colour(OPEN));
+    let mut marks = String::new();
+    let line: Vec<String> = points
+        .iter()
+        .zip(&drawn)
+        .filter(|(p, _)| p.3)
+        .map(|(_, (x, y))| format!("{x},{y}"))
+        .collect();
+    if line.len() > 1 {
+        marks.push_str(&format!(
+            "<polyline class=\"front\" points=\"{}\" fill=\"none\" stroke=\"{red}\" stroke-width=\"1.5\"/>\n",
+            line.join(" ")
+        ));
+    }
+    for (p, (x, y)) in points.iter().zip(&drawn) {
+        let tip = format!(
+            "{}: J = {}, {name} = {}{}",
+            p.0,
+            sig3(p.1),
+            sig3(p.2),
+            if p.3 { " (Pareto front)" } else { "" }
+        );
+        let (class, style) = if p.3 {
+            (
+                "placement pareto",
+                format!("r=\"5\" fill=\"{red}\" stroke=\"none\""),
+            )
+        } else {
+            (
+                "placement",
+                format!("r=\"4\" fill=\"white\" stroke=\"{blue}\" stroke-width=\"1.5\""),
+            )
+        };
+        marks.push_str(&format!(
+            "<circle class=\"{class}\" data-placement=\"{}\" cx=\"{x}\" cy=\"{y}\" {style}><title>{}</title></circle>\n",
+            crate::html::escape(&p.0),
+            crate::html::escape(&tip)
+        ));
+        if p.3 {
+            marks.push_str(&format!(
+                "<text class=\"front-label\" x=\"{}\" y=\"{}\" font-family=\"{FONT}\" font-size=\"13\" fill=\"#000\">{}</text>\n",
+                x + 7,
+                y - 7,
+                crate::html::escape(&p.0)
+            ));
+        }
+    }
+    // The legend, centred in the band between the title and the plot.
+    let lx = i64::from(SIZE.0) / 2 - 90;
+    let ty = legend_y + 4;
+    marks.push_str(&format!(
+        "<g class=\"legend\" font-family=\"{FONT}\" font-size=\"13\">\
+         <circle cx=\"{}\" cy=\"{legend_y}\" r=\"5\" fill=\"{red}\"/><text x=\"{}\" y=\"{ty}\">Pareto front</text>\
+         <circle cx=\"{}\" cy=\"{legend_y}\" r=\"4\" fill=\"white\" stroke=\"{blue}\" stroke-width=\"1.5\"/><text x=\"{}\" y=\"{ty}\">dominated</text></g>\n",
+        lx,
+        lx + 10,
+        lx + 120,
+        lx + 130
+    ));
+    match svg.rfind("</svg>") {
+        Some(at) => svg.insert_str(at, &marks),
+        None => {
+            return Err(ReportError::Plot {
+                figure: file,
+                message: "plotters wrote no </svg>".to_string(),
+            })
+        }
+    }
+    Ok(Some(Figure {
+        file,
+        title,
+        caption,
+        svg,
+    }))
+}
+
+/// The trade-off figures ([`pareto_figure`]), one per extra criterion in
+/// `results.config.criteria` order; none without extra criteria.
+pub fn pareto_figures(results: &StudyResults) -> Result<Vec<Figure>> {
+    let mut out = Vec::new();
+    for name in &results.config.criteria {
+        out.extend(pareto_figure(results, name)?);
+    }
+    Ok(out)
 }
 
 /// One statistic of a GA generation.
@@ -387,7 +630,7 @@ pub fn convergence_figure(results: &StudyResults) -> Result<Option<Figure>> {
         chart
             .configure_mesh()
             .x_desc("generation")
-            .y_desc(criterion_axis(&results.criterion))
+            .y_desc(ranked_axis(results))
             .x_label_formatter(&|x| format!("{x:.0}"))
             .axis_desc_style((FONT, 16))
             .label_style((FONT, 13))
@@ -438,13 +681,15 @@ pub fn convergence_figure(results: &StudyResults) -> Result<Option<Figure>> {
     }))
 }
 
-/// Every figure: J per placement, convergence (GA), the structure's (see
+/// Every figure: J per placement, convergence (GA), the trade-offs (extra
+/// criteria only), the structure's (see
 /// [`crate::structure::figures`]: the beam drawing, mode shapes, modal input),
 /// then each placement's responses, mass by mass.
 pub fn all(sim: &Simulation, results: &StudyResults) -> Result<Vec<Figure>> {
     let mut figures = Vec::new();
     figures.extend(cost_figure(results)?);
     figures.extend(convergence_figure(results)?);
+    figures.extend(pareto_figures(results)?);
     figures.extend(crate::structure::figures(&sim.structure, results)?);
     for r in &sim.responses {
         for &output in &sim.shown_outputs {

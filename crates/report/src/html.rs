@@ -345,11 +345,23 @@ pub fn outcome_summary(results: &StudyResults) -> String {
     out
 }
 
-/// The paper's Table 1 as HTML: placement, J, J / J_best, gain K (or why it failed).
+/// The ratio column's heading: how much worse than the best, ≥ 1
+/// ([`StudyResults::ratio`]).
+fn ratio_heading(results: &StudyResults) -> &'static str {
+    if results.maximises() {
+        "J_best / J"
+    } else {
+        "J / J_best"
+    }
+}
+
+/// The paper's Table 1 as HTML: placement, J, J / J_best (J_best / J for a
+/// maximised criterion), gain K (or why it failed).
 pub fn table(results: &StudyResults) -> String {
     let best = results.best.as_ref();
-    let mut out = String::from(
-        "<table class=\"results\">\n<tr><th>placement</th><th>J</th><th>J / J_best</th><th>gain K (u = −Kx)</th></tr>\n",
+    let mut out = format!(
+        "<table class=\"results\">\n<tr><th>placement</th><th>J</th><th>{}</th><th>gain K (u = −Kx)</th></tr>\n",
+        ratio_heading(results)
     );
     for r in results.table_rows(CHART_PLACEMENTS) {
         let label = placement_label(&r.locations);
@@ -357,7 +369,7 @@ pub fn table(results: &StudyResults) -> String {
         let class = if is_best { " class=\"best\"" } else { "" };
         match (r.cost, &r.gain) {
             (Some(j), Some(k)) => {
-                let ratio = best.map_or("–".to_string(), |b| format!("{:.2}", j / b.cost));
+                let ratio = best.map_or("–".to_string(), |b| results.ratio(j, b.cost));
                 let _ = writeln!(
                     out,
                     "<tr{class}><td>{}{}</td><td class=\"num\">{}</td><td class=\"num\">{ratio}</td><td>{}</td></tr>",
@@ -386,6 +398,43 @@ pub fn table(results: &StudyResults) -> String {
             results.evaluated.len()
         );
     }
+    out
+}
+
+/// The Pareto front over J and the extra criteria, best J first, as a
+/// table: placement, J, then each extra criterion (three significant digits).
+pub fn trade_offs(results: &StudyResults) -> String {
+    let names = &results.config.criteria;
+    let mut front: Vec<_> = results.evaluated.iter().filter(|e| e.pareto).collect();
+    front.sort_by(|a, b| results.by_rank(a, b));
+    let mut out = format!(
+        "<p>{} of {} feasible placements are on the Pareto front: no other is at least as good on J and on every extra criterion, and better on one.</p>\n<table class=\"pareto\">\n<tr><th>placement</th><th>J ({})</th>",
+        front.len(),
+        results.evaluated.iter().filter(|e| e.cost.is_some()).count(),
+        escape(&results.criterion)
+    );
+    for n in names {
+        let _ = write!(out, "<th>{}</th>", escape(n));
+    }
+    out.push_str("</tr>\n");
+    for e in front {
+        let _ = write!(
+            out,
+            "<tr><td>{}</td><td class=\"num\">{}</td>",
+            escape(&placement_label(&e.locations)),
+            e.cost.map_or("–".to_string(), sig3)
+        );
+        for n in names {
+            let v = e.criteria.get(n).copied().flatten();
+            let _ = write!(
+                out,
+                "<td class=\"num\">{}</td>",
+                v.map_or("–".to_string(), sig3)
+            );
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("</table>\n");
     out
 }
 
@@ -434,11 +483,31 @@ pub fn report(
         }
     }
     out.push_str("<h2>Placements</h2>\n");
+    let _ = writeln!(
+        out,
+        "<p>Criterion {}: {}.</p>",
+        escape(&results.criterion),
+        if results.maximises() {
+            "maximised, the largest J is best"
+        } else {
+            "minimised, the least J is best"
+        }
+    );
     out.push_str(&table(results));
+    let trade_off = |f: &&Figure| f.file.starts_with("figures/pareto-");
     for f in figures.iter().filter(|f| {
-        !f.file.starts_with("figures/response-") && !structure::FILES.contains(&f.file.as_str())
+        !f.file.starts_with("figures/response-")
+            && !trade_off(f)
+            && !structure::FILES.contains(&f.file.as_str())
     }) {
         figure(&mut out, f);
+    }
+    if figures.iter().any(|f| trade_off(&f)) {
+        out.push_str("<h2>Trade-offs</h2>\n");
+        out.push_str(&trade_offs(results));
+        for f in figures.iter().filter(trade_off) {
+            figure(&mut out, f);
+        }
     }
     if !sim.responses.is_empty() {
         out.push_str("<h2>Time responses</h2>\n");

@@ -5,7 +5,8 @@
 //! * [`simulate`] computes the controlled and uncontrolled transients of the placements shown.
 //! * [`csv`] writes `trajectories/<placement>.csv`.
 //! * [`figures`] draws `figures/*.svg`: responses (the paper's Figs 8–13),
-//!   J per placement, GA convergence.
+//!   J per placement, GA convergence, and the trade-offs between the
+//!   ranking criterion and each extra one (`figures/pareto-<name>.svg`).
 //! * [`structure`] draws the structure: `figures/modes.svg` (mode shapes),
 //!   `figures/structure.svg` (a beam, its supports and J per patch site) and
 //!   `figures/modal-input.svg` (|φᵢᵀ f| of modal models).
@@ -26,11 +27,11 @@ pub mod structure;
 pub use simulate::{output_at, shown_placements, simulate, Response, Simulation, SHOWN_OUTPUTS};
 
 /// Placements that get trajectories and response figures: all feasible ones
-/// when there are at most this many, else this many best by J.
+/// when there are at most this many, else this many best (in the criterion's sense).
 pub const SHOWN_PLACEMENTS: usize = 6;
 
 /// Placements in the J bar chart (and the report's table): all when there
-/// are at most this many, else this many best by J.
+/// are at most this many, else this many best (in the criterion's sense).
 pub const CHART_PLACEMENTS: usize = 30;
 
 /// Errors while producing the report.

@@ -47,21 +47,23 @@ pub struct Simulation {
     pub shown_outputs: Vec<usize>,
     /// N, samples per transient.
     pub samples: usize,
-    /// One per placement shown, best (least J) first.
+    /// One per placement shown, best first (see [`shown_placements`]).
     pub responses: Vec<Response>,
     /// What the structure figures show of the model (modes, beam layout, modal input).
     pub structure: crate::structure::Structure,
 }
 
-/// The feasible placements to show, best (least J) first: all of them when
-/// there are at most `limit`, else the `limit` best. Ties go by locations.
+/// The feasible placements to show, best first in the criterion's sense
+/// ([`StudyResults::by_rank`]: least J, or largest for a maximised
+/// criterion): all of them when there are at most `limit`, else the `limit`
+/// best. Ties go by locations.
 pub fn shown_placements(results: &StudyResults, limit: usize) -> Vec<&EvaluatedPlacement> {
     let mut rows: Vec<&EvaluatedPlacement> = results
         .evaluated
         .iter()
         .filter(|e| e.cost.is_some() && e.gain.is_some())
         .collect();
-    rows.sort_by(|a, b| quell_study::results::by_cost(a, b));
+    rows.sort_by(|a, b| results.by_rank(a, b));
     rows.truncate(limit);
     rows
 }

@@ -404,3 +404,206 @@ fn two_patches_colour_each_site_by_its_best_placement() {
         "mode 1 (6.58 Hz) alone, scaled to a peak displacement of 0.002 m, at rest: η(0) = ["
     ));
 }
+
+/// The bars of cost.svg, left to right: (x px, height px, red?).
+fn bars(svg: &str) -> Vec<(f64, f64, bool)> {
+    let attr = |l: &str, name: &str| -> f64 {
+        l.split(&format!(" {name}=\""))
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let mut out: Vec<(f64, f64, bool)> = svg
+        .lines()
+        .filter(|l| l.starts_with("<rect") && !l.contains("fill=\"#FFFFFF\""))
+        .map(|l| {
+            (
+                attr(l, "x"),
+                attr(l, "height"),
+                l.contains("fill=\"#C81E1E\""),
+            )
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+#[test]
+fn a_maximised_criterion_with_extra_criteria_shows_its_trade_offs() {
+    let mut v: serde_json::Value = serde_json::from_str(quell_study::PAPER_CONFIG).unwrap();
+    v["criterion"] = serde_json::json!("hac_liu");
+    v["criteria"] = serde_json::json!(["sum_abs_displacement", "control_effort"]);
+    let study = Study::from_json(&v.to_string()).unwrap();
+    let results = study.run(None).unwrap();
+    assert!(results.maximises());
+    let j = |loc: usize| {
+        results
+            .evaluated
+            .iter()
+            .find(|e| e.locations == [loc])
+            .unwrap()
+            .cost
+            .unwrap()
+    };
+    // Location 3 has the largest hac_liu: shown first, then the others by J descending.
+    assert!(j(3) > j(1) && j(3) > j(2));
+    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
+    let order: Vec<&str> = sim.responses.iter().map(|r| r.label.as_str()).collect();
+    let second = if j(1) > j(2) {
+        ["3", "1", "2"]
+    } else {
+        ["3", "2", "1"]
+    };
+    assert_eq!(order, second);
+
+    let figs = figures::all(&sim, &results).unwrap();
+    // cost, two trade-offs, modes, 3 placements × 2 masses.
+    assert_eq!(figs.len(), 4 + 3 * 2);
+    let cost = figure(&figs, "figures/cost.svg");
+    assert!(
+        cost.svg.contains("higher is better"),
+        "the J axis says which way"
+    );
+    assert!(cost.caption.contains("largest J"));
+    // Bars in location order 1, 2, 3; only the tallest (3) red, heights ∝ J.
+    let b = bars(&cost.svg);
+    assert_eq!(b.len(), 3);
+    assert_eq!(
+        b.iter().map(|b| b.2).collect::<Vec<_>>(),
+        [false, false, true]
+    );
+    for (i, loc) in [1, 2].into_iter().enumerate() {
+        let drawn = b[i].1 / b[2].1;
+        let exact = j(loc) / j(3);
+        // Whole pixels on a bar of ~300 px.
+        assert!((drawn - exact).abs() < 0.01, "{loc}: {drawn} vs {exact}");
+    }
+
+    let feasible: Vec<_> = results
+        .evaluated
+        .iter()
+        .filter(|e| e.cost.is_some())
+        .collect();
+    let front: Vec<String> = feasible
+        .iter()
+        .filter(|e| e.pareto)
+        .map(|e| quell_study::results::placement_label(&e.locations))
+        .collect();
+    // 3 has the largest hac_liu and the least of both extra criteria (lower
+    // is better): it dominates 1 and 2, which the study marks accordingly.
+    for e in &feasible {
+        let loc = e.locations[0];
+        if loc != 3 {
+            let c = |l: usize, n: &str| results.evaluated[l - 1].criteria[n].unwrap();
+            assert!(c(3, "sum_abs_displacement") < c(loc, "sum_abs_displacement"));
+            assert!(c(3, "control_effort") < c(loc, "control_effort"));
+        }
+    }
+    assert_eq!(front, ["3"]);
+    for name in ["sum_abs_displacement", "control_effort"] {
+        let f = figure(&figs, &format!("figures/pareto-{name}.svg"));
+        assert_eq!(
+            f.svg.matches("class=\"placement").count(),
+            feasible.len(),
+            "{name}"
+        );
+        assert_eq!(
+            f.svg.matches("class=\"placement pareto\"").count(),
+            front.len()
+        );
+        assert_eq!(f.svg.matches("class=\"front-label\"").count(), front.len());
+        for label in &front {
+            assert!(
+                f.svg.contains(&format!(">{label}</text>")),
+                "{name}: {label}"
+            );
+            assert!(f.svg.contains(&format!(
+                "class=\"placement pareto\" data-placement=\"{label}\""
+            )));
+        }
+        assert!(f.svg.contains(&format!(
+            "{}; lower is better",
+            figures::criterion_measure(name)
+        )));
+        assert!(f.svg.contains("hac_liu") || f.svg.contains("Hac &amp; Liu"));
+        assert!(f.svg.contains("higher is better"));
+    }
+
+    // The page: the ratio is J_best / J, the trade-offs have their section.
+    let page = html::report(&study, &results, &sim, &figs);
+    assert!(page.contains("<th>J_best / J</th>"));
+    assert!(page.contains(&format!("<td class=\"num\">{:.2}</td>", j(3) / j(1))));
+    let trade = page.split("<h2>Trade-offs</h2>").nth(1).unwrap();
+    let trade = trade.split("<h2>").next().unwrap();
+    for name in ["sum_abs_displacement", "control_effort"] {
+        assert!(trade.contains(&format!("id=\"figures/pareto-{name}.svg\"")));
+    }
+    assert_eq!(page.matches("<figure").count(), figs.len());
+}
+
+#[test]
+fn the_pareto_front_is_joined_in_order_of_j() {
+    // Two actuators of five on a four-mass chain, J against the peak input:
+    // damping more costs more input, so several placements trade one for the other.
+    let mut v: serde_json::Value = serde_json::from_str(quell_study::PAPER_CONFIG).unwrap();
+    v["plant"]["chain"] = serde_json::json!({
+        "masses": [3, 2, 2, 3],
+        "stiffness": [500, 400, 400, 400, 500],
+        "damping": [0.3, 0.2, 0.2, 0.2, 0.3]
+    });
+    v["actuators"] = serde_json::json!({"candidates": [1, 2, 3, 4, 5], "count": 2});
+    v["control"] = serde_json::json!({"dt": 0.005, "q": 1, "r": 0.01});
+    v["simulation"] =
+        serde_json::json!({"horizon": 2.0, "initial_state": [0.001, 0, 0, 0, 0, 0, 0, 0]});
+    v["criteria"] = serde_json::json!(["peak_input"]);
+    let study = Study::from_json(&v.to_string()).unwrap();
+    let results = study.run(None).unwrap();
+    let f = figures::pareto_figure(&results, "peak_input")
+        .unwrap()
+        .unwrap();
+    let mut front: Vec<(f64, f64)> = results
+        .evaluated
+        .iter()
+        .filter(|e| e.pareto)
+        .map(|e| (e.cost.unwrap(), e.criteria["peak_input"].unwrap()))
+        .collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert!(front.len() >= 2, "{front:?}");
+    // With one extra criterion the front is a staircase: J up, peak input down.
+    assert!(front.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 < w[0].1));
+    let line = f
+        .svg
+        .lines()
+        .find(|l| l.starts_with("<polyline class=\"front\""))
+        .unwrap();
+    let points: Vec<(f64, f64)> = line
+        .split("points=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(points.len(), front.len());
+    // Left to right in J; the peak input falls, so the line runs down the page (y px grows).
+    assert!(points
+        .windows(2)
+        .all(|w| w[1].0 >= w[0].0 && w[1].1 >= w[0].1));
+    assert_eq!(
+        f.svg.matches("class=\"placement").count(),
+        results
+            .evaluated
+            .iter()
+            .filter(|e| e.cost.is_some())
+            .count()
+    );
+}
