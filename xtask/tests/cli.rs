@@ -322,6 +322,7 @@ fn default_run_prints_table_1_and_writes_every_output() {
         "table.md".to_string(),
         "report.html".to_string(),
         "figures/cost.svg".to_string(),
+        "figures/modes.svg".to_string(),
     ];
     for p in 1..=3 {
         expected.push(format!("trajectories/{p}.csv"));
@@ -360,7 +361,10 @@ fn default_run_prints_table_1_and_writes_every_output() {
 
     let html = read(&out.join("report.html"));
     assert!(html.starts_with("<!DOCTYPE html>"));
-    assert_eq!(html.matches("<svg").count(), 7, "every figure inline");
+    let figures = std::fs::read_dir(out.join("figures")).unwrap().count();
+    // J per placement, 3 × 2 responses, the mode shapes.
+    assert_eq!(figures, 8);
+    assert_eq!(html.matches("<svg").count(), figures, "every figure inline");
     assert!(html.contains("href=\"trajectories/3.csv\""));
     assert!(html.contains("1.71") && html.contains("2.24") && html.contains("4.90"));
     assert!(!html.contains("<script"), "self-contained, no scripts");

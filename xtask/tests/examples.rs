@@ -83,10 +83,25 @@ fn every_example_runs_and_is_sane() {
             "{name}: best first"
         );
         let figures = quell_report::figures::all(&sim, &results).unwrap();
+        let responses = figures
+            .iter()
+            .filter(|f| f.file.starts_with("figures/response-"))
+            .count();
+        assert_eq!(
+            responses,
+            sim.responses.len() * sim.shown_outputs.len(),
+            "{name}"
+        );
+        // Mode shapes always; a beam's drawing and a modal model's input map.
+        let structure =
+            1 + usize::from(study.model().beam.is_some()) + usize::from(study.model().modal);
+        let pareto = figures
+            .iter()
+            .filter(|f| f.file.starts_with("figures/pareto-"))
+            .count();
         assert_eq!(
             figures.len(),
-            1 + usize::from(!results.search.history.is_empty())
-                + sim.responses.len() * sim.shown_outputs.len(),
+            1 + usize::from(!results.search.history.is_empty()) + responses + structure + pareto,
             "{name}"
         );
         let html = quell_report::html::report(&study, &results, &sim, &figures);

@@ -279,7 +279,12 @@ impl StudyResults {
     pub fn table_markdown(&self, limit: usize) -> String {
         let best = self.best.as_ref().map(|b| b.cost);
         let mut out = String::new();
-        let _ = writeln!(out, "| placement | J | J / J_best | gain K (u = −Kx) |");
+        let ratio = if self.maximises() {
+            "J_best / J"
+        } else {
+            "J / J_best"
+        };
+        let _ = writeln!(out, "| placement | J | {ratio} | gain K (u = −Kx) |");
         let _ = writeln!(out, "|---|---|---|---|");
         for r in self.table_rows(limit) {
             let locs = placement_label(&r.locations);
@@ -344,7 +349,12 @@ impl StudyResults {
                 ],
             })
             .collect();
-        let head = ["placement", "J", "J/J_best", "gain K (u = -Kx)"].map(String::from);
+        let ratio = if self.maximises() {
+            "J_best/J"
+        } else {
+            "J/J_best"
+        };
+        let head = ["placement", "J", ratio, "gain K (u = -Kx)"].map(String::from);
         let width: Vec<usize> = (0..4)
             .map(|c| {
                 body.iter()
