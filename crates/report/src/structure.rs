@@ -102,8 +102,8 @@ impl Structure {
     }
 }
 
-/// J per candidate site: the site's location and J of the best (least J)
-/// feasible evaluated placement that contains it; `None` if no evaluated
+/// J per candidate site: the site's location and J of the best (in the
+/// criterion's sense) feasible evaluated placement that contains it; `None` if no evaluated
 /// placement containing it is feasible (or none was evaluated). With one
 /// actuator this is the J of the placement at the site itself. In the
 /// order of `actuators.candidates`.
@@ -121,7 +121,15 @@ pub fn site_costs(results: &StudyResults) -> Vec<(usize, Option<f64>)> {
                 .filter_map(|e| e.cost)
                 .filter(|c| c.is_finite())
                 .fold(None, |acc: Option<f64>, c| {
-                    Some(acc.map_or(c, |a| a.min(c)))
+                    // The best in the criterion's sense.
+                    let better = |a: f64| {
+                        if results.maximises() {
+                            a.max(c)
+                        } else {
+                            a.min(c)
+                        }
+                    };
+                    Some(acc.map_or(c, better))
                 });
             (site, best)
         })
