@@ -212,10 +212,10 @@ pub trait Criterion: Send + Sync {
 /// (none when no criterion does). A failed simulation is every such
 /// criterion's error; the others are evaluated on their own.
 pub fn evaluate_all(criteria: &[&dyn Criterion], design: &Design<'_>) -> Vec<Result<f64>> {
-    let transient = criteria
-        .iter()
-        .any(|c| c.uses_transient())
-        .then(|| Transient::of(design));
+    // One time-domain criterion needs no shared pass: its own (the paper's
+    // Σ|q| on the leading-entry kernel) is the faster one, and gives the same J.
+    let shared = criteria.iter().filter(|c| c.uses_transient()).count() > 1;
+    let transient = shared.then(|| Transient::of(design));
     criteria
         .iter()
         .map(|c| match (&transient, c.uses_transient()) {

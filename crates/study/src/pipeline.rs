@@ -9,6 +9,7 @@ use faer::Mat;
 use quell_criterion::{evaluate_all, Criterion, Design, PeakInput, Sense};
 use quell_linalg::{zoh, Discretised};
 use quell_lqr::{dlqr_with, DareOptions, Dlqr, Weights};
+use quell_plant::StateSpace;
 use quell_search::{
     Budget, Executor, Exhaustive, Ga, Greedy, Infeasible, Observer, Placement, RandomSearch,
     SearchReport, SearchSpace, Strategy,
@@ -27,6 +28,9 @@ pub struct Study {
     extra: Vec<Box<dyn Criterion>>,
     /// Q and R, checked once for every placement's design.
     weights: Weights,
+    /// (G, H) with an actuator at every location: G is the placement's, H's
+    /// columns are picked per placement.
+    continuous: StateSpace,
     /// A = e^{G dt} and B for every location at once (B = Γ H, Γ = ∫₀^dt e^{Gs} ds):
     /// neither depends on the placement, which only picks columns of B.
     discrete: Discretised,
@@ -73,13 +77,14 @@ impl Study {
         // Config validation has checked Q and R already, naming their paths.
         let weights = Weights::new(valid.q.as_ref(), valid.r.as_ref())
             .map_err(|e| ConfigError::new("control", e.to_string()))?;
-        let discrete = discretise(&valid.model.system, config.control.dt)?;
+        let (continuous, discrete) = discretise(&valid.model.system, config.control.dt)?;
         Ok(Self {
             config,
             valid,
             criterion,
             extra,
             weights,
+            continuous,
             discrete,
             options: DareOptions::default(),
         })
@@ -155,14 +160,17 @@ impl Study {
             weights,
             &self.options,
         )?;
-        // G and the placement's columns of H, for the gramian criteria.
-        let continuous = self.valid.model.system.state_space(&locations)?;
+        // G (the same for every placement) and the placement's columns of H,
+        // for the gramian criteria.
+        let h = &self.continuous.h;
+        let continuous_b =
+            Mat::from_fn(h.nrows(), locations.len(), |i, j| h[(i, locations[j] - 1)]);
         let design = Design {
             closed_loop: lqr.closed_loop.as_ref(),
             gain: lqr.k.as_ref(),
             riccati: lqr.p.as_ref(),
-            continuous_a: continuous.g.as_ref(),
-            continuous_b: continuous.h.as_ref(),
+            continuous_a: self.continuous.g.as_ref(),
+            continuous_b: continuous_b.as_ref(),
             initial_state: &self.valid.initial_state,
             samples: self.valid.samples,
             displacements: self.valid.output.as_ref(),
@@ -330,7 +338,7 @@ impl Study {
 fn discretise(
     system: &quell_plant::SecondOrderSystem,
     dt: f64,
-) -> std::result::Result<Discretised, ConfigError> {
+) -> std::result::Result<(StateSpace, Discretised), ConfigError> {
     let locations: Vec<usize> = (1..=system.locations()).collect();
     let ss = system
         .state_space(&locations)
@@ -338,10 +346,11 @@ fn discretise(
     let n = ss.g.nrows();
     let gamma = zoh(ss.g.as_ref(), Mat::<f64>::identity(n, n).as_ref(), dt)
         .map_err(|e| ConfigError::new("control.dt", format!("the zero-order hold: {e}")))?;
-    Ok(Discretised {
+    let discrete = Discretised {
         b: &gamma.b * &ss.h,
         a: gamma.a,
-    })
+    };
+    Ok((ss, discrete))
 }
 
 /// Rows of a matrix as nested vectors, for JSON.
