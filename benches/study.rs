@@ -14,58 +14,18 @@ fn paper_study(c: &mut Criterion) {
     });
 }
 
-/// The paper study's three placements with every time-domain criterion
-/// (Σ|q|, Σq², Σuᵀu, max|u|) from one simulation each (`evaluate_all`):
-/// ZOH, DLQR and the 10 000-step pass per placement, as `paper_study` does
-/// with one criterion.
+/// The paper study with every time-domain criterion (Σ|q| ranking; Σq²,
+/// Σuᵀu, max|u| as `criteria`), all from one simulation per placement
+/// (`evaluate_all`): the whole study, as `paper_study` runs it with one.
 fn criteria_paper_all(c: &mut Criterion) {
-    use quell::criterion::{by_name, evaluate_all, Design};
-    use quell::linalg::zoh;
-    use quell::lqr::{dlqr, DareOptions};
-    let study = Study::from_json(PAPER_CONFIG).expect("the paper's config is valid");
-    let v = study.validated();
-    let dt = study.config().control.dt;
-    let names = [
-        "sum_abs_displacement",
-        "sum_squared_displacement",
-        "control_effort",
-        "peak_input",
-    ];
-    let criteria: Vec<_> = names
-        .iter()
-        .map(|n| by_name(n).expect("built in"))
-        .collect();
-    let refs: Vec<&dyn quell::criterion::Criterion> = criteria.iter().map(|c| c.as_ref()).collect();
-    assert!(refs.iter().all(|c| c.uses_transient()));
+    let mut config: serde_json::Value =
+        serde_json::from_str(PAPER_CONFIG).expect("the paper's config is JSON");
+    config["criteria"] =
+        serde_json::json!(["sum_squared_displacement", "control_effort", "peak_input"]);
+    let study = Study::from_json(&config.to_string()).expect("valid config");
     let mut g = c.benchmark_group("criteria");
     g.bench_function("paper_all", |b| {
-        b.iter(|| {
-            (1..=3)
-                .map(|loc| {
-                    let ss = v.model.system.state_space(&[loc]).expect("location");
-                    let d = zoh(ss.g.as_ref(), ss.h.as_ref(), dt).expect("zoh");
-                    let lqr = dlqr(
-                        d.a.as_ref(),
-                        d.b.as_ref(),
-                        v.q.as_ref(),
-                        v.r.as_ref(),
-                        &DareOptions::default(),
-                    )
-                    .expect("dlqr");
-                    let design = Design {
-                        closed_loop: lqr.closed_loop.as_ref(),
-                        gain: lqr.k.as_ref(),
-                        riccati: lqr.p.as_ref(),
-                        continuous_a: ss.g.as_ref(),
-                        continuous_b: ss.h.as_ref(),
-                        initial_state: &v.initial_state,
-                        samples: v.samples,
-                        displacements: v.output.as_ref(),
-                    };
-                    evaluate_all(&refs, &design)
-                })
-                .collect::<Vec<_>>()
-        })
+        b.iter(|| study.run(None).map(|r| r.best.map(|b| b.cost)))
     });
     g.finish();
 }
