@@ -48,23 +48,7 @@ pub fn eigh_generalized(
     m: MatRef<'_, f64>,
     count: usize,
 ) -> Result<Eigenpairs> {
-    let n = k.nrows();
-    if k.ncols() != n {
-        return Err(LinalgError::NotSquare {
-            what: "stiffness",
-            rows: n,
-            cols: k.ncols(),
-        });
-    }
-    if m.nrows() != n || m.ncols() != n {
-        return Err(LinalgError::DimensionMismatch {
-            what: "mass",
-            expected_rows: n,
-            expected_cols: n,
-            rows: m.nrows(),
-            cols: m.ncols(),
-        });
-    }
+    let n = check_pencil_shape((k.nrows(), k.ncols()), (m.nrows(), m.ncols()))?;
     if count > n {
         return Err(LinalgError::InvalidScalar {
             what: "the number of eigenpairs",
@@ -126,6 +110,28 @@ fn llt_back(llt: &faer::linalg::solvers::Llt<f64>, mut psi: Mat<f64>) -> Mat<f64
         faer::Par::Seq,
     );
     psi
+}
+
+/// n for an n×n stiffness and an n×n mass (dense or sparse, by their shapes).
+pub(crate) fn check_pencil_shape(k: (usize, usize), m: (usize, usize)) -> Result<usize> {
+    let n = k.0;
+    if k.1 != n {
+        return Err(LinalgError::NotSquare {
+            what: "stiffness",
+            rows: n,
+            cols: k.1,
+        });
+    }
+    if m != (n, n) {
+        return Err(LinalgError::DimensionMismatch {
+            what: "mass",
+            expected_rows: n,
+            expected_cols: n,
+            rows: m.0,
+            cols: m.1,
+        });
+    }
+    Ok(n)
 }
 
 fn first_non_finite(a: MatRef<'_, f64>) -> Option<(usize, usize)> {

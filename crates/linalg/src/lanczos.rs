@@ -314,23 +314,10 @@ pub fn eigsh_shift_invert(
     count: usize,
     options: &LanczosOptions,
 ) -> Result<Eigenpairs> {
-    let n = k.nrows();
-    if k.ncols() != n {
-        return Err(LinalgError::NotSquare {
-            what: "stiffness",
-            rows: n,
-            cols: k.ncols(),
-        });
-    }
-    if m.nrows() != n || m.ncols() != n {
-        return Err(LinalgError::DimensionMismatch {
-            what: "mass",
-            expected_rows: n,
-            expected_cols: n,
-            rows: m.nrows(),
-            cols: m.ncols(),
-        });
-    }
+    let n = crate::generalized_eigen::check_pencil_shape(
+        (k.nrows(), k.ncols()),
+        (m.nrows(), m.ncols()),
+    )?;
     if count == 0 || count >= n {
         return Err(LinalgError::InvalidScalar {
             what: "the number of eigenpairs",
