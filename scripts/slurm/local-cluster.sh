@@ -123,7 +123,8 @@ launch() {
 	setsid "$@" </dev/null >>"$dir/log/$name.out" 2>&1 &
 	echo $! >"$dir/pids/$name"
 	sleep 0.2
-	running_pid "$name" >/dev/null || die "$name did not start; see $dir/log/$name.out"
+	running_pid "$name" >/dev/null ||
+		die "$name did not start: $(tail -n 1 "$dir/log/$name.out") (all of it in $dir/log/$name.out)"
 	log "$name started (pid $(<"$dir/pids/$name"))"
 }
 
@@ -149,8 +150,9 @@ node_idle() {
 start() {
 	install_packages
 	mkdir -p "$dir"/{munge,state,spool,log,run,pids}
-	# munged wants its socket folder searchable by all; the key itself is 0400.
-	chmod 0755 "$dir/munge"
+	# munged wants every folder above its socket searchable by all (the key
+	# itself is 0400); mktemp -d makes 0700 ones.
+	chmod 0755 "$dir" "$dir/munge"
 	local node
 	node=$(hostname -s)
 	export SLURM_CONF=$conf

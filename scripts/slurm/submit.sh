@@ -6,8 +6,9 @@
 # * array job `quell-study`, tasks 0 … N−1: each runs
 #     quell study --quiet --config CONFIG --out OUT/parts/$SLURM_ARRAY_TASK_ID --shard auto
 # * job `quell-merge`, --dependency=afterok on the whole array (cancelled if a
-#   task fails): quell merge --out OUT OUT/parts/0 … OUT/parts/N−1, which
-#   writes results.json, table.md, figures and report.html into OUT.
+#   task fails): quell merge OUT/parts/0 … OUT/parts/N−1, whose outputs
+#   (results.json, table.md, figures, trajectories, report.html) end up in OUT
+#   beside parts/ and logs/.
 #
 # Both jobs run in CONFIG's folder (so an fe_model's file names, relative to
 # the config, resolve for the merge too) and log to OUT/logs/. CONFIG, OUT and
@@ -59,13 +60,28 @@ exec $(printf '%q' "$quell") study --quiet --config $(printf '%q' "$config") \\
 	--out $(printf '%q' "$out/parts")/"\$SLURM_ARRAY_TASK_ID" --shard auto
 EOF
 )
+# quell merge replaces its --out folder whole (and refuses one that holds
+# anything but a study), so it writes beside parts/ and logs/ into OUT/.merged,
+# whose entries then replace their namesakes in OUT.
 merge_script=$(
 	cat <<EOF
 #!/usr/bin/env bash
 set -eu
+out=$(printf '%q' "$out")
 parts=()
-for ((i = 0; i < $n; i++)); do parts+=($(printf '%q' "$out/parts")/"\$i"); done
-exec $(printf '%q' "$quell") merge --quiet --out $(printf '%q' "$out") "\${parts[@]}"
+for ((i = 0; i < $n; i++)); do parts+=("\$out/parts/\$i"); done
+rm -rf "\$out/.merged" # left by an interrupted merge job
+$(printf '%q' "$quell") merge --quiet --out "\$out/.merged" "\${parts[@]}"
+for entry in "\$out"/.merged/*; do
+	case \${entry##*/} in parts | logs)
+		echo "error: quell merge wrote \$entry, which would replace OUT's own" >&2
+		exit 1
+		;;
+	esac
+	rm -rf "\$out/\${entry##*/}"
+	mv "\$entry" "\$out/"
+done
+rmdir "\$out/.merged"
 EOF
 )
 
