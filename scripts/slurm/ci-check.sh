@@ -101,7 +101,8 @@ done
 
 state=$(scontrol show job "$merge" | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p')
 if [[ $state != COMPLETED ]]; then
-	scontrol show job "$array" >&2 || true
+	scontrol -o show job "$array" |
+		sed -n 's/.*ArrayTaskId=\([^ ]*\).*JobState=\([^ ]*\).*ExitCode=\([^ ]*\).*/task \1: \2, exit code \3/p' >&2 || true
 	say "error: merge job $merge ended $state (not COMPLETED)"
 	exit 1
 fi
