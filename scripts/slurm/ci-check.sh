@@ -10,7 +10,8 @@
 # The binary: $QUELL, else `cargo build -p quell-cli` (debug, which `cargo
 # test --workspace` has already built). Needs root, or slurm-wlm and munge
 # installed; the cluster lives in a fresh temporary folder unless
-# QUELL_SLURM_DIR is set, on ports QUELL_SLURMCTLD_PORT/QUELL_SLURMD_PORT.
+# QUELL_SLURM_DIR is set, on the first free pair of ports from 6817/6818 up
+# unless QUELL_SLURMCTLD_PORT/QUELL_SLURMD_PORT are set.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -37,6 +38,15 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/quell-slurm-ci.XXXXXX")
 # munged needs the folders above its socket searchable by all.
 chmod 0755 "$work"
 export QUELL_SLURM_DIR=${QUELL_SLURM_DIR:-$work/cluster}
+# Free ports, so that a local cluster already running (on 6817/6818) is no obstacle.
+if [[ -z ${QUELL_SLURMCTLD_PORT:-} && -z ${QUELL_SLURMD_PORT:-} ]]; then
+	for ((port = 6817; port < 6917; port += 2)); do
+		if [[ -z $(ss -Hltn "( sport = :$port or sport = :$((port + 1)) )" 2>/dev/null) ]]; then
+			export QUELL_SLURMCTLD_PORT=$port QUELL_SLURMD_PORT=$((port + 1))
+			break
+		fi
+	done
+fi
 ok=0
 cleanup() {
 	"$here/local-cluster.sh" stop || say "warning: local-cluster.sh stop failed"

@@ -19,6 +19,9 @@
 set -euo pipefail
 
 dir=${QUELL_SLURM_DIR:-/tmp/quell-slurm}
+# slurm.conf needs absolute paths.
+[[ $dir == /* ]] || dir=$PWD/$dir
+dir=${dir%/}
 ctld_port=${QUELL_SLURMCTLD_PORT:-6817}
 slurmd_port=${QUELL_SLURMD_PORT:-6818}
 conf=$dir/slurm.conf
@@ -47,7 +50,7 @@ running_pid() {
 	state=$(awk '{print $3}' "/proc/$pid/stat" 2>/dev/null) || return 1
 	[[ $state != Z ]] || return 1
 	local cmd
-	cmd=$(tr '\0' ' ' <"/proc/$pid/cmdline")
+	cmd=$(tr '\0' ' ' 2>/dev/null <"/proc/$pid/cmdline") || return 1
 	[[ $cmd == *"$name"* && $cmd == *"$dir"* ]] || return 1
 	echo "$pid"
 }
@@ -122,6 +125,7 @@ launch() {
 	# so $! is the daemon's pid.
 	setsid "$@" </dev/null >>"$dir/log/$name.out" 2>&1 &
 	echo $! >"$dir/pids/$name"
+	started+=("$name")
 	sleep 0.2
 	running_pid "$name" >/dev/null ||
 		die "$name did not start: $(tail -n 1 "$dir/log/$name.out") (all of it in $dir/log/$name.out)"
@@ -148,14 +152,26 @@ node_idle() {
 }
 
 start() {
+	# A Unix socket's path has at most 107 bytes.
+	((${#socket} <= 107)) || die "QUELL_SLURM_DIR is too long for munged's socket ($socket); use a shorter one"
 	install_packages
+	local node ctld=1 slurmd=1
+	node=$(hostname -s)
+	export SLURM_CONF=$conf
+	running_pid slurmctld >/dev/null && ctld=0
+	running_pid slurmd >/dev/null && slurmd=0
+	if ((ctld)) && port_busy "$ctld_port"; then
+		die "port $ctld_port is in use (another slurmctld?); set QUELL_SLURMCTLD_PORT"
+	fi
+	if ((slurmd)) && port_busy "$slurmd_port"; then
+		die "port $slurmd_port is in use (another slurmd?); set QUELL_SLURMD_PORT"
+	fi
 	mkdir -p "$dir"/{munge,state,spool,log,run,pids}
 	# munged wants every folder above its socket searchable by all (the key
 	# itself is 0400); mktemp -d makes 0700 ones.
 	chmod 0755 "$dir" "$dir/munge"
-	local node
-	node=$(hostname -s)
-	export SLURM_CONF=$conf
+	# A failed start stops what it started.
+	trap 'if (($? != 0)); then stop_started; fi' EXIT
 
 	if pid=$(running_pid munged); then
 		log "munged already running (pid $pid)"
@@ -173,19 +189,8 @@ start() {
 			die "munged does not answer on $socket; see $dir/log/munged.log"
 	fi
 
-	local ctld=1 slurmd=1
-	running_pid slurmctld >/dev/null && ctld=0
-	running_pid slurmd >/dev/null && slurmd=0
-	if ((ctld || slurmd)); then
-		if ((ctld)) && port_busy "$ctld_port"; then
-			die "port $ctld_port is in use (another slurmctld?); set QUELL_SLURMCTLD_PORT"
-		fi
-		if ((slurmd)) && port_busy "$slurmd_port"; then
-			die "port $slurmd_port is in use (another slurmd?); set QUELL_SLURMD_PORT"
-		fi
-		# Only rewritten while a daemon is down, so running ones keep their config.
-		if ((ctld && slurmd)); then write_config "$node"; fi
-	fi
+	# Only rewritten while both are down, so running ones keep their config.
+	if ((ctld && slurmd)); then write_config "$node"; fi
 	if ((ctld)); then
 		launch slurmctld slurmctld -D -f "$conf"
 	else
@@ -201,6 +206,7 @@ start() {
 		sinfo -N -l >&2 || true
 		die "node $node is not idle after 60 s; see $dir/log/"
 	}
+	trap - EXIT
 	echo "export SLURM_CONF=$conf"
 }
 
@@ -208,7 +214,7 @@ stop_daemon() {
 	local name=$1 pid
 	if ! pid=$(running_pid "$name"); then
 		rm -f "$dir/pids/$name"
-		return
+		return 0 # not bare: in an EXIT trap that returns the exit status
 	fi
 	kill -TERM "$pid" 2>/dev/null || true
 	local deadline=$((SECONDS + 30))
@@ -223,6 +229,15 @@ stop_daemon() {
 	done
 	rm -f "$dir/pids/$name"
 	log "$name stopped (pid $pid)"
+}
+
+# The daemons this invocation started, newest last (for a failed start).
+started=()
+stop_started() {
+	local i
+	for ((i = ${#started[@]} - 1; i >= 0; i--)); do
+		stop_daemon "${started[i]}"
+	done
 }
 
 stop() {
