@@ -8,8 +8,11 @@
 //! * `cargo xtask bench-compare [--quick] [--study all|paper|beam] [--python PATH]
 //!   [--venv DIR]`: the paper's study and the beam study timed in quell,
 //!   python-control and SciPy, with a check that J agrees.
+//! * `cargo xtask bench-placements [--patterns P] [--shards N]`: the
+//!   million-placement study's time and peak memory, and its shards merged.
 
 mod bench_compare;
+mod bench_placements;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -32,6 +35,8 @@ enum Command {
     ExportModel(export_model::Args),
     /// Time the paper's and the beam study in quell, python-control and SciPy; check they agree on J.
     BenchCompare(bench_compare::Args),
+    /// The million-placement target: time and peak memory of a 2-of-1500 study, and its shards merged.
+    BenchPlacements(bench_placements::Args),
 }
 
 /// `cargo xtask study`'s default `--out`: target/quell-study in the workspace
@@ -51,6 +56,7 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Study(args) => study::run(&args, &default_out()),
         Command::BenchCompare(args) => bench_compare::run(&args),
+        Command::BenchPlacements(args) => bench_placements::run(&args),
         Command::ExportModel(args) => export_model::run(&args),
     }
 }

@@ -15,8 +15,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use quell_study::config::SearchConfig;
-use quell_study::results::{GenerationSummary, StudyResults};
+use quell_study::results::StudyResults;
 use quell_study::shard::config_digest;
 use quell_study::Study;
 
@@ -125,81 +124,14 @@ pub fn load(parts: &[PathBuf]) -> Result<(Study, StudyResults), String> {
         return Err(format!("missing shard part(s) {}", missing.join(", ")));
     }
     read.sort_by_key(|r| r.0);
-    let mut parts = read.into_iter().map(|r| r.2);
+    let parts: Vec<StudyResults> = read.into_iter().map(|r| r.2).collect();
     let first = parts
-        .next()
+        .first()
         .ok_or_else(|| "no parts to merge".to_string())?;
     let study = Study::new(first.config.clone())
         .map_err(|e| format!("the parts' config is invalid here: {e}"))?;
-    Ok((study, merge(first, parts.collect())))
-}
-
-/// The merged results of parts in shard order (checked by [`load`]).
-fn merge(mut merged: StudyResults, rest: Vec<StudyResults>) -> StudyResults {
-    let ga = matches!(merged.config.search.strategy, SearchConfig::Ga(_));
-    let seed = match &merged.config.search.strategy {
-        SearchConfig::Exhaustive(_) | SearchConfig::Greedy(_) => None,
-        SearchConfig::Random(p) => Some(p.seed),
-        SearchConfig::Ga(p) => Some(p.seed),
-        // Strategies that do not shard (greedy) never reach a part.
-        #[allow(unreachable_patterns)]
-        _ => merged.search.seed,
-    };
-    let mut histories = vec![std::mem::take(&mut merged.search.history)];
-    let mut terminations = vec![merged.search.termination.clone()];
-    let mut evaluations = merged.search.evaluations;
-    for mut p in rest {
-        histories.push(std::mem::take(&mut p.search.history));
-        if !terminations.contains(&p.search.termination) {
-            terminations.push(p.search.termination.clone());
-        }
-        evaluations += p.search.evaluations;
-        for e in p.evaluated {
-            // Islands may meet the same placement; one run's memo keeps the first.
-            if !ga || !merged.evaluated.iter().any(|m| m.locations == e.locations) {
-                merged.evaluated.push(e);
-            }
-        }
-        if let Some(b) = p.best {
-            // Strictly less: ties go to the first evaluated, as in one run.
-            if merged.best.as_ref().is_none_or(|m| b.cost < m.cost) {
-                merged.best = Some(b);
-            }
-        }
-    }
-    merged.search.seed = seed;
-    merged.search.evaluations = evaluations;
-    merged.search.unique_evaluations = merged.evaluated.len();
-    merged.search.termination = terminations.join(",");
-    merged.search.history = merge_histories(&histories);
-    merged.shard = None;
-    merged
-}
-
-/// Per generation: best so far over every island (an island that stopped
-/// keeps its last best), the mean of the islands' means, infeasible summed.
-fn merge_histories(histories: &[Vec<GenerationSummary>]) -> Vec<GenerationSummary> {
-    let len = histories.iter().map(Vec::len).max().unwrap_or(0);
-    (0..len)
-        .map(|g| {
-            let best = histories
-                .iter()
-                .filter_map(|h| h.get(g).or(h.last()).and_then(|s| s.best))
-                .reduce(f64::min);
-            let means: Vec<f64> = histories
-                .iter()
-                .filter_map(|h| h.get(g).and_then(|s| s.mean))
-                .collect();
-            GenerationSummary {
-                generation: g,
-                best,
-                mean: (!means.is_empty()).then(|| means.iter().sum::<f64>() / means.len() as f64),
-                infeasible: histories
-                    .iter()
-                    .filter_map(|h| h.get(g))
-                    .map(|s| s.infeasible)
-                    .sum(),
-            }
-        })
-        .collect()
+    let merged = study
+        .merge(parts)
+        .ok_or_else(|| "no parts to merge".to_string())?;
+    Ok((study, merged))
 }

@@ -34,11 +34,7 @@ impl<'a> SearchProgress<'a> {
     /// A bar sized for the study's search; `enabled = false` (or stderr not a
     /// terminal) keeps it hidden.
     pub fn new(study: &'a Study, enabled: bool) -> Self {
-        let acts = &study.config().actuators;
-        let space = quell_search::SearchSpace::new(acts.candidates.len(), acts.count)
-            .ok()
-            .and_then(|s| s.size())
-            .and_then(|s| u64::try_from(s).ok());
+        let space = study.space().size().and_then(|s| u64::try_from(s).ok());
         let (len, count_asked, unit) = match &study.config().search.strategy {
             SearchConfig::Exhaustive(_) => (space, false, "placements"),
             // Greedy's length is not known in advance: a spinner-like count.

@@ -156,18 +156,27 @@ pub fn write_outputs(
     out: &Path,
     quiet: bool,
 ) -> Result<PathBuf, Box<dyn std::error::Error>> {
+    if !results.search.kept_all && results.config.output.keep_evaluated.is_none() {
+        eprintln!(
+            "note: results.json keeps the best {} of {} placements evaluated (more than {}; set output.keep_evaluated to change)",
+            results.evaluated.len(),
+            results.search.unique_evaluations,
+            quell_study::config::KEEP_ALL_UP_TO
+        );
+    }
     let staging = Staging::new(out)?;
     staging.write("results.json", serde_json::to_string_pretty(results)?)?;
-    staging.write("table.md", results.table_markdown(TABLE_ROWS))?;
+    let table = results.table(TABLE_ROWS);
+    staging.write("table.md", table.to_markdown())?;
     let sim = quell_report::simulate(study, results, quell_report::SHOWN_PLACEMENTS)?;
-    quell_report::csv::write(&staging, &sim)?;
+    quell_report::csv::write(&staging, &sim, results.config.output.trajectories)?;
     let figures = quell_report::figures::all(&sim, results)?;
     quell_report::figures::write(&staging, &figures)?;
     let html = quell_report::html::report(study, results, &sim, &figures);
     staging.write("report.html", html)?;
     let written = staging.commit()?;
     if !quiet {
-        print!("{}", results.table_text(TABLE_ROWS));
+        print!("{}", table.to_text());
         if let Some(best) = &results.best {
             println!(
                 "\nbest: {} (J = {:.6}, criterion {}, {} samples)",

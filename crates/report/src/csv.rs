@@ -14,11 +14,14 @@
 //! coordinates, named `eta1…etar`, `etadot1…etadotr`, and the displacement
 //! outputs follow at the end, controlled then uncontrolled: `w(node 3),…,
 //! w(node 3)_open,…` (m).
-//! Numbers are written in Rust's shortest round-trip form: `{:e}`
-//! (e.g. `1e-3`, `-2.5617e-5`) for states and forces, plain decimals for t.
+//! Numbers carry 10 significant digits, the precision a transient computed
+//! in f64 over many steps supports (results.json keeps full precision):
+//! `{:e}` without trailing zeros (e.g. `1e-3`, `-2.561712345e-5`) for
+//! states and forces, plain decimals for t.
 
 use std::fmt::Write as _;
 
+use quell_study::config::Trajectories;
 use quell_study::output::Staging;
 
 use crate::{output_at, Response, Result, Simulation};
@@ -67,19 +70,22 @@ pub fn trajectory_csv(sim: &Simulation, response: &Response) -> String {
     out.push_str(&columns(sim.dof, inputs, names, outputs).join(","));
     out.push('\n');
     for k in 0..rows {
-        let _ = write!(out, "{}", k as f64 * sim.dt);
+        let t: f64 = format!("{:.9e}", k as f64 * sim.dt)
+            .parse()
+            .unwrap_or(f64::NAN);
+        let _ = write!(out, "{t}");
         for i in 0..states {
-            let _ = write!(out, ",{:e}", response.controlled.states[(k, i)]);
+            push_number(&mut out, response.controlled.states[(k, i)]);
         }
         for j in 0..inputs {
-            let _ = write!(out, ",{:e}", response.controlled.forces[(k, j)]);
+            push_number(&mut out, response.controlled.forces[(k, j)]);
         }
         for i in 0..states {
-            let _ = write!(out, ",{:e}", response.uncontrolled.states[(k, i)]);
+            push_number(&mut out, response.uncontrolled.states[(k, i)]);
         }
         for t in [&response.controlled, &response.uncontrolled] {
             for i in 0..outputs.len() {
-                let _ = write!(out, ",{:e}", output_at(&sim.displacement, t, i, k));
+                push_number(&mut out, output_at(&sim.displacement, t, i, k));
             }
         }
         out.push('\n');
@@ -87,10 +93,37 @@ pub fn trajectory_csv(sim: &Simulation, response: &Response) -> String {
     out
 }
 
-/// Writes one CSV per placement of `sim`; returns the paths written, in order.
-pub fn write(staging: &Staging, sim: &Simulation) -> Result<Vec<String>> {
+/// Appends `,x` with 10 significant digits in `{:e}` form, trailing zeros of
+/// the mantissa dropped (`1e-3`, `-2.5617e-5`).
+fn push_number(out: &mut String, x: f64) {
+    out.push(',');
+    let start = out.len();
+    let _ = write!(out, "{x:.9e}");
+    if let Some(e) = out[start..].find('e').map(|e| start + e) {
+        let mantissa = out[start..e]
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .len();
+        out.replace_range(start + mantissa..e, "");
+    }
+}
+
+/// How many of `sim`'s placements (best first) get a CSV.
+pub fn count(sim: &Simulation, which: Trajectories) -> usize {
+    match which {
+        Trajectories::Shown => sim.responses.len(),
+        Trajectories::Best => sim.responses.len().min(1),
+        Trajectories::None => 0,
+    }
+}
+
+/// Writes one CSV per placement of `sim` that `output.trajectories` asks
+/// for (`shown`: all of them; `best`: the first, the best; `none`); returns
+/// the paths written, in order.
+pub fn write(staging: &Staging, sim: &Simulation, which: Trajectories) -> Result<Vec<String>> {
     sim.responses
         .iter()
+        .take(count(sim, which))
         .map(|r| {
             let name = file_name(r);
             staging.write(&name, trajectory_csv(sim, r))?;
@@ -102,6 +135,25 @@ pub fn write(staging: &Staging, sim: &Simulation) -> Result<Vec<String>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ten_significant_digits() {
+        let cases = [
+            (1e-3, "1e-3"),
+            (-2.5617e-5, "-2.5617e-5"),
+            (0.0, "0e0"),
+            (1.0 / 3.0, "3.333333333e-1"),
+            (-123456789012.0, "-1.23456789e11"),
+            (9.9999999999e-7, "1e-6"),
+        ];
+        for (x, text) in cases {
+            let mut out = String::new();
+            push_number(&mut out, x);
+            assert_eq!(out, format!(",{text}"), "{x}");
+            let back: f64 = out[1..].parse().unwrap();
+            assert!((back - x).abs() <= 5e-10 * x.abs(), "{x}");
+        }
+    }
 
     #[test]
     fn header_layout() {

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use quell_study::config::{InitialState, PlantConfig, Weight, WeightName};
-use quell_study::results::{gain_label, placement_label, sig3};
+use quell_study::results::{placement_label, sig3};
 use quell_study::ModelKind;
 use quell_study::{Study, StudyResults};
 
@@ -15,20 +15,7 @@ use crate::structure;
 use crate::{csv, Simulation, CHART_PLACEMENTS};
 
 /// Escapes text for HTML content and attribute values.
-pub fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
+pub use quell_study::table::escape_html as escape;
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}\
 table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #ccc;padding:0.25em 0.6em;text-align:left;vertical-align:top}\
@@ -345,60 +332,11 @@ pub fn outcome_summary(results: &StudyResults) -> String {
     out
 }
 
-/// The ratio column's heading: how much worse than the best, ≥ 1
-/// ([`StudyResults::ratio`]).
-fn ratio_heading(results: &StudyResults) -> &'static str {
-    if results.maximises() {
-        "J_best / J"
-    } else {
-        "J / J_best"
-    }
-}
-
-/// The paper's Table 1 as HTML: placement, J, J / J_best (J_best / J for a
-/// maximised criterion), gain K (or why it failed).
+/// The paper's Table 1 as HTML ([`quell_study::table::Table::to_html`]):
+/// placement, J, J / J_best (J_best / J for a maximised criterion), gain K
+/// (or why it failed).
 pub fn table(results: &StudyResults) -> String {
-    let best = results.best.as_ref();
-    let mut out = format!(
-        "<table class=\"results\">\n<tr><th>placement</th><th>J</th><th>{}</th><th>gain K (u = −Kx)</th></tr>\n",
-        ratio_heading(results)
-    );
-    for r in results.table_rows(CHART_PLACEMENTS) {
-        let label = placement_label(&r.locations);
-        let is_best = best.is_some_and(|b| b.locations == r.locations);
-        let class = if is_best { " class=\"best\"" } else { "" };
-        match (r.cost, &r.gain) {
-            (Some(j), Some(k)) => {
-                let ratio = best.map_or("–".to_string(), |b| results.ratio(j, b.cost));
-                let _ = writeln!(
-                    out,
-                    "<tr{class}><td>{}{}</td><td class=\"num\">{}</td><td class=\"num\">{ratio}</td><td>{}</td></tr>",
-                    escape(&label),
-                    if is_best { " (best)" } else { "" },
-                    sig3(j),
-                    escape(&gain_label(k))
-                );
-            }
-            _ => {
-                let reason = r.error.as_deref().unwrap_or("infeasible");
-                let _ = writeln!(
-                    out,
-                    "<tr><td>{}</td><td>–</td><td>–</td><td>failed: {}</td></tr>",
-                    escape(&label),
-                    escape(reason)
-                );
-            }
-        }
-    }
-    out.push_str("</table>\n");
-    if results.evaluated.len() > CHART_PLACEMENTS {
-        let _ = writeln!(
-            out,
-            "<p>{CHART_PLACEMENTS} of {} placements shown, best first; results.json has them all.</p>",
-            results.evaluated.len()
-        );
-    }
-    out
+    results.table(CHART_PLACEMENTS).to_html()
 }
 
 /// The Pareto front over J and the extra criteria, best J first, as a
@@ -519,7 +457,8 @@ pub fn report(
             results.evaluated.iter().filter(|e| e.cost.is_some()).count()
         );
     }
-    for r in &sim.responses {
+    let with_csv = csv::count(sim, results.config.output.trajectories);
+    for (i, r) in sim.responses.iter().enumerate() {
         let mark = if results
             .best
             .as_ref()
@@ -531,12 +470,15 @@ pub fn report(
         };
         let _ = writeln!(
             out,
-            "<h3>Placement {}{mark}: J = {}</h3>\n<p>Trajectories: <a href=\"{}\">{}</a></p>\n<div class=\"figs\">",
+            "<h3>Placement {}{mark}: J = {}</h3>",
             escape(&r.label),
-            sig3(r.cost),
-            escape(&csv::file_name(r)),
-            escape(&csv::file_name(r))
+            sig3(r.cost)
         );
+        if i < with_csv {
+            let file = escape(&csv::file_name(r));
+            let _ = writeln!(out, "<p>Trajectories: <a href=\"{file}\">{file}</a></p>");
+        }
+        out.push_str("<div class=\"figs\">\n");
         for &mass in &sim.shown_outputs {
             if let Some(f) = by_file(&response_file(r, mass)) {
                 figure(&mut out, f);

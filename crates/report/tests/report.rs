@@ -45,9 +45,15 @@ fn trajectories_match_the_design() {
         .map(|c| c.parse().unwrap())
         .collect();
     assert_eq!(row[0], 1e-3);
-    assert_eq!(row[1], r.controlled.states[(1, 0)]);
-    assert_eq!(row[5], r.controlled.forces[(1, 0)]);
-    assert_eq!(row[6], r.uncontrolled.states[(1, 0)]);
+    // 10 significant digits: within half a unit of the 10th.
+    let close = |text: f64, x: f64| (text - x).abs() <= 5e-10 * x.abs();
+    assert!(close(row[1], r.controlled.states[(1, 0)]));
+    assert!(close(row[5], r.controlled.forces[(1, 0)]));
+    assert!(close(row[6], r.uncontrolled.states[(1, 0)]));
+    assert_ne!(
+        row[1], row[6],
+        "the controlled and open loops differ after one step"
+    );
 }
 
 #[test]
@@ -121,7 +127,7 @@ fn two_actuators_with_ga_write_everything() {
     let root = tempfile::tempdir().unwrap();
     let out = root.path().join("out");
     let staging = Staging::new(&out).unwrap();
-    let written = csv::write(&staging, &sim).unwrap();
+    let written = csv::write(&staging, &sim, quell_study::config::Trajectories::Shown).unwrap();
     figures::write(&staging, &figs).unwrap();
     staging
         .write("report.html", html::report(&study, &results, &sim, &figs))

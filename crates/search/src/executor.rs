@@ -5,9 +5,10 @@ use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
+use crate::keep::Kept;
 use crate::{
-    Ask, Cost, Infeasible, Iteration, Placement, Problem, Result, SearchError, SearchSpace,
-    Strategy, Termination, Told,
+    Ask, Cost, Histogram, Infeasible, Iteration, Keep, Placement, Problem, Result, SearchError,
+    SearchSpace, Strategy, Termination, Told,
 };
 
 /// Below this estimated batch time, a batch is evaluated on the calling thread.
@@ -27,13 +28,18 @@ pub struct Evaluated {
 pub struct SearchReport {
     /// The strategy's name.
     pub strategy: String,
-    /// Every distinct placement evaluated, in the order first asked.
+    /// The distinct placements kept ([`Executor::keep`]): every one, in the
+    /// order first asked, when `kept_all`; else the best, best first.
     pub evaluated: Vec<Evaluated>,
+    /// Whether `evaluated` holds every distinct placement evaluated.
+    pub kept_all: bool,
+    /// The costs of every distinct placement evaluated, kept or not.
+    pub costs: CostSummary,
     /// The best feasible placement (ties go to the first evaluated), if any.
     pub best: Option<Best>,
     /// Placements asked for, repeats included.
     pub evaluations: usize,
-    /// Distinct placements evaluated (= `evaluated.len()`).
+    /// Distinct placements evaluated (= `evaluated.len()` when `kept_all`).
     pub unique_evaluations: usize,
     /// Distinct partial placements (fewer than k locations, e.g. greedy's
     /// forward steps) evaluated; they are not placements of the space, so
@@ -44,6 +50,17 @@ pub struct SearchReport {
     /// What the strategy reported after each batch (a GA's generations);
     /// empty for strategies that do not iterate.
     pub history: Vec<Iteration>,
+}
+
+/// The costs of every distinct placement a search evaluated.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CostSummary {
+    /// Placements with a cost.
+    pub feasible: usize,
+    /// Placements without one.
+    pub infeasible: usize,
+    /// The feasible costs, on fixed logarithmic bins.
+    pub histogram: Histogram,
 }
 
 /// The best placement and its cost.
@@ -100,6 +117,7 @@ pub struct Executor<'a, P: Problem + ?Sized> {
     problem: &'a P,
     observer: Option<&'a mut dyn Observer>,
     budget: Budget,
+    keep: Keep,
 }
 
 impl<'a, P: Problem + ?Sized> Executor<'a, P> {
@@ -110,7 +128,14 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
             problem,
             observer: None,
             budget: Budget::default(),
+            keep: Keep::ALL,
         }
+    }
+
+    /// Sets which evaluated placements the report keeps (all by default).
+    pub fn keep(mut self, keep: Keep) -> Self {
+        self.keep = keep;
+        self
     }
 
     /// Sets the budget (none by default).
@@ -130,8 +155,8 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
     /// [`SERIAL_BUDGET`], waking rayon's workers would cost more than it saves
     /// (the paper's 3 placements take ~20 µs each), so the rest run here too.
     /// Either way each cost is the same pure function of its placement.
-    fn evaluate(&self, batch: &[Placement]) -> Vec<Cost> {
-        let one = |p: &Placement| match self.problem.cost(p) {
+    fn evaluate(&self, batch: &[&Placement]) -> Vec<Cost> {
+        let one = |p: &&Placement| match self.problem.cost(p) {
             Ok(c) if !c.is_finite() => Err(Infeasible(format!("the cost is not finite ({c})"))),
             other => other,
         };
@@ -153,13 +178,19 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
 
     /// Runs the loop until the strategy stops.
     ///
+    /// Each distinct placement is evaluated once: a memo answers repeats,
+    /// except for a strategy that [asks for each placement at most
+    /// once](Strategy::asks_distinct), which needs none (so exhaustive search
+    /// over any space runs in bounded memory).
+    ///
     /// Fails only if the strategy asks for a placement outside the space.
     pub fn run<S: Strategy>(mut self, mut strategy: S) -> Result<SearchReport> {
         let started = Instant::now();
-        // Where each placement asked for is: `evaluated` (full) or `partial`.
-        let mut index: HashMap<Placement, (bool, usize)> = HashMap::new();
-        let mut evaluated: Vec<Evaluated> = Vec::new();
-        let mut partial: Vec<Evaluated> = Vec::new();
+        let memoise = !strategy.asks_distinct();
+        let mut memo: HashMap<Placement, Cost> = HashMap::new();
+        let mut kept = Kept::new(self.keep);
+        let mut costs = CostSummary::default();
+        let mut partial = 0usize;
         let mut best: Option<Best> = None;
         let mut evaluations = 0usize;
         let mut history = Vec::new();
@@ -171,7 +202,7 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
             !i.is_empty() && i.len() <= space.count() && i.iter().all(|&c| c < space.candidates())
         };
         let termination = loop {
-            let spent = evaluated.len() + partial.len();
+            let spent = costs.feasible + costs.infeasible + partial;
             if budget.max_evaluations.is_some_and(|max| spent >= max) {
                 break Termination::MaxEvaluations;
             }
@@ -185,58 +216,67 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                     placement: bad.indices().to_vec(),
                 });
             }
-            // New distinct placements, in the order asked.
-            let mut fresh: Vec<Placement> = Vec::new();
-            for p in &batch {
-                if !index.contains_key(p) {
-                    index.insert(p.clone(), (false, usize::MAX));
-                    fresh.push(p.clone());
-                }
-            }
+            // Positions in `batch` of the placements to evaluate: the first
+            // ask of each one not in the memo.
+            let mut fresh: Vec<usize> = if memoise {
+                let mut seen = std::collections::HashSet::new();
+                (0..batch.len())
+                    .filter(|&i| !memo.contains_key(&batch[i]) && seen.insert(&batch[i]))
+                    .collect()
+            } else {
+                (0..batch.len()).collect()
+            };
             let left = budget.max_evaluations.map_or(usize::MAX, |max| max - spent);
             let cut = fresh.len() > left;
-            for p in fresh.drain(left.min(fresh.len())..) {
-                index.remove(&p);
-            }
-            let costs = self.evaluate(&fresh);
-            for (placement, cost) in fresh.into_iter().zip(costs) {
-                if !space.contains(&placement) {
-                    index.insert(placement.clone(), (true, partial.len()));
-                    partial.push(Evaluated { placement, cost });
+            fresh.truncate(left);
+            let asked: Vec<&Placement> = fresh.iter().map(|&i| &batch[i]).collect();
+            let fresh_costs = self.evaluate(&asked);
+            for (placement, cost) in asked.iter().zip(&fresh_costs) {
+                if !space.contains(placement) {
+                    partial += 1;
                     continue;
                 }
-                if let Ok(c) = cost {
-                    // Ties keep the earlier placement.
-                    if best.as_ref().is_none_or(|b| c < b.cost) {
-                        best = Some(Best {
-                            placement: placement.clone(),
-                            cost: c,
-                        });
+                match cost {
+                    Ok(c) => {
+                        costs.feasible += 1;
+                        costs.histogram.add(*c);
+                        // Ties keep the earlier placement.
+                        if best.as_ref().is_none_or(|b| *c < b.cost) {
+                            best = Some(Best {
+                                placement: (*placement).clone(),
+                                cost: *c,
+                            });
+                        }
                     }
+                    Err(_) => costs.infeasible += 1,
                 }
-                index.insert(placement.clone(), (false, evaluated.len()));
-                evaluated.push(Evaluated { placement, cost });
+                kept.offer(placement, cost);
+            }
+            if memoise {
+                for (placement, cost) in asked.iter().zip(&fresh_costs) {
+                    memo.insert((*placement).clone(), cost.clone());
+                }
             }
             if cut {
                 // The strategy asked for more than the budget allows: it is
                 // not told a partial batch.
-                evaluations += batch.iter().filter(|p| index.contains_key(*p)).count();
+                evaluations += if memoise {
+                    batch.iter().filter(|p| memo.contains_key(*p)).count()
+                } else {
+                    fresh.len()
+                };
                 break Termination::MaxEvaluations;
             }
             evaluations += batch.len();
+            let answers: Vec<Cost> = if memoise {
+                batch.iter().map(|p| memo[p].clone()).collect()
+            } else {
+                fresh_costs
+            };
             let told: Vec<Told<'_>> = batch
                 .iter()
-                .map(|p| {
-                    let (is_partial, i) = index[p];
-                    Told {
-                        placement: p,
-                        cost: if is_partial {
-                            &partial[i].cost
-                        } else {
-                            &evaluated[i].cost
-                        },
-                    }
-                })
+                .zip(&answers)
+                .map(|(placement, cost)| Told { placement, cost })
                 .collect();
             strategy.tell(&told);
             let iteration = strategy.iteration();
@@ -246,7 +286,7 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                 }
                 obs.observe(&Progress {
                     evaluations,
-                    unique_evaluations: evaluated.len(),
+                    unique_evaluations: costs.feasible + costs.infeasible,
                     space_size: self.space.size(),
                     best: best.as_ref(),
                 });
@@ -261,11 +301,14 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                 break Termination::TimeLimit;
             }
         };
+        let kept_all = kept.kept_all();
         Ok(SearchReport {
             strategy: strategy.name().to_string(),
-            unique_evaluations: evaluated.len(),
-            partial_evaluations: partial.len(),
-            evaluated,
+            unique_evaluations: costs.feasible + costs.infeasible,
+            partial_evaluations: partial,
+            evaluated: kept.into_vec(),
+            kept_all,
+            costs,
             best,
             evaluations,
             termination,

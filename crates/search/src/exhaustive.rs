@@ -44,4 +44,8 @@ impl Strategy for Exhaustive {
     }
 
     fn tell(&mut self, _results: &[Told<'_>]) {}
+
+    fn asks_distinct(&self) -> bool {
+        true
+    }
 }

@@ -8,7 +8,7 @@
 //!   stop; it knows nothing about plants, control or criteria;
 //! * the [`Executor`] owns the loop: it evaluates each batch in parallel with
 //!   rayon, evaluates each distinct placement once per run (memoised), keeps
-//!   the best, tells the strategy the costs, reports to an [`Observer`] and
+//!   the best and a bounded list of the evaluated ([`Keep`]), tells the strategy the costs, reports to an [`Observer`] and
 //!   records why the search stopped.
 //!
 //! A new strategy is one type implementing [`Strategy`]:
@@ -45,6 +45,8 @@ mod executor;
 pub mod exhaustive;
 pub mod ga;
 pub mod greedy;
+mod histogram;
+mod keep;
 mod problem;
 pub mod random;
 pub mod shard;
@@ -52,10 +54,14 @@ mod space;
 mod strategy;
 
 pub use error::{Result, SearchError};
-pub use executor::{Best, Budget, Evaluated, Executor, Observer, Progress, SearchReport};
+pub use executor::{
+    Best, Budget, CostSummary, Evaluated, Executor, Observer, Progress, SearchReport,
+};
 pub use exhaustive::Exhaustive;
 pub use ga::{Ga, GaParams, Generation};
 pub use greedy::Greedy;
+pub use histogram::{Bin, Histogram, BINS_PER_DECADE};
+pub use keep::{rank_order, Keep};
 pub use problem::{Cost, Infeasible, Problem};
 pub use random::{RandomParams, RandomSearch};
 pub use shard::{Shard, Slice};

@@ -119,4 +119,8 @@ impl Strategy for RandomSearch {
     }
 
     fn tell(&mut self, _results: &[Told<'_>]) {}
+
+    fn asks_distinct(&self) -> bool {
+        true
+    }
 }

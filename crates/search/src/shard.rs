@@ -149,6 +149,10 @@ impl<S: Strategy> Strategy for Slice<S> {
     }
 
     fn tell(&mut self, _results: &[Told<'_>]) {}
+
+    fn asks_distinct(&self) -> bool {
+        self.inner.asks_distinct()
+    }
 }
 
 #[cfg(test)]

@@ -110,6 +110,14 @@ pub trait Strategy {
     fn iteration(&self) -> Option<Iteration> {
         None
     }
+    /// A promise that this strategy never asks for a placement twice (in one
+    /// batch or across batches), so the executor keeps no memo: memory then
+    /// stays bounded however many placements are evaluated. Exhaustive and
+    /// random search make it; the default is `false` (repeats are answered
+    /// from the memo).
+    fn asks_distinct(&self) -> bool {
+        false
+    }
 }
 
 impl<S: Strategy + ?Sized> Strategy for &mut S {
@@ -124,5 +132,8 @@ impl<S: Strategy + ?Sized> Strategy for &mut S {
     }
     fn iteration(&self) -> Option<Iteration> {
         (**self).iteration()
+    }
+    fn asks_distinct(&self) -> bool {
+        (**self).asks_distinct()
     }
 }

@@ -5,10 +5,13 @@
 //!
 //! * [`config`]: the config schema and its validation, with JSON paths in errors.
 //! * [`pipeline`]: [`Study`], one placement → gain and cost, and the search over them.
-//! * [`results`]: the results.json schema and the Table 1 layout.
+//! * [`results`]: the results.json schema; `assemble` fills it from a search
+//!   (and merges shards' parts, [`Study::merge`]).
+//! * [`table`]: the paper's Table 1 for any study, as Markdown, text and HTML.
 //! * [`model`]: the structure every plant kind becomes (system, displacement outputs, modes).
 //! * [`output`]: writing an output folder atomically.
 
+mod assemble;
 pub mod config;
 mod error;
 pub mod model;
@@ -16,6 +19,7 @@ pub mod output;
 pub mod pipeline;
 pub mod results;
 pub mod shard;
+pub mod table;
 
 pub use config::Config;
 pub use error::{ConfigError, PlacementError, Result, StudyError};

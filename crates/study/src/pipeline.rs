@@ -15,8 +15,9 @@ use quell_search::{
     SearchReport, SearchSpace, Strategy,
 };
 
+use crate::assemble::{DesignSummary, DESIGN_CACHE};
 use crate::config::{self, Config, SearchConfig, Validated};
-use crate::results::{DesignSummary, StudyResults};
+use crate::results::StudyResults;
 use crate::{ConfigError, PlacementError, Result};
 
 /// A validated, ready-to-run study.
@@ -35,6 +36,8 @@ pub struct Study {
     /// neither depends on the placement, which only picks columns of B.
     discrete: Discretised,
     options: DareOptions,
+    /// The placements: `actuators.count` of `actuators.candidates`.
+    space: SearchSpace,
 }
 
 /// Everything computed for one placement.
@@ -78,7 +81,11 @@ impl Study {
         let weights = Weights::new(valid.q.as_ref(), valid.r.as_ref())
             .map_err(|e| ConfigError::new("control", e.to_string()))?;
         let (continuous, discrete) = discretise(&valid.model.system, config.control.dt)?;
+        let acts = &config.actuators;
+        let space = SearchSpace::new(acts.candidates.len(), acts.count)
+            .map_err(|e| ConfigError::new("actuators.count", e.to_string()))?;
         Ok(Self {
+            space,
             config,
             valid,
             criterion,
@@ -296,8 +303,10 @@ impl Study {
         seed: Option<u64>,
         observer: Option<&mut dyn Observer>,
     ) -> Result<StudyResults> {
-        let acts = &self.config.actuators;
-        let space = SearchSpace::new(acts.candidates.len(), acts.count)?;
+        let keep = self.config.output.keep();
+        // Designs are kept for the results while the search runs, up to a
+        // bound; kept placements beyond it are designed again at the end.
+        let cache_limit = keep.all_up_to.min(DESIGN_CACHE);
         let designs: Mutex<HashMap<Vec<usize>, DesignSummary>> = Mutex::new(HashMap::new());
         let problem = |p: &Placement| {
             let locs = self.locations_of(p);
@@ -305,29 +314,40 @@ impl Study {
                 Ok(d) => {
                     // The search minimises: −J for a maximised criterion.
                     let cost = if self.maximises() { -d.cost } else { d.cost };
-                    let summary = DesignSummary::of(&d);
                     // A poisoned lock means another evaluation panicked; keep its data.
-                    designs
-                        .lock()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .insert(locs, summary);
+                    let mut cache = designs.lock().unwrap_or_else(|e| e.into_inner());
+                    if cache.len() < cache_limit {
+                        cache.insert(locs, DesignSummary::of(&d));
+                    }
                     Ok(cost)
                 }
                 Err(e) => Err(Infeasible(e.to_string())),
             }
         };
-        let mut exec = Executor::new(&space, &problem).budget(self.budget());
+        let mut exec = Executor::new(&self.space, &problem)
+            .budget(self.budget())
+            .keep(keep);
         if let Some(obs) = observer {
             exec = exec.observer(obs);
         }
         let report: SearchReport = exec.run(strategy)?;
         let designs = designs.into_inner().unwrap_or_else(|e| e.into_inner());
-        Ok(StudyResults::assemble(self, &report, seed, designs))
+        Ok(self.assemble(&report, seed, designs))
     }
 
     /// Samples N of the transient.
     pub fn samples(&self) -> usize {
         self.valid.samples
+    }
+
+    /// The search space: `actuators.count` of the candidates, C(n, k) placements.
+    pub fn space(&self) -> &SearchSpace {
+        &self.space
+    }
+
+    /// The config's extra `criteria`, in its order.
+    pub fn extra_criteria(&self) -> impl Iterator<Item = &dyn Criterion> {
+        self.extra.iter().map(|c| c.as_ref())
     }
 }
 

@@ -1,16 +1,14 @@
-//! The results of a study: the results.json schema and the Table 1 layout.
+//! The results of a study: the results.json schema. Filling it from a search
+//! is `assemble`'s job, rendering its table [`crate::table`]'s.
 //!
 //! The schema is documented in `docs/results.md`; fields are only ever added.
 
-use std::collections::{BTreeMap, HashMap};
-use std::fmt::Write as _;
+use std::collections::BTreeMap;
 
-use quell_search::SearchReport;
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
 use crate::model::ModelSummary;
-use crate::pipeline::{rows, PlacementDesign, Study};
 use crate::{Result, StudyError};
 
 /// results.json.
@@ -30,8 +28,13 @@ pub struct StudyResults {
     pub model: ModelSummary,
     /// x(0) as simulated (2n entries; a mode or static load made explicit).
     pub initial_state: Vec<f64>,
-    /// One entry per distinct placement evaluated, in the order first asked.
+    /// The placements kept (`output.keep_evaluated`): every distinct one
+    /// evaluated, in the order first asked, when `search.kept_all`; else the
+    /// best, best first in the criterion's sense.
     pub evaluated: Vec<EvaluatedPlacement>,
+    /// The costs of every distinct placement evaluated, kept or not.
+    #[serde(default)]
+    pub costs: CostSummary,
     /// The feasible placement with the least cost (`null` if none is feasible).
     pub best: Option<BestPlacement>,
     /// How the search went.
@@ -73,6 +76,66 @@ fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
+fn yes() -> bool {
+    true
+}
+
+/// The costs of every distinct placement evaluated (kept in `evaluated` or not).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CostSummary {
+    /// Placements with a cost J.
+    pub feasible: usize,
+    /// Placements without one.
+    pub infeasible: usize,
+    /// J of the feasible ones on fixed logarithmic bins, ten per decade
+    /// ([`quell_search::Histogram`]): the bins of separate shards add up.
+    pub histogram: Vec<HistogramBin>,
+}
+
+/// One non-empty bin of [`CostSummary::histogram`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HistogramBin {
+    /// The lower edge (J ≥ lower for J > 0).
+    pub lower: f64,
+    /// The upper edge (J < upper for J > 0).
+    pub upper: f64,
+    /// Placements in the bin.
+    pub count: u64,
+}
+
+impl CostSummary {
+    /// The histogram as [`quell_search::Histogram`]; `None` if a bin's edges are foreign.
+    pub fn histogram(&self) -> Option<quell_search::Histogram> {
+        let bins: Vec<quell_search::Bin> = self
+            .histogram
+            .iter()
+            .map(|b| quell_search::Bin {
+                lower: b.lower,
+                upper: b.upper,
+                count: b.count,
+            })
+            .collect();
+        quell_search::Histogram::from_bins(&bins)
+    }
+
+    /// The summary of costs counted in `histogram`.
+    pub fn of(feasible: usize, infeasible: usize, histogram: &quell_search::Histogram) -> Self {
+        Self {
+            feasible,
+            infeasible,
+            histogram: histogram
+                .bins()
+                .into_iter()
+                .map(|b| HistogramBin {
+                    lower: b.lower,
+                    upper: b.upper,
+                    count: b.count,
+                })
+                .collect(),
+        }
+    }
+}
+
 fn minimise() -> String {
     "minimise".to_string()
 }
@@ -97,6 +160,9 @@ pub struct SearchSummary {
     pub evaluations: usize,
     /// Distinct placements evaluated.
     pub unique_evaluations: usize,
+    /// Whether `evaluated` lists every one of them (else the best, see `output.keep_evaluated`).
+    #[serde(default = "yes")]
+    pub kept_all: bool,
     /// Distinct partial placements (fewer actuators; greedy's forward steps)
     /// evaluated; not listed in `evaluated`.
     #[serde(default, skip_serializing_if = "is_zero")]
@@ -123,98 +189,7 @@ pub struct GenerationSummary {
     pub infeasible: usize,
 }
 
-/// What the study keeps of a design for the results.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct DesignSummary {
-    gain: Vec<Vec<f64>>,
-    spectral_radius: f64,
-    residual: f64,
-    criteria: BTreeMap<String, Option<f64>>,
-}
-
-impl DesignSummary {
-    pub(crate) fn of(d: &PlacementDesign) -> Self {
-        Self {
-            gain: rows(&d.lqr.k),
-            spectral_radius: d.lqr.spectral_radius,
-            residual: d.lqr.residual,
-            criteria: d.criteria.iter().cloned().collect(),
-        }
-    }
-}
-
-fn finite(x: f64) -> Option<f64> {
-    x.is_finite().then_some(x)
-}
-
 impl StudyResults {
-    pub(crate) fn assemble(
-        study: &Study,
-        report: &SearchReport,
-        seed: Option<u64>,
-        designs: HashMap<Vec<usize>, DesignSummary>,
-    ) -> Self {
-        // The search minimised −J for a maximised criterion: back to J.
-        let sign = if study.maximises() { -1.0 } else { 1.0 };
-        let mut evaluated: Vec<EvaluatedPlacement> = report
-            .evaluated
-            .iter()
-            .map(|e| {
-                let locations = study.locations_of(&e.placement);
-                let d = designs.get(&locations);
-                EvaluatedPlacement {
-                    gain: d.map(|d| d.gain.clone()),
-                    cost: e.cost.as_ref().ok().map(|c| sign * c),
-                    error: e.cost.as_ref().err().map(|i| i.0.clone()),
-                    spectral_radius: d.map(|d| d.spectral_radius),
-                    riccati_residual: d.map(|d| d.residual),
-                    criteria: d.map(|d| d.criteria.clone()).unwrap_or_default(),
-                    pareto: false,
-                    locations,
-                }
-            })
-            .collect();
-        if !study.config().criteria.is_empty() {
-            mark_pareto(study, &mut evaluated);
-        }
-        let best = report.best.as_ref().map(|b| BestPlacement {
-            locations: study.locations_of(&b.placement),
-            cost: sign * b.cost,
-        });
-        let space = SearchSpaceSize::of(study);
-        Self {
-            quell_version: env!("CARGO_PKG_VERSION").to_string(),
-            criterion: study.criterion().name().to_string(),
-            sense: study.criterion().sense().as_str().to_string(),
-            samples: study.samples(),
-            model: study.model().summary(),
-            initial_state: study.initial_state().to_vec(),
-            evaluated,
-            best,
-            search: SearchSummary {
-                strategy: report.strategy.to_string(),
-                seed,
-                evaluations: report.evaluations,
-                unique_evaluations: report.unique_evaluations,
-                partial_evaluations: report.partial_evaluations,
-                space_size: space.0,
-                termination: report.termination.as_str().to_string(),
-                history: report
-                    .history
-                    .iter()
-                    .map(|g| GenerationSummary {
-                        generation: g.iteration,
-                        best: finite(sign * g.best),
-                        mean: finite(sign * g.mean),
-                        infeasible: g.infeasible,
-                    })
-                    .collect(),
-            },
-            config: study.config().clone(),
-            shard: None,
-        }
-    }
-
     /// results.json's text (pretty-printed), as `cargo xtask study` writes it.
     pub fn to_json(&self) -> Result<String> {
         Ok(serde_json::to_string_pretty(self)?)
@@ -261,10 +236,11 @@ impl StudyResults {
     }
 
     /// The rows of the table: all placements in lexicographic order when
-    /// there are at most `limit`, else the `limit` best by J.
+    /// there are at most `limit` and results.json keeps them all, else the
+    /// `limit` best in the criterion's sense.
     pub fn table_rows(&self, limit: usize) -> Vec<&EvaluatedPlacement> {
         let mut rows: Vec<&EvaluatedPlacement> = self.evaluated.iter().collect();
-        if rows.len() <= limit {
+        if rows.len() <= limit && self.search.kept_all {
             rows.sort_by(|a, b| a.locations.cmp(&b.locations));
         } else {
             rows.sort_by(|a, b| self.by_rank(a, b));
@@ -273,175 +249,10 @@ impl StudyResults {
         rows
     }
 
-    /// The paper's Table 1 as Markdown: placement, J (three significant
-    /// digits), J / J_best, the gain K (four decimals, as the paper prints
-    /// eqs. 9, 11, 13), or the reason a placement failed.
-    pub fn table_markdown(&self, limit: usize) -> String {
-        let best = self.best.as_ref().map(|b| b.cost);
-        let mut out = String::new();
-        let ratio = if self.maximises() {
-            "J_best / J"
-        } else {
-            "J / J_best"
-        };
-        let _ = writeln!(out, "| placement | J | {ratio} | gain K (u = −Kx) |");
-        let _ = writeln!(out, "|---|---|---|---|");
-        for r in self.table_rows(limit) {
-            let locs = placement_label(&r.locations);
-            let mark = if self
-                .best
-                .as_ref()
-                .is_some_and(|b| b.locations == r.locations)
-            {
-                " (best)"
-            } else {
-                ""
-            };
-            match (r.cost, &r.gain) {
-                (Some(j), Some(k)) => {
-                    let ratio = best.map_or("–".to_string(), |b| self.ratio(j, b));
-                    let _ = writeln!(
-                        out,
-                        "| {locs}{mark} | {} | {ratio} | {} |",
-                        sig3(j),
-                        gain_label(k)
-                    );
-                }
-                _ => {
-                    let reason = r.error.as_deref().unwrap_or("infeasible");
-                    let _ = writeln!(
-                        out,
-                        "| {locs} | – | – | failed: {} |",
-                        reason.replace('|', "\\|")
-                    );
-                }
-            }
-        }
-        if self.evaluated.len() > limit {
-            let _ = writeln!(
-                out,
-                "\n{} of {} placements shown, best first.",
-                limit,
-                self.evaluated.len()
-            );
-        }
-        out
-    }
-
-    /// The same table as aligned plain text, for a terminal.
-    pub fn table_text(&self, limit: usize) -> String {
-        let best = self.best.as_ref().map(|b| b.cost);
-        let body: Vec<[String; 4]> = self
-            .table_rows(limit)
-            .into_iter()
-            .map(|r| match (r.cost, &r.gain) {
-                (Some(j), Some(k)) => [
-                    placement_label(&r.locations),
-                    sig3(j),
-                    best.map_or("–".into(), |b| self.ratio(j, b)),
-                    gain_label(k),
-                ],
-                _ => [
-                    placement_label(&r.locations),
-                    "–".into(),
-                    "–".into(),
-                    format!("failed: {}", r.error.as_deref().unwrap_or("infeasible")),
-                ],
-            })
-            .collect();
-        let ratio = if self.maximises() {
-            "J_best/J"
-        } else {
-            "J/J_best"
-        };
-        let head = ["placement", "J", ratio, "gain K (u = -Kx)"].map(String::from);
-        let width: Vec<usize> = (0..4)
-            .map(|c| {
-                body.iter()
-                    .chain(std::iter::once(&head))
-                    .map(|r| r[c].chars().count())
-                    .max()
-                    .unwrap_or(0)
-            })
-            .collect();
-        let mut out = String::new();
-        for row in std::iter::once(&head).chain(body.iter()) {
-            let line: Vec<String> = row
-                .iter()
-                .zip(&width)
-                .map(|(cell, w)| format!("{cell}{}", " ".repeat(w - cell.chars().count())))
-                .collect();
-            let _ = writeln!(out, "{}", line.join("  ").trim_end());
-        }
-        if self.evaluated.len() > limit {
-            let _ = writeln!(
-                out,
-                "({} of {} placements shown, best first)",
-                limit,
-                self.evaluated.len()
-            );
-        }
-        out
-    }
-}
-
-struct SearchSpaceSize(Option<u64>);
-
-impl SearchSpaceSize {
-    fn of(study: &Study) -> Self {
-        let a = &study.config().actuators;
-        let size = quell_search::SearchSpace::new(a.candidates.len(), a.count)
-            .ok()
-            .and_then(|s| s.size())
-            .and_then(|s| u64::try_from(s).ok());
-        Self(size)
-    }
-}
-
-/// Marks the Pareto front over the ranking criterion and the extra ones,
-/// each in its sense, among feasible placements with every value. Sorted by
-/// the ranking criterion first, a placement can only be dominated by one
-/// before it, so each is compared with the front found so far.
-fn mark_pareto(study: &Study, evaluated: &mut [EvaluatedPlacement]) {
-    let mut senses = vec![study.maximises()];
-    let names = &study.config().criteria;
-    senses.extend(names.iter().map(|n| {
-        quell_criterion::by_name(n).is_ok_and(|c| c.sense() == quell_criterion::Sense::Maximise)
-    }));
-    // Each value as "lower is better".
-    let point = |e: &EvaluatedPlacement| -> Option<Vec<f64>> {
-        let mut v = vec![e.cost?];
-        for n in names {
-            v.push((*e.criteria.get(n)?)?);
-        }
-        Some(
-            v.iter()
-                .zip(&senses)
-                .map(|(x, &max)| if max { -x } else { *x })
-                .collect(),
-        )
-    };
-    let mut order: Vec<(usize, Vec<f64>)> = evaluated
-        .iter()
-        .enumerate()
-        .filter_map(|(i, e)| point(e).map(|p| (i, p)))
-        .collect();
-    order.sort_by(|a, b| {
-        a.1.iter()
-            .zip(&b.1)
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
-    let dominates = |p: &[f64], q: &[f64]| {
-        p.iter().zip(q).all(|(a, b)| a <= b) && p.iter().zip(q).any(|(a, b)| a < b)
-    };
-    let mut front: Vec<Vec<f64>> = Vec::new();
-    for (i, p) in order {
-        if !front.iter().any(|f| dominates(f, &p)) {
-            evaluated[i].pareto = true;
-            front.push(p);
-        }
+    /// The table (table.md, the terminal, report.html) of
+    /// [`StudyResults::table_rows`]`(limit)`.
+    pub fn table(&self, limit: usize) -> crate::table::Table {
+        crate::table::Table::of(self, limit)
     }
 }
 

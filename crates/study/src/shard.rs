@@ -5,7 +5,7 @@
 //! so the N parts hold exactly the placements of one run, in its order; the
 //! GA runs one island per shard, seeded `seed + I` (wrapping).
 
-use quell_search::{shard, Ga, SearchError, SearchSpace, Shard};
+use quell_search::{shard, Ga, SearchError, Shard};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Config, SearchConfig};
@@ -50,15 +50,14 @@ impl Study {
         shard: Shard,
         observer: Option<&mut dyn Observer>,
     ) -> Result<StudyResults> {
-        let acts = &self.config().actuators;
-        let space = SearchSpace::new(acts.candidates.len(), acts.count)?;
+        let space = self.space();
         let (mut results, seed) = match &self.config().search.strategy {
             SearchConfig::Exhaustive(_) => (
-                self.run_with(&mut shard::exhaustive(&space, shard)?, observer)?,
+                self.run_with(&mut shard::exhaustive(space, shard)?, observer)?,
                 None,
             ),
             SearchConfig::Random(p) => (
-                self.run_with(&mut shard::random(&space, *p, shard)?, observer)?,
+                self.run_with(&mut shard::random(space, *p, shard)?, observer)?,
                 Some(p.seed),
             ),
             SearchConfig::Ga(p) => {

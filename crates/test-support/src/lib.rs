@@ -1,4 +1,5 @@
-//! The property-test harness every quell crate's tests share.
+//! What quell's tests and benches share: the property-test harness, and
+//! generated study configs ([`force_patterns_config`]).
 //!
 //! * [`config`]: `cases` cases (or `PROPTEST_CASES` from the environment), no
 //!   failure persistence files.
@@ -53,4 +54,39 @@ where
     if let Err(e) = result {
         panic!("{name}: {e}");
     }
+}
+
+/// A study with many placements and cheap ones: a 2-DOF plant (two masses,
+/// coupled springs, light damping) with `patterns` candidate force patterns
+/// fℓ = aℓ (cos θℓ, sin θℓ), θℓ = π (ℓ − ½)/patterns, and 2 actuators;
+/// `quadratic_cost` (no simulation) and exhaustive search: C(patterns, 2)
+/// placements (1 124 250 for 1 500 patterns). Any two distinct patterns
+/// span the plane, so every placement is controllable; J varies smoothly
+/// with the angles, with many near-ties, as real force-pattern studies do.
+pub fn force_patterns_config(patterns: usize) -> String {
+    let influence: Vec<Vec<f64>> = (0..2)
+        .map(|row| {
+            (0..patterns)
+                .map(|l| {
+                    let theta = std::f64::consts::PI * (l as f64 + 0.5) / patterns as f64;
+                    let amplitude = 1.0 + 0.5 * (3.0 * theta).sin();
+                    amplitude * if row == 0 { theta.cos() } else { theta.sin() }
+                })
+                .collect()
+        })
+        .collect();
+    serde_json::json!({
+        "plant": {"second_order": {
+            "mass": [[2.0, 0.0], [0.0, 1.0]],
+            "damping": [[0.4, -0.1], [-0.1, 0.2]],
+            "stiffness": [[1500.0, -500.0], [-500.0, 500.0]],
+            "influence": influence
+        }},
+        "actuators": {"candidates": (1..=patterns).collect::<Vec<_>>(), "count": 2},
+        "control": {"dt": 0.001, "q": 1.0, "r": 0.01},
+        "simulation": {"horizon": 1.0, "initial_state": [0.001, 0.0, 0.0, 0.0]},
+        "criterion": "quadratic_cost",
+        "search": {"strategy": "exhaustive"}
+    })
+    .to_string()
 }

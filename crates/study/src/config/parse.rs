@@ -5,8 +5,8 @@ use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
 use super::schema::{
-    ActuatorConfig, BudgetConfig, Config, ControlConfig, PlantConfig, SearchConfig, SearchSection,
-    SimulationConfig, BUDGET_FIELDS,
+    ActuatorConfig, BudgetConfig, Config, ControlConfig, OutputConfig, PlantConfig, SearchConfig,
+    SearchSection, SimulationConfig, BUDGET_FIELDS,
 };
 use crate::ConfigError;
 
@@ -26,6 +26,8 @@ struct RawConfig {
     #[serde(default)]
     criteria: Vec<String>,
     search: serde_json::Value,
+    #[serde(default)]
+    output: OutputConfig,
 }
 
 /// Parses a config from JSON text; the error names the JSON path.
@@ -51,6 +53,7 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
         criterion: raw.criterion,
         criteria: raw.criteria,
         search: parse_search(raw.search)?,
+        output: raw.output,
     })
 }
 
@@ -58,7 +61,7 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
 /// from an array of its fields in order (`"actuators": [[1, 2, 3], 1]`),
 /// which would make configs depend on field order; they are refused here.
 /// (`search` is checked by `parse_search`, with its own message.)
-const OBJECTS: [&str; 11] = [
+const OBJECTS: [&str; 12] = [
     "",
     "/plant",
     "/plant/chain",
@@ -70,6 +73,7 @@ const OBJECTS: [&str; 11] = [
     "/actuators",
     "/control",
     "/simulation",
+    "/output",
 ];
 
 fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {

@@ -28,6 +28,84 @@ pub struct Config {
     pub criteria: Vec<String>,
     /// The search strategy, its settings and the shared budget.
     pub search: SearchSection,
+    /// What the study keeps and writes (optional).
+    #[serde(default, skip_serializing_if = "OutputConfig::is_default")]
+    pub output: OutputConfig,
+}
+
+/// `output`: how much of the search results.json keeps, and which
+/// placements get trajectory files.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// `keep_evaluated`: N (the best N) or `"all"`; absent: every placement
+    /// up to [`KEEP_ALL_UP_TO`], else the best [`KEEP_BEST`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keep_evaluated: Option<KeepEvaluated>,
+    /// `trajectories`: `shown` (the placements the report plots, the
+    /// default), `best` or `none`.
+    #[serde(default, skip_serializing_if = "Trajectories::is_default")]
+    pub trajectories: Trajectories,
+}
+
+/// Without `output.keep_evaluated`, results.json lists every placement up to this many…
+pub const KEEP_ALL_UP_TO: usize = 100_000;
+/// … and beyond that the best this many.
+pub const KEEP_BEST: usize = 1_000;
+
+impl OutputConfig {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The executor's retention policy for this config.
+    pub fn keep(&self) -> quell_search::Keep {
+        match self.keep_evaluated {
+            None => quell_search::Keep {
+                all_up_to: KEEP_ALL_UP_TO,
+                best: KEEP_BEST,
+            },
+            Some(KeepEvaluated::All) => quell_search::Keep::ALL,
+            Some(KeepEvaluated::Best(n)) => quell_search::Keep::best(n),
+        }
+    }
+}
+
+/// `output.keep_evaluated`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KeepEvaluated {
+    /// `"all"`.
+    All,
+    /// N ≥ 1: the best N.
+    Best(usize),
+}
+
+impl Serialize for KeepEvaluated {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::All => serializer.serialize_str("all"),
+            Self::Best(n) => serializer.serialize_u64(*n as u64),
+        }
+    }
+}
+
+/// `output.trajectories`: which placements get `trajectories/<placement>.csv`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Trajectories {
+    /// The placements the report plots.
+    #[default]
+    Shown,
+    /// The best placement only.
+    Best,
+    /// None.
+    None,
+}
+
+impl Trajectories {
+    fn is_default(&self) -> bool {
+        *self == Self::Shown
+    }
 }
 
 /// The structure to control.
@@ -381,6 +459,21 @@ shaped!(
         }
     }
 );
+
+shaped!(KeepEvaluated, "a number of placements N ≥ 1 or \"all\"", {
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<KeepEvaluated, E> {
+        match usize::try_from(v) {
+            Ok(n) if n >= 1 => Ok(KeepEvaluated::Best(n)),
+            _ => Err(E::invalid_value(serde::de::Unexpected::Unsigned(v), &self)),
+        }
+    }
+    fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<KeepEvaluated, E> {
+        match v {
+            "all" => Ok(KeepEvaluated::All),
+            other => Err(E::invalid_value(serde::de::Unexpected::Str(other), &self)),
+        }
+    }
+});
 
 /// The object forms of `initial_state`, read with unknown fields refused.
 #[derive(Deserialize)]
