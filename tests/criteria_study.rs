@@ -43,7 +43,7 @@ fn a_maximised_criterion_ranks_the_other_way() {
         let ratio: f64 = r.ratio(e.cost.unwrap(), best.cost).parse().unwrap();
         assert!(ratio >= 1.0, "{ratio}");
     }
-    assert!(r.table_markdown(30).contains("| 3 (best) |"));
+    assert!(r.table(30).to_markdown().contains("| 3 (best) |"));
     // The minimised criterion on the same plant: sense recorded too.
     let r = paper_with(|_| {}).unwrap();
     assert_eq!(r.sense, "minimise");

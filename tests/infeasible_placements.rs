@@ -81,7 +81,7 @@ fn middle_actuator_is_infeasible_and_walls_are_feasible() {
         // By the mirror symmetry of the chain, locations 1 and 3 cost the same
         // for a symmetric initial condition; ours (q₁(0) only) is not
         // symmetric, so only both being finite is asserted above.
-        let table = results.table_text(10);
+        let table = results.table(10).to_text();
         assert!(table.contains("failed: LQR"), "{table}");
     }
 }
