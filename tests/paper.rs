@@ -73,7 +73,7 @@ fn system() -> SecondOrderSystem {
 }
 
 /// quell's design at one location (1-based) with the paper's Q = I, R = 0.01.
-fn design(sys: &SecondOrderSystem, location: usize) -> (quell::linalg::Discretised, Dlqr) {
+fn design(sys: &SecondOrderSystem, location: usize) -> (quell::linalg::DiscreteStateSpace, Dlqr) {
     let ss = sys.state_space(&[location]).unwrap();
     let d = zoh(ss.g.as_ref(), ss.h.as_ref(), 0.001).unwrap();
     let q = Mat::<f64>::identity(4, 4);

@@ -2,7 +2,7 @@
 
 #![allow(clippy::expect_used)] // bench set-up: a broken input must stop the run loudly
 
-use quell::linalg::{zoh, Discretised, Mat};
+use quell::linalg::{zoh, DiscreteStateSpace, Mat};
 use quell::lqr::{dlqr, DareOptions, Dlqr};
 use quell::plant::{Chain, StateSpace};
 
@@ -25,7 +25,7 @@ pub fn state_space(chain: &Chain, location: usize) -> StateSpace {
 }
 
 /// ZOH at 1 ms.
-pub fn discrete(chain: &Chain, location: usize) -> Discretised {
+pub fn discrete(chain: &Chain, location: usize) -> DiscreteStateSpace {
     let ss = state_space(chain, location);
     zoh(ss.g.as_ref(), ss.h.as_ref(), 1e-3).expect("zoh")
 }
@@ -39,7 +39,7 @@ pub fn weights(states: usize) -> (Mat<f64>, Mat<f64>) {
 }
 
 /// The LQR design with Q = I, R = 0.01.
-pub fn design(d: &Discretised) -> Dlqr {
+pub fn design(d: &DiscreteStateSpace) -> Dlqr {
     let (q, r) = weights(d.a.nrows());
     dlqr(
         d.a.as_ref(),

@@ -4,7 +4,7 @@
 //!   squaring (Higham 2005, with the sharper norm bounds and the overscaling
 //!   guard of Al-Mohy & Higham 2009).
 //! * [`zoh()`]: zero-order-hold discretisation through the exponential of the
-//!   augmented matrix `[[G, H], [0, 0]]·dt`.
+//!   augmented matrix `[[A_c, B_c], [0, 0]]·dt`, as a [`DiscreteStateSpace`] (A, B, dt).
 //! * [`norm`]: induced 1- and ∞-norms, the Frobenius norm, spectral radius,
 //!   symmetry helpers.
 //! * [`eigen`]: eigenvalues of small dense real matrices in place, without
@@ -41,4 +41,4 @@ pub use lyapunov::{lyapunov_continuous, lyapunov_residual};
 pub use norm::{
     asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
 };
-pub use zoh::{zoh, Discretised};
+pub use zoh::{zoh, DiscreteStateSpace};

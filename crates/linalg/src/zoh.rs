@@ -1,14 +1,14 @@
 //! Zero-order-hold discretisation.
 //!
-//! For ẋ = G x + H u with u held constant over each sample of length dt,
-//! x(k+1) = A x(k) + B u(k) with
+//! For the continuous model ẋ = A_c x + B_c u with u held constant over each
+//! sample of length dt, x(k+1) = A x(k) + B u(k) with
 //!
 //! ```text
-//!     exp([[G, H], [0, 0]]·dt) = [[A, B], [0, I]],   A = e^{G dt},   B = ∫₀^dt e^{G s} ds · H.
+//!     exp([[A_c, B_c], [0, 0]]·dt) = [[A, B], [0, I]],   A = e^{A_c dt},   B = ∫₀^dt e^{A_c s} ds · B_c.
 //! ```
 //!
 //! One exponential of the augmented (n+m)×(n+m) matrix gives both, without
-//! inverting G (which is singular for free–free structures). This is
+//! inverting A_c (which is singular for free–free structures). This is
 //! MATLAB's `c2d(…, 'zoh')` and SciPy's `cont2discrete(…, method='zoh')`.
 
 use faer::{Mat, MatRef};
@@ -17,32 +17,57 @@ use crate::expm::expm;
 use crate::norm::{ensure_finite, ensure_shape, ensure_square};
 use crate::{LinalgError, Result};
 
-/// A discrete-time pair (A, B) of x(k+1) = A x(k) + B u(k).
+/// A discrete-time model x(k+1) = A x(k) + B u(k) sampled every `dt`
+/// seconds, as [`zoh`] returns it from the continuous ẋ = A_c x + B_c u:
+///
+/// ```text
+///     A = e^{A_c dt},   B = ∫₀^dt e^{A_c s} ds · B_c.
+/// ```
+///
+/// The sample time travels with the matrices, so nothing downstream (the
+/// horizon's sample count, a simulation's time axis) can pair them with
+/// another dt.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Discretised {
-    /// State transition matrix e^{G dt}, n×n.
+pub struct DiscreteStateSpace {
+    /// State transition matrix A = e^{A_c dt}, n×n.
     pub a: Mat<f64>,
-    /// Input matrix ∫₀^dt e^{G s} ds H, n×m.
+    /// Input matrix B = ∫₀^dt e^{A_c s} ds · B_c, n×m.
     pub b: Mat<f64>,
+    /// Sample time dt (s), finite and > 0.
+    pub dt: f64,
 }
 
-/// Zero-order-hold discretisation of (G, H) with sample time `dt` (seconds).
+impl DiscreteStateSpace {
+    /// Number of states n.
+    pub fn states(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// Number of inputs m.
+    pub fn inputs(&self) -> usize {
+        self.b.ncols()
+    }
+}
+
+/// Zero-order-hold discretisation of the continuous pair (A_c, B_c) with
+/// sample time `dt` (seconds): A = e^{A_c dt}, B = ∫₀^dt e^{A_c s} ds · B_c.
 ///
 /// ```
 /// use quell_linalg::{zoh, Mat};
 /// // A single integrator ẋ = u: A = 1, B = dt.
-/// let g = Mat::<f64>::zeros(1, 1);
-/// let h = Mat::<f64>::from_fn(1, 1, |_, _| 1.0);
-/// let d = zoh(g.as_ref(), h.as_ref(), 0.25).unwrap();
+/// let a_c = Mat::<f64>::zeros(1, 1);
+/// let b_c = Mat::<f64>::from_fn(1, 1, |_, _| 1.0);
+/// let d = zoh(a_c.as_ref(), b_c.as_ref(), 0.25).unwrap();
 /// assert_eq!(d.a[(0, 0)], 1.0);
 /// assert!((d.b[(0, 0)] - 0.25).abs() < 1e-16);
+/// assert_eq!(d.dt, 0.25);
 /// ```
-pub fn zoh(g: MatRef<'_, f64>, h: MatRef<'_, f64>, dt: f64) -> Result<Discretised> {
-    ensure_square("G", g)?;
-    let n = g.nrows();
-    ensure_shape("H", h, n, h.ncols())?;
-    ensure_finite("G", g)?;
-    ensure_finite("H", h)?;
+pub fn zoh(a_c: MatRef<'_, f64>, b_c: MatRef<'_, f64>, dt: f64) -> Result<DiscreteStateSpace> {
+    ensure_square("A_c", a_c)?;
+    let n = a_c.nrows();
+    ensure_shape("B_c", b_c, n, b_c.ncols())?;
+    ensure_finite("A_c", a_c)?;
+    ensure_finite("B_c", b_c)?;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(LinalgError::InvalidScalar {
             what: "dt",
@@ -50,16 +75,17 @@ pub fn zoh(g: MatRef<'_, f64>, h: MatRef<'_, f64>, dt: f64) -> Result<Discretise
             value: dt,
         });
     }
-    let m = h.ncols();
+    let m = b_c.ncols();
     let aug = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
-        (true, true) => g[(i, j)] * dt,
-        (true, false) => h[(i, j - n)] * dt,
+        (true, true) => a_c[(i, j)] * dt,
+        (true, false) => b_c[(i, j - n)] * dt,
         _ => 0.0,
     });
     let e = expm(aug.as_ref())?;
-    Ok(Discretised {
+    Ok(DiscreteStateSpace {
         a: e.as_ref().submatrix(0, 0, n, n).to_owned(),
         b: e.as_ref().submatrix(0, n, n, m).to_owned(),
+        dt,
     })
 }
 
@@ -74,9 +100,10 @@ mod tests {
         // B = [(1 − cos ωt)/ω², sin ωt/ω].
         let w: f64 = 3.0;
         let dt = 0.01;
-        let g = mat![[0.0, 1.0], [-w * w, 0.0]];
-        let h = mat![[0.0], [1.0]];
-        let d = zoh(g.as_ref(), h.as_ref(), dt).unwrap();
+        let a_c = mat![[0.0, 1.0], [-w * w, 0.0]];
+        let b_c = mat![[0.0], [1.0]];
+        let d = zoh(a_c.as_ref(), b_c.as_ref(), dt).unwrap();
+        assert_eq!(d.dt, dt);
         let (s, c) = (w * dt).sin_cos();
         let want_a = mat![[c, s / w], [-w * s, c]];
         let want_b = mat![[(1.0 - c) / (w * w)], [s / w]];
@@ -90,18 +117,18 @@ mod tests {
 
     #[test]
     fn rejects_bad_dt_and_shapes() {
-        let g = mat![[0.0, 1.0], [-1.0, 0.0]];
-        let h = mat![[0.0], [1.0]];
+        let a_c = mat![[0.0, 1.0], [-1.0, 0.0]];
+        let b_c = mat![[0.0], [1.0]];
         for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             assert!(matches!(
-                zoh(g.as_ref(), h.as_ref(), dt),
+                zoh(a_c.as_ref(), b_c.as_ref(), dt),
                 Err(LinalgError::InvalidScalar { what: "dt", .. })
             ));
         }
-        let h3 = Mat::<f64>::zeros(3, 1);
+        let b3 = Mat::<f64>::zeros(3, 1);
         assert!(matches!(
-            zoh(g.as_ref(), h3.as_ref(), 0.1),
-            Err(LinalgError::DimensionMismatch { what: "H", .. })
+            zoh(a_c.as_ref(), b3.as_ref(), 0.1),
+            Err(LinalgError::DimensionMismatch { what: "B_c", .. })
         ));
     }
 }

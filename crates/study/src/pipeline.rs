@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use faer::Mat;
 use quell_criterion::{evaluate_all, Criterion, Design, PeakInput, Sense};
-use quell_linalg::{zoh, Discretised};
+use quell_linalg::{zoh, DiscreteStateSpace};
 use quell_lqr::{dlqr_with, DareOptions, Dlqr, Weights};
 use quell_plant::StateSpace;
 use quell_search::{
@@ -34,7 +34,7 @@ pub struct Study {
     continuous: StateSpace,
     /// A = e^{G dt} and B for every location at once (B = Γ H, Γ = ∫₀^dt e^{Gs} ds):
     /// neither depends on the placement, which only picks columns of B.
-    discrete: Discretised,
+    discrete: DiscreteStateSpace,
     options: DareOptions,
     /// The placements: `actuators.count` of `actuators.candidates`.
     space: SearchSpace,
@@ -46,7 +46,7 @@ pub struct PlacementDesign {
     /// Locations (1-based, ascending); input j of B is `locations[j]`.
     pub locations: Vec<usize>,
     /// The ZOH pair (A, B).
-    pub discrete: Discretised,
+    pub discrete: DiscreteStateSpace,
     /// The LQR design (K, P, A − BK, certificates).
     pub lqr: Dlqr,
     /// The criterion's value J.
@@ -142,11 +142,12 @@ impl Study {
         locations.sort_unstable();
         self.valid.model.system.check_placement(&locations)?;
         let all = &self.discrete;
-        let discrete = Discretised {
+        let discrete = DiscreteStateSpace {
             a: all.a.clone(),
             b: Mat::from_fn(all.b.nrows(), locations.len(), |i, j| {
                 all.b[(i, locations[j] - 1)]
             }),
+            dt: all.dt,
         };
         // A partial placement (fewer actuators than actuators.count, e.g.
         // greedy's forward steps) is weighted by R's leading block.
@@ -358,7 +359,7 @@ impl Study {
 fn discretise(
     system: &quell_plant::SecondOrderSystem,
     dt: f64,
-) -> std::result::Result<(StateSpace, Discretised), ConfigError> {
+) -> std::result::Result<(StateSpace, DiscreteStateSpace), ConfigError> {
     let locations: Vec<usize> = (1..=system.locations()).collect();
     let ss = system
         .state_space(&locations)
@@ -366,9 +367,10 @@ fn discretise(
     let n = ss.g.nrows();
     let gamma = zoh(ss.g.as_ref(), Mat::<f64>::identity(n, n).as_ref(), dt)
         .map_err(|e| ConfigError::new("control.dt", format!("the zero-order hold: {e}")))?;
-    let discrete = Discretised {
+    let discrete = DiscreteStateSpace {
         b: &gamma.b * &ss.h,
         a: gamma.a,
+        dt: gamma.dt,
     };
     Ok((ss, discrete))
 }
