@@ -39,7 +39,7 @@ fn discretise(c: &mut Criterion) {
     for (name, chain) in plants() {
         let ss = common::state_space(&chain, 1);
         g.bench_function(BenchmarkId::from_parameter(&name), |b| {
-            b.iter(|| zoh(ss.g.as_ref(), ss.h.as_ref(), black_box(1e-3)).map(|d| d.a[(0, 0)]))
+            b.iter(|| zoh(ss.a.as_ref(), ss.b.as_ref(), black_box(1e-3)).map(|d| d.a[(0, 0)]))
         });
     }
     g.finish();

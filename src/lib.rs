@@ -22,7 +22,7 @@
 //!
 //! let system = Chain::paper().build()?;
 //! let ss = system.state_space(&[3])?;
-//! let d = zoh(ss.g.as_ref(), ss.h.as_ref(), 1e-3)?;
+//! let d = zoh(ss.a.as_ref(), ss.b.as_ref(), 1e-3)?;
 //! let q = Mat::<f64>::identity(4, 4);
 //! let r = Mat::from_fn(1, 1, |_, _| 0.01);
 //! let lqr = dlqr(d.a.as_ref(), d.b.as_ref(), q.as_ref(), r.as_ref(), &DareOptions::default())?;
@@ -31,8 +31,8 @@
 //!     closed_loop: lqr.closed_loop.as_ref(),
 //!     gain: lqr.k.as_ref(),
 //!     riccati: lqr.p.as_ref(),
-//!     continuous_a: ss.g.as_ref(),
-//!     continuous_b: ss.h.as_ref(),
+//!     continuous_a: ss.a.as_ref(),
+//!     continuous_b: ss.b.as_ref(),
 //!     initial_state: &[1e-3, 0.0, 0.0, 0.0],
 //!     samples: 10_000,
 //!     displacements: leading_displacements(2, 4).as_ref(),

@@ -75,7 +75,7 @@ fn system() -> SecondOrderSystem {
 /// quell's design at one location (1-based) with the paper's Q = I, R = 0.01.
 fn design(sys: &SecondOrderSystem, location: usize) -> (quell::linalg::DiscreteStateSpace, Dlqr) {
     let ss = sys.state_space(&[location]).unwrap();
-    let d = zoh(ss.g.as_ref(), ss.h.as_ref(), 0.001).unwrap();
+    let d = zoh(ss.a.as_ref(), ss.b.as_ref(), 0.001).unwrap();
     let q = Mat::<f64>::identity(4, 4);
     let r = Mat::from_fn(1, 1, |_, _| 0.01);
     let lqr = dlqr(
@@ -91,7 +91,7 @@ fn design(sys: &SecondOrderSystem, location: usize) -> (quell::linalg::DiscreteS
 
 fn criterion_j(lqr: &Dlqr, samples: usize) -> f64 {
     let x0 = [0.001, 0.0, 0.0, 0.0];
-    // J reads the closed loop only; (G, H) are the gramian criteria's.
+    // J reads the closed loop only; (A_c, B_c) are the gramian criteria's.
     let (g, h) = (Mat::<f64>::zeros(4, 4), Mat::<f64>::zeros(4, 1));
     SumAbsDisplacement
         .evaluate(&Design {
@@ -203,12 +203,13 @@ fn state_space_matches_fixture() {
     let g_ref = to_mat(&f.g);
     for loc in &f.locations {
         let ss = sys.state_space(&[loc.location]).unwrap();
-        // G and H are a handful of divisions; both sides round the same way.
-        let eg = rel_err_fro(ss.g.as_ref(), g_ref.as_ref());
-        let eh = rel_err_fro(ss.h.as_ref(), to_mat(&loc.h).as_ref());
+        // A_c and B_c (the fixture's g, h) are a handful of divisions; both
+        // sides round the same way.
+        let ea = rel_err_fro(ss.a.as_ref(), g_ref.as_ref());
+        let eb = rel_err_fro(ss.b.as_ref(), to_mat(&loc.h).as_ref());
         assert!(
-            eg <= 1e-15 && eh <= 1e-15,
-            "location {}: G {eg:e}, H {eh:e}",
+            ea <= 1e-15 && eb <= 1e-15,
+            "location {}: A_c {ea:e}, B_c {eb:e}",
             loc.location
         );
     }
@@ -219,16 +220,16 @@ fn exponentials_match_scipy() {
     let sys = system();
     let f = fixture();
     let ss = sys.state_space(&[1]).unwrap();
-    let g_dt = Mat::from_fn(4, 4, |i, j| ss.g[(i, j)] * f.dt);
-    let e = expm(g_dt.as_ref()).unwrap();
+    let a_dt = Mat::from_fn(4, 4, |i, j| ss.a[(i, j)] * f.dt);
+    let e = expm(a_dt.as_ref()).unwrap();
     let err = rel_err_1(e.as_ref(), to_mat(&f.expm_g_dt).as_ref());
-    eprintln!("expm(G dt): relative 1-norm error {err:.3e}");
-    assert!(err <= 1e-13, "expm(G dt): {err:e}");
+    eprintln!("expm(A_c dt): relative 1-norm error {err:.3e}");
+    assert!(err <= 1e-13, "expm(A_c dt): {err:e}");
     for loc in &f.locations {
         let ss = sys.state_space(&[loc.location]).unwrap();
         let aug = Mat::from_fn(5, 5, |i, j| match (i < 4, j < 4) {
-            (true, true) => ss.g[(i, j)] * f.dt,
-            (true, false) => ss.h[(i, 0)] * f.dt,
+            (true, true) => ss.a[(i, j)] * f.dt,
+            (true, false) => ss.b[(i, 0)] * f.dt,
             _ => 0.0,
         });
         let e = expm(aug.as_ref()).unwrap();

@@ -110,7 +110,7 @@ fn every_placement_of_every_chain_matches_scipy() {
             let at = || format!("chain {} placement {:?}", chain.index, pl.locations);
             assert_eq!(pl.locations.len(), m, "{}", at());
             let ss = sys.state_space(&pl.locations).unwrap();
-            let d = zoh(ss.g.as_ref(), ss.h.as_ref(), chain.dt).unwrap();
+            let d = zoh(ss.a.as_ref(), ss.b.as_ref(), chain.dt).unwrap();
             let lqr = dlqr(
                 d.a.as_ref(),
                 d.b.as_ref(),
@@ -124,8 +124,8 @@ fn every_placement_of_every_chain_matches_scipy() {
                     closed_loop: lqr.closed_loop.as_ref(),
                     gain: lqr.k.as_ref(),
                     riccati: lqr.p.as_ref(),
-                    continuous_a: ss.g.as_ref(),
-                    continuous_b: ss.h.as_ref(),
+                    continuous_a: ss.a.as_ref(),
+                    continuous_b: ss.b.as_ref(),
                     initial_state: &chain.x0,
                     samples,
                     displacements: leading_displacements(n, 2 * n).as_ref(),

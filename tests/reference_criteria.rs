@@ -3,7 +3,8 @@
 //! random chains and a modal cantilever with a piezo patch. Every criterion
 //! of the fixture to 1e-9 relative, by `evaluate` and by `evaluate_all`
 //! (one shared simulation); the gramian W against SciPy's
-//! solve_continuous_lyapunov; the paper's (G, H) against quell's plant.
+//! solve_continuous_lyapunov; the paper's (A_c, B_c) (the fixture's g, h)
+//! against quell's plant.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -97,7 +98,7 @@ fn every_criterion_matches_scipy() {
     eprintln!("worst relative error over all criteria: {worst:.2e}");
 }
 
-/// The fixture's paper cases are quell's plant: G and H of Chain::paper().
+/// The fixture's paper cases are quell's plant: A_c and B_c (g, h) of Chain::paper().
 #[test]
 fn paper_cases_are_quells_plant() {
     let f: Fixture = load("criteria.json");
@@ -109,8 +110,8 @@ fn paper_cases_are_quells_plant() {
             .find(|c| c.name == format!("paper, location {loc}"))
             .unwrap();
         let ss = sys.state_space(&[loc]).unwrap();
-        assert!(rel_err_fro(ss.g.as_ref(), to_mat(&case.g).as_ref()) < 1e-15);
-        assert!(rel_err_fro(ss.h.as_ref(), to_mat(&case.h).as_ref()) < 1e-15);
+        assert!(rel_err_fro(ss.a.as_ref(), to_mat(&case.g).as_ref()) < 1e-15);
+        assert!(rel_err_fro(ss.b.as_ref(), to_mat(&case.h).as_ref()) < 1e-15);
         assert_eq!(case.x0, [0.001, 0.0, 0.0, 0.0]);
         assert_eq!(case.samples, 10_000);
     }

@@ -15,7 +15,7 @@ pub fn chain(n: usize) -> Chain {
     }
 }
 
-/// (G, H) with one actuator at `location`.
+/// (A, B) with one actuator at `location`.
 pub fn state_space(chain: &Chain, location: usize) -> StateSpace {
     chain
         .build()
@@ -27,7 +27,7 @@ pub fn state_space(chain: &Chain, location: usize) -> StateSpace {
 /// ZOH at 1 ms.
 pub fn discrete(chain: &Chain, location: usize) -> DiscreteStateSpace {
     let ss = state_space(chain, location);
-    zoh(ss.g.as_ref(), ss.h.as_ref(), 1e-3).expect("zoh")
+    zoh(ss.a.as_ref(), ss.b.as_ref(), 1e-3).expect("zoh")
 }
 
 /// Q = I, R = 0.01.

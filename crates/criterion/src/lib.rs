@@ -2,7 +2,7 @@
 //! ([`Sense`]: lower or higher is better).
 //!
 //! A criterion sees one [`Design`]: the closed loop Φ = A − BK, the gain K,
-//! the Riccati solution P, the continuous open-loop pair (G, H) of the
+//! the Riccati solution P, the continuous open-loop pair (A_c, B_c) of the
 //! placement, the initial state and the horizon. The built-in ones:
 //!
 //! | name | J | sense |
@@ -13,8 +13,8 @@
 //! | `expected_quadratic_cost` | tr P — the expected LQR cost for x₀ ~ (0, I) | minimise |
 //! | `control_effort` | Σₖ₌₀^{N−1} u(k)ᵀu(k), u = −K x (N², N·m² or V²) | minimise |
 //! | `peak_input` | maxₖ maxⱼ \|uⱼ(k)\| (N or V) | minimise |
-//! | `hac_liu` | tr(W)·(∏ᵢ λᵢ(W))^{1/2n}, G W + W Gᵀ + H Hᵀ = 0 (Hac & Liu 1993) | maximise |
-//! | `open_loop_h2` | ‖D (sI − G)⁻¹ H‖₂² = tr(C W Cᵀ) | maximise |
+//! | `hac_liu` | tr(W)·(∏ᵢ λᵢ(W))^{1/2n}, A_c W + W A_cᵀ + B_c B_cᵀ = 0 (Hac & Liu 1993) | maximise |
+//! | `open_loop_h2` | ‖C (sI − A_c)⁻¹ B_c‖₂² = tr(C W Cᵀ) | maximise |
 //!
 //! qᵢ are the displacements y = C x ([`Design::displacements`]): the first n
 //! of the 2n states x = [q; q̇] for a chain, the transverse deflections of a
@@ -45,7 +45,7 @@
 //! # Gramian criteria
 //!
 //! `hac_liu` and `open_loop_h2` read the controllability gramian W of the
-//! continuous open loop (G, H) ([`quell_linalg::lyapunov_continuous`]), a
+//! continuous open loop (A_c, B_c) ([`quell_linalg::lyapunov_continuous`]), a
 //! measure of how much the actuators can excite the structure, free of the
 //! controller and of x(0). An open loop with an undamped mode has no
 //! gramian: they fail with [`CriterionError::NoGramian`], which says why.
@@ -86,7 +86,7 @@ pub enum CriterionError {
         /// Size given.
         got: String,
     },
-    /// The continuous open loop (G, H) has no controllability gramian: G is
+    /// The continuous open loop (A_c, B_c) has no controllability gramian: A_c is
     /// not asymptotically stable (an undamped or unstable mode), or its
     /// Lyapunov equation could not be solved.
     #[error("the open-loop plant has no controllability gramian: {0}")]
@@ -125,9 +125,9 @@ pub struct Design<'a> {
     pub gain: MatRef<'a, f64>,
     /// Riccati solution P (2n × 2n).
     pub riccati: MatRef<'a, f64>,
-    /// G (2n × 2n) of the continuous open loop ẋ = G x + H u of the placement.
+    /// A_c (2n × 2n) of the continuous open loop ẋ = A_c x + B_c u of the placement.
     pub continuous_a: MatRef<'a, f64>,
-    /// H (2n × m) of the continuous open loop: the placement's actuator columns.
+    /// B_c (2n × m) of the continuous open loop: the placement's actuator columns.
     pub continuous_b: MatRef<'a, f64>,
     /// Initial state x(0) = [q(0); q̇(0)].
     pub initial_state: &'a [f64],
@@ -253,7 +253,7 @@ pub struct ControlEffort;
 pub struct PeakInput;
 
 /// Hac & Liu (1993): J = tr(W)·(∏ᵢ λᵢ(W))^{1/2n} with W the controllability
-/// gramian of the continuous open loop, G W + W Gᵀ + H Hᵀ = 0, 2n states.
+/// gramian of the continuous open loop, A_c W + W A_cᵀ + B_c B_cᵀ = 0, 2n states.
 /// tr W rewards the energy the actuators put into the structure, the
 /// geometric mean of the eigenvalues penalises a mode they barely reach.
 ///
@@ -263,7 +263,7 @@ pub struct PeakInput;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct HacLiu;
 
-/// J = ‖C (sI − G)⁻¹ H‖₂² = tr(C W Cᵀ), the open-loop H₂ norm² from the
+/// J = ‖C (sI − A_c)⁻¹ B_c‖₂² = tr(C W Cᵀ), the open-loop H₂ norm² from the
 /// actuators to the displacements C ([`Design::displacements`]): the
 /// displacement variance per unit white-noise input intensity. Maximise.
 #[derive(Debug, Clone, Copy, Default)]
@@ -410,17 +410,17 @@ impl Criterion for ExpectedQuadraticCost {
     }
 }
 
-/// The controllability gramian W of (G, H): G W + W Gᵀ + H Hᵀ = 0.
-pub fn controllability_gramian(g: MatRef<'_, f64>, h: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    if h.nrows() != g.nrows() {
+/// The controllability gramian W of (A_c, B_c): A_c W + W A_cᵀ + B_c B_cᵀ = 0.
+pub fn controllability_gramian(a_c: MatRef<'_, f64>, b_c: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    if b_c.nrows() != a_c.nrows() {
         return Err(CriterionError::Dimension {
-            what: "continuous input matrix H",
-            expected: format!("{} rows (one per state)", g.nrows()),
-            got: format!("{}×{}", h.nrows(), h.ncols()),
+            what: "continuous input matrix B_c",
+            expected: format!("{} rows (one per state)", a_c.nrows()),
+            got: format!("{}×{}", b_c.nrows(), b_c.ncols()),
         });
     }
-    let hh = h * h.transpose();
-    quell_linalg::lyapunov_continuous(g, hh.as_ref()).map_err(CriterionError::NoGramian)
+    let bb = b_c * b_c.transpose();
+    quell_linalg::lyapunov_continuous(a_c, bb.as_ref()).map_err(CriterionError::NoGramian)
 }
 
 impl Criterion for HacLiu {

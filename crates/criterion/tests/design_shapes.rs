@@ -113,7 +113,7 @@ fn consistent_design_evaluates() {
     assert!((j - 4.0 * (1.0 - 0.5f64.powi(60))).abs() < 1e-14, "{j}");
 }
 
-/// K (1 × 4), and a damped 2-mass (G, H) with one actuator.
+/// K (1 × 4), and a damped 2-mass (A_c, B_c) with one actuator.
 fn plant() -> (Mat<f64>, Mat<f64>, Mat<f64>) {
     let k = Mat::from_fn(1, 4, |_, j| 1.0 + j as f64);
     let g = Mat::from_fn(4, 4, |i, j| match (i, j) {

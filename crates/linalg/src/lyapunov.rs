@@ -1,7 +1,7 @@
 //! The continuous Lyapunov equation A X + X Aᵀ + Q = 0 for asymptotically
 //! stable A (every eigenvalue in the open left half-plane), e.g. the
-//! controllability gramian W of a continuous plant (G, H):
-//! G W + W Gᵀ + H Hᵀ = 0, W = ∫₀^∞ e^{Gt} H Hᵀ e^{Gᵀt} dt.
+//! controllability gramian W of a continuous plant (A_c, B_c):
+//! A_c W + W A_cᵀ + B_c B_cᵀ = 0, W = ∫₀^∞ e^{A_c t} B_c B_cᵀ e^{A_cᵀ t} dt.
 //!
 //! faer 0.24 keeps its real Schur form crate-private, so Bartels–Stewart is
 //! not at hand; the solver is the **matrix sign function** iteration of

@@ -7,7 +7,7 @@
 //! Element i (1 … n+1) joins mass i−1 and mass i, masses 0 and n+1 being the
 //! walls. An actuator on element i pushes mass i with +f and mass i−1 with −f
 //! (a wall takes its reaction without moving). For the paper's two masses this
-//! gives the printed H: location 1: (0, 0, 1/M₁, 0); location 2:
+//! gives the input matrix B the paper prints as H: location 1: (0, 0, 1/M₁, 0); location 2:
 //! (0, 0, −1/M₁, 1/M₂); location 3: (0, 0, 0, −1/M₂).
 //!
 //! A zero wall stiffness (kₙ₊₁ = 0, say) gives a chain free at that end.
@@ -142,7 +142,7 @@ mod tests {
         let (k1, k2, k3) = (1000.0, 500.0, 1000.0 / 3.0);
         let (c1, c2, c3) = (0.3, 0.25, 0.2);
         let ss = s.state_space(&[3]).unwrap();
-        let want_g = [
+        let want_a = [
             [0.0, 0.0, 1.0, 0.0],
             [0.0, 0.0, 0.0, 1.0],
             [-(k1 + k2) / m1, k2 / m1, -(c1 + c2) / m1, c2 / m1],
@@ -150,22 +150,22 @@ mod tests {
         ];
         for i in 0..4 {
             for j in 0..4 {
-                let w: f64 = want_g[i][j];
+                let w: f64 = want_a[i][j];
                 assert!(
-                    (ss.g[(i, j)] - w).abs() <= 1e-15 * w.abs().max(1.0),
-                    "G[{i},{j}]"
+                    (ss.a[(i, j)] - w).abs() <= 1e-15 * w.abs().max(1.0),
+                    "A[{i},{j}]"
                 );
             }
         }
-        let want_h = [
+        let want_b = [
             [0.0, 0.0, 1.0 / m1, 0.0],
             [0.0, 0.0, -1.0 / m1, 1.0 / m2],
             [0.0, 0.0, 0.0, -1.0 / m2],
         ];
-        for (loc, h) in want_h.iter().enumerate() {
+        for (loc, b) in want_b.iter().enumerate() {
             let ss = s.state_space(&[loc + 1]).unwrap();
             for i in 0..4 {
-                assert!((ss.h[(i, 0)] - h[i]).abs() < 1e-16, "location {}", loc + 1);
+                assert!((ss.b[(i, 0)] - b[i]).abs() < 1e-16, "location {}", loc + 1);
             }
         }
     }

@@ -11,7 +11,7 @@
 //! location. Choosing a placement picks columns of F. The first-order form is
 //!
 //! ```text
-//!     x = [q; q̇],   ẋ = G x + H u,   G = [[0, I], [−M⁻¹K, −M⁻¹C]],   H = [[0], [M⁻¹F]].
+//!     x = [q; q̇],   ẋ = A x + B u,   A = [[0, I], [−M⁻¹K, −M⁻¹C]],   B = [[0], [M⁻¹F]]
 //! ```
 //!
 //! Units are the user's, consistently SI in the examples: kg, N/m, N·s/m, N.

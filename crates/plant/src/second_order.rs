@@ -26,13 +26,20 @@ pub struct SecondOrderSystem {
     minv_f: Mat<f64>,
 }
 
-/// A continuous-time state-space pair ẋ = G x + H u with x = [q; q̇].
+/// A continuous-time state-space model ẋ = A x + B u with x = [q; q̇]:
+///
+/// ```text
+///     A = [[0, I], [−M⁻¹K, −M⁻¹C]],   B = [[0], [M⁻¹F]]   (F: the placement's columns).
+/// ```
+///
+/// The docs write the pair (A_c, B_c) where it meets the discrete (A, B) of
+/// the zero-order hold ([`quell_linalg::zoh()`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpace {
-    /// The 2n×2n state matrix.
-    pub g: Mat<f64>,
-    /// The 2n×m input matrix, one column per actuator of the placement.
-    pub h: Mat<f64>,
+    /// The 2n×2n state matrix A.
+    pub a: Mat<f64>,
+    /// The 2n×m input matrix B, one column per actuator of the placement.
+    pub b: Mat<f64>,
 }
 
 impl SecondOrderSystem {
@@ -153,25 +160,25 @@ impl SecondOrderSystem {
         Ok(())
     }
 
-    /// The state-space pair (G, H) with actuators at `locations` (1-based), in that order:
-    /// input j of H is the actuator at `locations[j]`.
+    /// The state-space model (A, B) with actuators at `locations` (1-based), in that order:
+    /// input j of B is the actuator at `locations[j]`.
     pub fn state_space(&self, locations: &[usize]) -> Result<StateSpace> {
         self.check_placement(locations)?;
         let n = self.dof();
-        let g = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
             (true, true) => 0.0,
             (true, false) => f64::from(u8::from(j - n == i)),
             (false, true) => -self.minv_k[(i - n, j)],
             (false, false) => -self.minv_c[(i - n, j - n)],
         });
-        let h = Mat::from_fn(2 * n, locations.len(), |i, j| {
+        let b = Mat::from_fn(2 * n, locations.len(), |i, j| {
             if i < n {
                 0.0
             } else {
                 self.minv_f[(i - n, locations[j] - 1)]
             }
         });
-        Ok(StateSpace { g, h })
+        Ok(StateSpace { a, b })
     }
 }
 
@@ -210,10 +217,10 @@ mod tests {
         let s = SecondOrderSystem::new(mat![[2.0]], mat![[0.4]], mat![[8.0]], mat![[1.0, -3.0]])
             .unwrap();
         let ss = s.state_space(&[2]).unwrap();
-        let want_g = mat![[0.0, 1.0], [-4.0, -0.2]];
-        let want_h = mat![[0.0], [-1.5]];
-        assert!((&ss.g - &want_g).norm_max() < 1e-15);
-        assert!((&ss.h - &want_h).norm_max() < 1e-15);
+        let want_a = mat![[0.0, 1.0], [-4.0, -0.2]];
+        let want_b = mat![[0.0], [-1.5]];
+        assert!((&ss.a - &want_a).norm_max() < 1e-15);
+        assert!((&ss.b - &want_b).norm_max() < 1e-15);
     }
 
     #[test]

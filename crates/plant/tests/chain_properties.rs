@@ -173,24 +173,24 @@ proptest! {
         prop_assert_eq!(s.states(), 2 * n);
         let location = (loc_seed % (n as u64 + 1)) as usize + 1;
         let ss = s.state_space(&[location]).unwrap();
-        prop_assert_eq!((ss.g.nrows(), ss.g.ncols(), ss.h.nrows(), ss.h.ncols()), (2 * n, 2 * n, 2 * n, 1));
+        prop_assert_eq!((ss.a.nrows(), ss.a.ncols(), ss.b.nrows(), ss.b.ncols()), (2 * n, 2 * n, 2 * n, 1));
         for i in 0..n {
             for j in 0..n {
-                prop_assert_eq!(ss.g[(i, j)], 0.0);
-                prop_assert_eq!(ss.g[(i, n + j)], f64::from(u8::from(i == j)));
+                prop_assert_eq!(ss.a[(i, j)], 0.0);
+                prop_assert_eq!(ss.a[(i, n + j)], f64::from(u8::from(i == j)));
                 // M is diagonal: −M⁻¹K is −K/mᵢ row by row.
                 let want_k = -s.stiffness()[(i, j)] / c.masses[i];
                 let want_c = -s.damping()[(i, j)] / c.masses[i];
                 prop_assert!(
-                    (ss.g[(n + i, j)] - want_k).abs() <= 8.0 * U * want_k.abs(),
-                    "G[{}, {}] = {:e}, want {:e}", n + i, j, ss.g[(n + i, j)], want_k
+                    (ss.a[(n + i, j)] - want_k).abs() <= 8.0 * U * want_k.abs(),
+                    "A[{}, {}] = {:e}, want {:e}", n + i, j, ss.a[(n + i, j)], want_k
                 );
                 prop_assert!(
-                    (ss.g[(n + i, n + j)] - want_c).abs() <= 8.0 * U * want_c.abs(),
-                    "G[{}, {}] = {:e}, want {:e}", n + i, n + j, ss.g[(n + i, n + j)], want_c
+                    (ss.a[(n + i, n + j)] - want_c).abs() <= 8.0 * U * want_c.abs(),
+                    "A[{}, {}] = {:e}, want {:e}", n + i, n + j, ss.a[(n + i, n + j)], want_c
                 );
             }
-            prop_assert_eq!(ss.h[(i, 0)], 0.0);
+            prop_assert_eq!(ss.b[(i, 0)], 0.0);
             // Element e pushes mass e (+1) and mass e−1 (−1), 1-based.
             let f = if i + 1 == location {
                 1.0
@@ -201,8 +201,8 @@ proptest! {
             };
             let want = f / c.masses[i];
             prop_assert!(
-                (ss.h[(n + i, 0)] - want).abs() <= 8.0 * U * want.abs(),
-                "H[{}] = {:e}, want {:e}", n + i, ss.h[(n + i, 0)], want
+                (ss.b[(n + i, 0)] - want).abs() <= 8.0 * U * want.abs(),
+                "B[{}] = {:e}, want {:e}", n + i, ss.b[(n + i, 0)], want
             );
         }
     }
@@ -326,8 +326,8 @@ fn overflowing_state_space_is_rejected() {
             Ok(s) => {
                 let ss = s.state_space(&[1]).unwrap();
                 panic!(
-                    "m = {m:e}, k = {k:e}: built, G finite: {}",
-                    quell_linalg::is_finite(ss.g.as_ref())
+                    "m = {m:e}, k = {k:e}: built, A finite: {}",
+                    quell_linalg::is_finite(ss.a.as_ref())
                 );
             }
             Err(e) => panic!("unexpected {e:?}"),

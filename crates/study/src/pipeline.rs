@@ -29,10 +29,10 @@ pub struct Study {
     extra: Vec<Box<dyn Criterion>>,
     /// Q and R, checked once for every placement's design.
     weights: Weights,
-    /// (G, H) with an actuator at every location: G is the placement's, H's
-    /// columns are picked per placement.
+    /// (A_c, B_c) with an actuator at every location: A_c is the placement's,
+    /// B_c's columns are picked per placement.
     continuous: StateSpace,
-    /// A = e^{G dt} and B for every location at once (B = Γ H, Γ = ∫₀^dt e^{Gs} ds):
+    /// A = e^{A_c dt} and B for every location at once (B = Γ B_c, Γ = ∫₀^dt e^{A_c s} ds):
     /// neither depends on the placement, which only picks columns of B.
     discrete: DiscreteStateSpace,
     options: DareOptions,
@@ -168,16 +168,17 @@ impl Study {
             weights,
             &self.options,
         )?;
-        // G (the same for every placement) and the placement's columns of H,
+        // A_c (the same for every placement) and the placement's columns of B_c,
         // for the gramian criteria.
-        let h = &self.continuous.h;
-        let continuous_b =
-            Mat::from_fn(h.nrows(), locations.len(), |i, j| h[(i, locations[j] - 1)]);
+        let b_c = &self.continuous.b;
+        let continuous_b = Mat::from_fn(b_c.nrows(), locations.len(), |i, j| {
+            b_c[(i, locations[j] - 1)]
+        });
         let design = Design {
             closed_loop: lqr.closed_loop.as_ref(),
             gain: lqr.k.as_ref(),
             riccati: lqr.p.as_ref(),
-            continuous_a: self.continuous.g.as_ref(),
+            continuous_a: self.continuous.a.as_ref(),
             continuous_b: continuous_b.as_ref(),
             initial_state: &self.valid.initial_state,
             samples: self.valid.samples,
@@ -354,7 +355,7 @@ impl Study {
 
 /// The ZOH of the plant with an actuator at every location: A, and B with
 /// one column per location. Computed as (A, Γ) from the augmented
-/// exponential with H = I, then B = Γ H, so its cost does not grow with the
+/// exponential with B_c = I, then B = Γ B_c, so its cost does not grow with the
 /// number of locations.
 fn discretise(
     system: &quell_plant::SecondOrderSystem,
@@ -364,11 +365,11 @@ fn discretise(
     let ss = system
         .state_space(&locations)
         .map_err(|e| ConfigError::new("plant", e.to_string()))?;
-    let n = ss.g.nrows();
-    let gamma = zoh(ss.g.as_ref(), Mat::<f64>::identity(n, n).as_ref(), dt)
+    let n = ss.a.nrows();
+    let gamma = zoh(ss.a.as_ref(), Mat::<f64>::identity(n, n).as_ref(), dt)
         .map_err(|e| ConfigError::new("control.dt", format!("the zero-order hold: {e}")))?;
     let discrete = DiscreteStateSpace {
-        b: &gamma.b * &ss.h,
+        b: &gamma.b * &ss.b,
         a: gamma.a,
         dt: gamma.dt,
     };

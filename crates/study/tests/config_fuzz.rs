@@ -403,7 +403,7 @@ fn check_valid(study: &Study, text: &str) {
         // Every candidate gives a finite state space.
         let ss = sys.state_space(&[c]).unwrap();
         assert!(
-            quell_linalg::is_finite(ss.g.as_ref()) && quell_linalg::is_finite(ss.h.as_ref()),
+            quell_linalg::is_finite(ss.a.as_ref()) && quell_linalg::is_finite(ss.b.as_ref()),
             "non-finite state space at location {c}: {text}"
         );
     }
