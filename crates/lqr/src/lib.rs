@@ -18,6 +18,11 @@
 //! ordered Schur/QZ — and converges quadratically. Every solution is checked
 //! before it is returned: the relative residual, the symmetry and positive
 //! semidefiniteness of P, and the spectral radius of A − BK.
+//!
+//! Entry points: [`dlqr`]`(A, B, Q, R, options)` (MATLAB's `dlqr` on faer
+//! views), [`dlqr_with`] (weights validated once for many solves) and
+//! [`dlqr_discrete`] (the [`quell_linalg::DiscreteStateSpace`] of a
+//! zero-order hold); [`dare`] / [`dare_with`] for P alone.
 
 mod doubling;
 mod error;
@@ -25,6 +30,6 @@ pub mod riccati;
 
 pub use error::{LqrError, Result};
 pub use riccati::{
-    check_weight, dare, dare_with, dlqr, dlqr_with, riccati_residual, DareOptions, DareSolution,
-    Dlqr, Weights,
+    check_weight, dare, dare_with, dlqr, dlqr_discrete, dlqr_with, riccati_residual, DareOptions,
+    DareSolution, Dlqr, Weights,
 };

@@ -24,7 +24,7 @@ use quell_linalg::dense::{
 };
 
 use crate::doubling::doubling;
-use quell_linalg::{asymmetry, norm_fro, spectral_radius};
+use quell_linalg::{asymmetry, norm_fro, spectral_radius, DiscreteStateSpace};
 
 use crate::{LqrError, Result};
 
@@ -399,6 +399,9 @@ pub fn riccati_residual(
 
 /// Discrete LQR: solves the DARE and returns K = (R + BᵀPB)⁻¹BᵀPA for u = −Kx.
 ///
+/// MATLAB's `dlqr(A, B, Q, R)` on views; [`dlqr_discrete`] takes the
+/// [`DiscreteStateSpace`] of a zero-order hold and weights checked once.
+///
 /// Fails with [`LqrError::Unstable`] if ρ(A − BK) ≥ 1 − `stability_margin`,
 /// so a returned gain always stabilises the model it was designed on.
 pub fn dlqr(
@@ -411,7 +414,8 @@ pub fn dlqr(
     dlqr_with(a, b, &Weights::new(q, r)?, options)
 }
 
-/// [`dlqr`] with weights validated beforehand.
+/// [`dlqr`] with weights validated beforehand ([`dlqr_discrete`] on a
+/// [`DiscreteStateSpace`]).
 pub fn dlqr_with(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -445,6 +449,26 @@ pub fn dlqr_with(
         residual: sol.residual,
         iterations: sol.iterations,
     })
+}
+
+/// [`dlqr_with`] on a discrete model, e.g. the one [`quell_linalg::zoh()`]
+/// returns: the gain of x(k+1) = A x(k) + B u(k) sampled at `sys.dt`.
+///
+/// ```
+/// use quell_linalg::{zoh, Mat};
+/// use quell_lqr::{dlqr_discrete, DareOptions, Weights};
+/// // A sampled integrator ẋ = u with Q = R = 1.
+/// let sys = zoh(Mat::zeros(1, 1).as_ref(), Mat::identity(1, 1).as_ref(), 0.1).unwrap();
+/// let weights = Weights::new(Mat::identity(1, 1).as_ref(), Mat::identity(1, 1).as_ref()).unwrap();
+/// let lqr = dlqr_discrete(&sys, &weights, &DareOptions::default()).unwrap();
+/// assert!(lqr.spectral_radius < 1.0);
+/// ```
+pub fn dlqr_discrete(
+    sys: &DiscreteStateSpace,
+    weights: &Weights,
+    options: &DareOptions,
+) -> Result<Dlqr> {
+    dlqr_with(sys.a.as_ref(), sys.b.as_ref(), weights, options)
 }
 
 fn check_shape(what: &'static str, x: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {
