@@ -23,11 +23,14 @@
 //! * [`Beam`]: an Euler–Bernoulli beam by Hermite finite elements ([`FeModel`])
 //!   with a piezoelectric patch on any element; [`reduce`] turns any FE model
 //!   into a modal [`SecondOrderSystem`] ([`ModalModel`]).
+//! * [`Plant`]: what one design needs of any of them — the [`StateSpace`]
+//!   (A, B) of a placement and the displacement outputs C.
 
 mod beam;
 mod chain;
 mod error;
 mod modal;
+mod plant;
 mod second_order;
 
 pub use beam::{Beam, FeModel, Patch, Support, Supports, MAX_ELEMENTS};
@@ -37,4 +40,5 @@ pub use modal::{
     reduce, refine, ModalDamping, ModalModel, CLUSTER_TOL, SIGN_TIE_TOL, SUBSPACE_STEPS,
     SUBSPACE_TOL,
 };
+pub use plant::Plant;
 pub use second_order::{SecondOrderSystem, StateSpace};
