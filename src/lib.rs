@@ -10,39 +10,40 @@
 //! | [`lqr`] | discrete algebraic Riccati equation and `dlqr` |
 //! | [`sim`] | closed-loop and open-loop simulation |
 //! | [`criterion`] | placement criteria (the paper's J and others) |
+//! | [`design`] | one placement in one call: ZOH → DLQR → criterion |
 //! | [`search`] | placement search strategies behind one trait |
 //! | [`study`] | config, the placement study pipeline, results |
 //!
 //! ```
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! use quell::criterion::{leading_displacements, Criterion, Design, SumAbsDisplacement};
-//! use quell::linalg::{zoh, Mat};
-//! use quell::lqr::{dlqr, DareOptions};
+//! use quell::criterion::SumAbsDisplacement;
+//! use quell::design::{design, DesignSpec};
+//! use quell::linalg::Mat;
 //! use quell::plant::Chain;
 //!
-//! let system = Chain::paper().build()?;
-//! let ss = system.state_space(&[3])?;
-//! let d = zoh(ss.a.as_ref(), ss.b.as_ref(), 1e-3)?;
-//! let q = Mat::<f64>::identity(4, 4);
-//! let r = Mat::from_fn(1, 1, |_, _| 0.01);
-//! let lqr = dlqr(d.a.as_ref(), d.b.as_ref(), q.as_ref(), r.as_ref(), &DareOptions::default())?;
-//! assert!((lqr.k[(0, 0)] - 12.3341).abs() < 5e-5);
-//! let j = SumAbsDisplacement.evaluate(&Design {
-//!     closed_loop: lqr.closed_loop.as_ref(),
-//!     gain: lqr.k.as_ref(),
-//!     riccati: lqr.p.as_ref(),
-//!     continuous_a: ss.a.as_ref(),
-//!     continuous_b: ss.b.as_ref(),
-//!     initial_state: &[1e-3, 0.0, 0.0, 0.0],
-//!     samples: 10_000,
-//!     displacements: leading_displacements(2, 4).as_ref(),
-//! })?;
-//! assert_eq!(format!("{j:.2}"), "1.71");
+//! let plant = Chain::paper().build()?;
+//! let spec = DesignSpec::builder()
+//!     .dt(1e-3)
+//!     .weights(Mat::identity(4, 4).as_ref(), Mat::from_fn(1, 1, |_, _| 0.01).as_ref())
+//!     .criterion(Box::new(SumAbsDisplacement))
+//!     .initial_state(&[1e-3, 0.0, 0.0, 0.0])
+//!     .horizon(10.0)
+//!     .build()?;
+//! let d = design(&plant, &[3], &spec)?; // actuator on element 3
+//! assert!((d.lqr.k[(0, 0)] - 12.3341).abs() < 5e-5);
+//! assert_eq!(format!("{:.4}", d.cost), "1.7075");
 //! # Ok(())
 //! # }
 //! ```
+//!
+//! The same steps one crate at a time: `quell::linalg::zoh` (a
+//! `DiscreteStateSpace` carrying its dt), `quell::lqr::dlqr_discrete` (or
+//! MATLAB's `dlqr(A, B, Q, R)` on views, `quell::lqr::dlqr`), a
+//! `quell::criterion::Criterion` on the closed loop. A whole study (configs,
+//! search over placements): `quell::study::Study`.
 
 pub use quell_criterion as criterion;
+pub use quell_design as design;
 pub use quell_linalg as linalg;
 pub use quell_lqr as lqr;
 pub use quell_plant as plant;

@@ -7,7 +7,7 @@
 //! the figures plot (w = D q; D = I for a chain, Φ_w for a modal model).
 
 use faer::Mat;
-use quell_plant::SecondOrderSystem;
+use quell_plant::{Plant, SecondOrderSystem, StateSpace};
 use serde::{Deserialize, Serialize};
 
 /// The config's plant kinds, as results.json names them.
@@ -120,5 +120,17 @@ impl Model {
             natural_frequencies_hz: self.natural_frequencies_hz.clone(),
             warnings: self.warnings.clone(),
         }
+    }
+}
+
+/// A study's model as a plant of `quell_design::design`: the state space of
+/// its system (in the controller's coordinates) and C = [D 0].
+impl Plant for Model {
+    fn state_space(&self, locations: &[usize]) -> quell_plant::Result<StateSpace> {
+        self.system.state_space(locations)
+    }
+
+    fn displacement_outputs(&self) -> Mat<f64> {
+        self.output()
     }
 }

@@ -6,9 +6,10 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use faer::Mat;
-use quell_criterion::{evaluate_all, Criterion, Design, PeakInput, Sense};
+use quell_criterion::{Criterion, PeakInput, Sense};
+use quell_design::{design_discrete, Scoring};
 use quell_linalg::{zoh, DiscreteStateSpace};
-use quell_lqr::{dlqr_with, DareOptions, Dlqr, Weights};
+use quell_lqr::{DareOptions, Dlqr, Weights};
 use quell_plant::StateSpace;
 use quell_search::{
     Budget, Executor, Exhaustive, Ga, Greedy, Infeasible, Observer, Placement, RandomSearch,
@@ -162,22 +163,13 @@ impl Study {
             )?;
             &partial
         };
-        let lqr = dlqr_with(
-            discrete.a.as_ref(),
-            discrete.b.as_ref(),
-            weights,
-            &self.options,
-        )?;
         // A_c (the same for every placement) and the placement's columns of B_c,
         // for the gramian criteria.
         let b_c = &self.continuous.b;
         let continuous_b = Mat::from_fn(b_c.nrows(), locations.len(), |i, j| {
             b_c[(i, locations[j] - 1)]
         });
-        let design = Design {
-            closed_loop: lqr.closed_loop.as_ref(),
-            gain: lqr.k.as_ref(),
-            riccati: lqr.p.as_ref(),
+        let scoring = Scoring {
             continuous_a: self.continuous.a.as_ref(),
             continuous_b: continuous_b.as_ref(),
             initial_state: &self.valid.initial_state,
@@ -193,7 +185,8 @@ impl Study {
         if limit.is_some() {
             all.push(&peak);
         }
-        let mut values = evaluate_all(&all, &design).into_iter();
+        let (lqr, values) = design_discrete(&discrete, weights, &self.options, &scoring, &all)?;
+        let mut values = values.into_iter();
         let cost = values.next().unwrap_or(Ok(f64::NAN))?;
         let criteria: Vec<(String, Option<f64>)> = self
             .extra

@@ -1,0 +1,36 @@
+use thiserror::Error;
+
+/// Why a design failed: a spec field, or the step that rejected the problem.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum DesignError {
+    /// A required field of the spec was not given.
+    #[error("design spec: `{field}` is required")]
+    Missing {
+        /// The builder method that sets it: `dt`, `weights`, `criterion`,
+        /// `initial_state`, `horizon` (or `samples`).
+        field: &'static str,
+    },
+    /// A spec field breaks its rule, on its own or for this plant and placement.
+    #[error("design spec: `{field}` {rule}")]
+    Invalid {
+        /// `dt`, `q`, `r`, `initial_state`, `horizon`, `samples` or `options`.
+        field: &'static str,
+        /// The rule broken and the value found.
+        rule: String,
+    },
+    /// The plant rejected the placement.
+    #[error("plant: {0}")]
+    Plant(#[from] quell_plant::PlantError),
+    /// The zero-order hold failed.
+    #[error("discretisation: {0}")]
+    Discretisation(#[from] quell_linalg::LinalgError),
+    /// No stabilising LQR gain (not stabilisable, no convergence, unstable loop).
+    #[error("LQR: {0}")]
+    Lqr(#[from] quell_lqr::LqrError),
+    /// The criterion could not be evaluated.
+    #[error("criterion: {0}")]
+    Criterion(#[from] quell_criterion::CriterionError),
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = DesignError> = std::result::Result<T, E>;
