@@ -8,10 +8,11 @@
 mod common;
 
 use common::{load, rel_err_1, rel_err_fro, rel_err_scalar, to_mat, Generator, Rows};
-use quell::criterion::{leading_displacements, Criterion, Design, SumAbsDisplacement};
-use quell::linalg::{expm, zoh, Mat};
-use quell::lqr::{dlqr, DareOptions, Dlqr};
+use quell::criterion::SumAbsDisplacement;
+use quell::design::{design, DesignSpec, LqrDesign};
+use quell::linalg::{expm, Mat};
 use quell::plant::{Chain, SecondOrderSystem};
+use quell::study::{Study, PAPER_CONFIG};
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize)]
@@ -72,39 +73,25 @@ fn system() -> SecondOrderSystem {
     Chain::paper().build().unwrap()
 }
 
-/// quell's design at one location (1-based) with the paper's Q = I, R = 0.01.
-fn design(sys: &SecondOrderSystem, location: usize) -> (quell::linalg::DiscreteStateSpace, Dlqr) {
-    let ss = sys.state_space(&[location]).unwrap();
-    let d = zoh(ss.a.as_ref(), ss.b.as_ref(), 0.001).unwrap();
-    let q = Mat::<f64>::identity(4, 4);
-    let r = Mat::from_fn(1, 1, |_, _| 0.01);
-    let lqr = dlqr(
-        d.a.as_ref(),
-        d.b.as_ref(),
-        q.as_ref(),
-        r.as_ref(),
-        &DareOptions::default(),
-    )
-    .unwrap();
-    (d, lqr)
+/// The paper's spec: ZOH at 1 ms, Q = I, R = 0.01, its J = Σ(|x₁| + |x₂|)
+/// over 10 s from x(0) = (1 mm, 0, 0, 0).
+fn spec() -> DesignSpec {
+    DesignSpec::builder()
+        .dt(0.001)
+        .weights(
+            Mat::<f64>::identity(4, 4).as_ref(),
+            Mat::from_fn(1, 1, |_, _| 0.01).as_ref(),
+        )
+        .criterion(Box::new(SumAbsDisplacement))
+        .initial_state(&[0.001, 0.0, 0.0, 0.0])
+        .horizon(10.0)
+        .build()
+        .unwrap()
 }
 
-fn criterion_j(lqr: &Dlqr, samples: usize) -> f64 {
-    let x0 = [0.001, 0.0, 0.0, 0.0];
-    // J reads the closed loop only; (A_c, B_c) are the gramian criteria's.
-    let (g, h) = (Mat::<f64>::zeros(4, 4), Mat::<f64>::zeros(4, 1));
-    SumAbsDisplacement
-        .evaluate(&Design {
-            closed_loop: lqr.closed_loop.as_ref(),
-            gain: lqr.k.as_ref(),
-            riccati: lqr.p.as_ref(),
-            continuous_a: g.as_ref(),
-            continuous_b: h.as_ref(),
-            initial_state: &x0,
-            samples,
-            displacements: leading_displacements(2, 4).as_ref(),
-        })
-        .unwrap()
+/// quell's design at one location (1-based), in one call.
+fn paper_design(sys: &SecondOrderSystem, location: usize) -> LqrDesign {
+    design(sys, &[location], &spec()).unwrap()
 }
 
 fn round_to(x: f64, decimals: i32) -> f64 {
@@ -142,10 +129,10 @@ fn fixture_is_the_papers_plant() {
 fn printed_gains_to_four_decimals() {
     let sys = system();
     for (i, printed) in PRINTED_K.iter().enumerate() {
-        let (_, lqr) = design(&sys, i + 1);
-        assert_eq!((lqr.k.nrows(), lqr.k.ncols()), (1, 4));
+        let d = paper_design(&sys, i + 1);
+        assert_eq!((d.lqr.k.nrows(), d.lqr.k.ncols()), (1, 4));
         for (j, &want) in printed.iter().enumerate() {
-            let k = lqr.k[(0, j)];
+            let k = d.lqr.k[(0, j)];
             assert!(
                 (k - want).abs() <= 0.5e-4 + 1e-12,
                 "location {}: K[{j}] = {k} does not round to the printed {want}",
@@ -160,9 +147,8 @@ fn printed_gains_to_four_decimals() {
 fn table_1_and_its_ratios() {
     let sys = system();
     let f = fixture();
-    let j: Vec<f64> = (1..=3)
-        .map(|loc| criterion_j(&design(&sys, loc).1, f.samples))
-        .collect();
+    assert_eq!(spec().samples(), f.samples);
+    let j: Vec<f64> = (1..=3).map(|loc| paper_design(&sys, loc).cost).collect();
     for (loc, (&got, &want)) in j.iter().zip(&PRINTED_J).enumerate() {
         assert_eq!(round_to(got, 2), want, "location {}: J = {got}", loc + 1);
     }
@@ -176,12 +162,59 @@ fn table_1_and_its_ratios() {
 }
 
 #[test]
+fn location_3_in_one_call() {
+    // The README's library example: eq. (13) to its printed digits and the
+    // J behind Table 1's 1.71.
+    let d = paper_design(&system(), 3);
+    let k: Vec<f64> = (0..4).map(|j| round_to(d.lqr.k[(0, j)], 4)).collect();
+    assert_eq!(k, PRINTED_K[2], "K = {:?}", d.lqr.k);
+    assert_eq!(round_to(d.cost, 4), 1.7075, "J = {}", d.cost);
+    assert_eq!(d.locations, vec![3]);
+    assert_eq!(d.discrete.dt, 0.001);
+}
+
+#[test]
+fn one_call_design_is_the_studys() {
+    // `design` and `Study::design` share the DLQR → criterion step; the study
+    // takes B's columns from one all-locations ZOH (B = Γ B_c), `design` its
+    // own ZOH of (A_c, B_c): the same numbers to rounding. The study's model
+    // is a plant `design` takes too.
+    let study = Study::from_json(PAPER_CONFIG).unwrap();
+    let sys = system();
+    for location in 1..=3 {
+        let one = paper_design(&sys, location);
+        let of_model = design(study.model(), &[location], &spec()).unwrap();
+        assert_eq!(of_model, one, "location {location}");
+        let st = study.design(&[location]).unwrap();
+        let errs = [
+            (
+                "A",
+                rel_err_fro(one.discrete.a.as_ref(), st.discrete.a.as_ref()),
+            ),
+            (
+                "B",
+                rel_err_fro(one.discrete.b.as_ref(), st.discrete.b.as_ref()),
+            ),
+            ("K", rel_err_fro(one.lqr.k.as_ref(), st.lqr.k.as_ref())),
+            ("P", rel_err_fro(one.lqr.p.as_ref(), st.lqr.p.as_ref())),
+            ("J", rel_err_scalar(one.cost, st.cost)),
+        ];
+        for (what, err) in errs {
+            assert!(
+                err <= 1e-12,
+                "location {location}: {what} relative difference {err:e}"
+            );
+        }
+        assert_eq!(one.discrete.dt, st.discrete.dt);
+    }
+}
+
+#[test]
 fn closed_loops_are_stable_and_lightly_damped() {
     let sys = system();
     let f = fixture();
     for loc in &f.locations {
-        let (_, lqr) = design(&sys, loc.location);
-        let rho = lqr.spectral_radius;
+        let rho = paper_design(&sys, loc.location).lqr.spectral_radius;
         assert!(
             rho < 1.0 && rho > 1.0 - 1e-3,
             "location {}: ρ = {rho}",
@@ -247,8 +280,15 @@ fn exponentials_match_scipy() {
 fn zoh_riccati_gain_and_criterion_match_scipy() {
     let sys = system();
     let f = fixture();
+    assert_eq!(spec().samples(), f.samples);
     for loc in &f.locations {
-        let (d, lqr) = design(&sys, loc.location);
+        let LqrDesign {
+            discrete: d,
+            lqr,
+            cost,
+            ..
+        } = paper_design(&sys, loc.location);
+        assert_eq!(d.dt, f.dt);
         let k_ref = to_mat(&loc.k);
         let errs = [
             (
@@ -272,11 +312,7 @@ fn zoh_riccati_gain_and_criterion_match_scipy() {
                 rel_err_fro(lqr.k.as_ref(), to_mat(&loc.k_control).as_ref()),
                 1e-9,
             ),
-            (
-                "J",
-                rel_err_scalar(criterion_j(&lqr, f.samples), loc.j),
-                1e-9,
-            ),
+            ("J", rel_err_scalar(cost, loc.j), 1e-9),
         ];
         for (what, err, tol) in errs {
             eprintln!("location {}: {what} relative error {err:.3e}", loc.location);
