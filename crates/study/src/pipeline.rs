@@ -6,9 +6,10 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use faer::Mat;
-use quell_criterion::{evaluate_all, Criterion, Design, PeakInput, Sense};
-use quell_linalg::{zoh, Discretised};
-use quell_lqr::{dlqr_with, DareOptions, Dlqr, Weights};
+use quell_criterion::{Criterion, PeakInput, Sense};
+use quell_design::{design_discrete, Scoring};
+use quell_linalg::{zoh, DiscreteStateSpace};
+use quell_lqr::{DareOptions, Dlqr, Weights};
 use quell_plant::StateSpace;
 use quell_search::{
     Budget, Executor, Exhaustive, Ga, Greedy, Infeasible, Observer, Placement, RandomSearch,
@@ -29,12 +30,12 @@ pub struct Study {
     extra: Vec<Box<dyn Criterion>>,
     /// Q and R, checked once for every placement's design.
     weights: Weights,
-    /// (G, H) with an actuator at every location: G is the placement's, H's
-    /// columns are picked per placement.
+    /// (A_c, B_c) with an actuator at every location: A_c is the placement's,
+    /// B_c's columns are picked per placement.
     continuous: StateSpace,
-    /// A = e^{G dt} and B for every location at once (B = Γ H, Γ = ∫₀^dt e^{Gs} ds):
+    /// A = e^{A_c dt} and B for every location at once (B = Γ B_c, Γ = ∫₀^dt e^{A_c s} ds):
     /// neither depends on the placement, which only picks columns of B.
-    discrete: Discretised,
+    discrete: DiscreteStateSpace,
     options: DareOptions,
     /// The placements: `actuators.count` of `actuators.candidates`.
     space: SearchSpace,
@@ -46,7 +47,7 @@ pub struct PlacementDesign {
     /// Locations (1-based, ascending); input j of B is `locations[j]`.
     pub locations: Vec<usize>,
     /// The ZOH pair (A, B).
-    pub discrete: Discretised,
+    pub discrete: DiscreteStateSpace,
     /// The LQR design (K, P, A − BK, certificates).
     pub lqr: Dlqr,
     /// The criterion's value J.
@@ -142,11 +143,12 @@ impl Study {
         locations.sort_unstable();
         self.valid.model.system.check_placement(&locations)?;
         let all = &self.discrete;
-        let discrete = Discretised {
+        let discrete = DiscreteStateSpace {
             a: all.a.clone(),
             b: Mat::from_fn(all.b.nrows(), locations.len(), |i, j| {
                 all.b[(i, locations[j] - 1)]
             }),
+            dt: all.dt,
         };
         // A partial placement (fewer actuators than actuators.count, e.g.
         // greedy's forward steps) is weighted by R's leading block.
@@ -161,22 +163,14 @@ impl Study {
             )?;
             &partial
         };
-        let lqr = dlqr_with(
-            discrete.a.as_ref(),
-            discrete.b.as_ref(),
-            weights,
-            &self.options,
-        )?;
-        // G (the same for every placement) and the placement's columns of H,
+        // A_c (the same for every placement) and the placement's columns of B_c,
         // for the gramian criteria.
-        let h = &self.continuous.h;
-        let continuous_b =
-            Mat::from_fn(h.nrows(), locations.len(), |i, j| h[(i, locations[j] - 1)]);
-        let design = Design {
-            closed_loop: lqr.closed_loop.as_ref(),
-            gain: lqr.k.as_ref(),
-            riccati: lqr.p.as_ref(),
-            continuous_a: self.continuous.g.as_ref(),
+        let b_c = &self.continuous.b;
+        let continuous_b = Mat::from_fn(b_c.nrows(), locations.len(), |i, j| {
+            b_c[(i, locations[j] - 1)]
+        });
+        let scoring = Scoring {
+            continuous_a: self.continuous.a.as_ref(),
             continuous_b: continuous_b.as_ref(),
             initial_state: &self.valid.initial_state,
             samples: self.valid.samples,
@@ -191,7 +185,8 @@ impl Study {
         if limit.is_some() {
             all.push(&peak);
         }
-        let mut values = evaluate_all(&all, &design).into_iter();
+        let (lqr, values) = design_discrete(&discrete, weights, &self.options, &scoring, &all)?;
+        let mut values = values.into_iter();
         let cost = values.next().unwrap_or(Ok(f64::NAN))?;
         let criteria: Vec<(String, Option<f64>)> = self
             .extra
@@ -353,22 +348,23 @@ impl Study {
 
 /// The ZOH of the plant with an actuator at every location: A, and B with
 /// one column per location. Computed as (A, Γ) from the augmented
-/// exponential with H = I, then B = Γ H, so its cost does not grow with the
+/// exponential with B_c = I, then B = Γ B_c, so its cost does not grow with the
 /// number of locations.
 fn discretise(
     system: &quell_plant::SecondOrderSystem,
     dt: f64,
-) -> std::result::Result<(StateSpace, Discretised), ConfigError> {
+) -> std::result::Result<(StateSpace, DiscreteStateSpace), ConfigError> {
     let locations: Vec<usize> = (1..=system.locations()).collect();
     let ss = system
         .state_space(&locations)
         .map_err(|e| ConfigError::new("plant", e.to_string()))?;
-    let n = ss.g.nrows();
-    let gamma = zoh(ss.g.as_ref(), Mat::<f64>::identity(n, n).as_ref(), dt)
+    let n = ss.a.nrows();
+    let gamma = zoh(ss.a.as_ref(), Mat::<f64>::identity(n, n).as_ref(), dt)
         .map_err(|e| ConfigError::new("control.dt", format!("the zero-order hold: {e}")))?;
-    let discrete = Discretised {
-        b: &gamma.b * &ss.h,
+    let discrete = DiscreteStateSpace {
+        b: &gamma.b * &ss.b,
         a: gamma.a,
+        dt: gamma.dt,
     };
     Ok((ss, discrete))
 }
