@@ -1,5 +1,6 @@
 //! The whole paper study in-process, an exhaustive search at 1 and 2 threads,
-//! and the beam studies (one patch of 20 elements; two patches of 40 elements).
+//! the beam studies (one patch of 20 elements; two patches of 40 elements),
+//! the saving of one ZOH per study, and the million-placement study.
 
 #![allow(missing_docs, clippy::expect_used)]
 
@@ -108,12 +109,70 @@ fn beam_study_2of40(c: &mut Criterion) {
     g.finish();
 }
 
+/// The million-placement target (docs/performance.md): 2 of 1 500 force
+/// patterns on a 2-DOF plant, 1 124 250 placements, `quadratic_cost`,
+/// exhaustive, on the default (all-core) pool; results.json keeps the best
+/// 1 000. Peak memory is `cargo xtask bench-placements`' to measure.
+fn force_patterns(c: &mut Criterion) {
+    let study =
+        Study::from_json(&quell_test_support::force_patterns_config(1500)).expect("valid config");
+    let mut g = c.benchmark_group("force_patterns");
+    g.sample_size(10);
+    g.sampling_mode(criterion::SamplingMode::Flat);
+    g.bench_function("exhaustive_2of1500", |b| {
+        b.iter(|| study.run(None).map(|r| r.best.map(|b| b.cost)))
+    });
+    g.finish();
+}
+
+/// What computing the ZOH once per study saves: the beam study's 20
+/// placements designed by `Study::design` (columns of one all-locations
+/// ZOH, B = Γ B_c) against `quell::design::design` (a ZOH per placement),
+/// the same K and J.
+fn zoh_once(c: &mut Criterion) {
+    let study = Study::from_json(CANTILEVER).expect("the example config is valid");
+    let v = study.validated();
+    let spec = quell::design::DesignSpec::builder()
+        .dt(study.config().control.dt)
+        .weights(v.q.as_ref(), v.r.as_ref())
+        .criterion(quell::criterion::by_name(&study.config().criterion).expect("built in"))
+        .initial_state(study.initial_state())
+        .samples(study.samples())
+        .build()
+        .expect("valid spec");
+    let sites: Vec<usize> = study.config().actuators.candidates.clone();
+    let mut g = c.benchmark_group("zoh_once");
+    g.bench_function("study_design_20_sites", |b| {
+        b.iter(|| {
+            sites
+                .iter()
+                .map(|&l| study.design(&[l]).map(|d| d.cost).ok())
+                .count()
+        })
+    });
+    g.bench_function("zoh_per_placement_20_sites", |b| {
+        b.iter(|| {
+            sites
+                .iter()
+                .map(|&l| {
+                    quell::design::design(study.model(), &[l], &spec)
+                        .map(|d| d.cost)
+                        .ok()
+                })
+                .count()
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     paper_study,
     criteria_paper_all,
     exhaustive,
     beam_study,
-    beam_study_2of40
+    beam_study_2of40,
+    zoh_once,
+    force_patterns
 );
 criterion_main!(benches);

@@ -791,9 +791,13 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
         .filter(|(e, _)| (1..=elements).contains(e))
         .collect();
     let scale = Scale::linear(sites.iter().filter_map(|s| s.1));
+    // 0 for the best J in the criterion's sense, 1 for the worst: the best is
+    // yellow (as a strong input is in the modal-input map) and on top of the legend.
+    let maximises = results.maximises();
+    let from_best = move |t: f64| if maximises { 1.0 - t } else { t };
+    let best_word = if maximises { "largest" } else { "least" };
     let colour = |j: Option<f64>| match (j, scale) {
-        // Least J (best) is yellow, as in the modal-input map a strong input is.
-        (Some(j), Some(sc)) => hex(viridis(1.0 - sc.t(j))),
+        (Some(j), Some(sc)) => hex(viridis(1.0 - from_best(sc.t(j)))),
         _ => GREY.to_string(),
     };
     let best: Vec<usize> = results
@@ -820,7 +824,7 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
         )
     };
     let caption = format!(
-        "The beam from x = 0 to L = {} m ({left_support} at x = 0, {right_support} at x = L) with its {} candidate patch sites, each coloured by {per_site} (yellow = least J; grey: infeasible or not evaluated); the best placement ({}) outlined and labelled. Below: the same J as bars at the sites' positions.",
+        "The beam from x = 0 to L = {} m ({left_support} at x = 0, {right_support} at x = L) with its {} candidate patch sites, each coloured by {per_site} (yellow = the best, {best_word} J; grey: infeasible or not evaluated); the best placement ({}) outlined and labelled. Below: the same J as bars at the sites' positions.",
         beam.length,
         sites.len(),
         if best.is_empty() {
@@ -1063,12 +1067,12 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
         12,
         "middle",
         "",
-        "(yellow = least)",
+        &format!("(yellow = {best_word})"),
     );
     if let Some(sc) = scale {
         const STEPS: usize = 50;
         for k in 0..STEPS {
-            // Top of the bar is the least J (yellow), as on the beam.
+            // Top of the bar is the best J (yellow), as on the beam.
             let t = (k as f64 + 0.5) / STEPS as f64;
             let y = ly + lh * k as f64 / STEPS as f64;
             let _ = writeln!(
@@ -1093,7 +1097,7 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
             vec![(sc.lo, sig3(sc.lo))]
         };
         for (v, label) in ticks {
-            let y = ly + lh * sc.t(v);
+            let y = ly + lh * from_best(sc.t(v));
             let _ = writeln!(
                 out,
                 r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#444" stroke-width="1"/>"##,

@@ -264,6 +264,36 @@ fn cantilever(file: &str, search: Option<serde_json::Value>) -> Study {
 }
 
 #[test]
+fn a_maximised_criterion_colours_its_largest_j_as_the_best() {
+    let mut study = cantilever("cantilever-one-patch.json", None);
+    study = study.with_criterion(quell_criterion::by_name("hac_liu").unwrap());
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
+    let figs = figures::all(&sim, &results).unwrap();
+    let drawing = &figure(&figs, "figures/structure.svg").svg;
+    assert!(
+        drawing.contains("yellow = largest"),
+        "the legend says which way"
+    );
+    let best = results.best.as_ref().unwrap();
+    let yellow = quell_report::structure::viridis(1.0);
+    let fill = format!("#{:02x}{:02x}{:02x}", yellow.0, yellow.1, yellow.2);
+    let rect = drawing
+        .lines()
+        .find(|l| {
+            l.contains(&format!(
+                "class=\"site\" data-element=\"{}\"",
+                best.locations[0]
+            ))
+        })
+        .unwrap();
+    assert!(
+        rect.contains(&format!("fill=\"{fill}\"")),
+        "the best (largest J) is yellow: {rect}"
+    );
+}
+
+#[test]
 fn a_beam_report_draws_the_structure() {
     let study = cantilever("cantilever-one-patch.json", None);
     let results = study.run(None).unwrap();
