@@ -26,7 +26,11 @@ fn study(keep: serde_json::Value) -> Study {
 
 fn merged(study: &Study, shards: usize) -> StudyResults {
     let parts = (0..shards)
-        .map(|i| study.run_shard(Shard::new(i, shards).unwrap(), None).unwrap())
+        .map(|i| {
+            study
+                .run_shard(Shard::new(i, shards).unwrap(), None)
+                .unwrap()
+        })
         .collect();
     study.merge(parts).unwrap()
 }
@@ -85,7 +89,11 @@ fn keeping_the_best_n_is_the_one_runs_best_n_in_rank_order() {
 
 #[test]
 fn bad_keep_evaluated_names_its_path() {
-    for bad in [serde_json::json!(0), serde_json::json!("most"), serde_json::json!(-3)] {
+    for bad in [
+        serde_json::json!(0),
+        serde_json::json!("most"),
+        serde_json::json!(-3),
+    ] {
         let mut config: serde_json::Value =
             serde_json::from_str(&quell_test_support::force_patterns_config(4)).unwrap();
         config["output"] = serde_json::json!({ "keep_evaluated": bad });
