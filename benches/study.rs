@@ -146,20 +146,20 @@ fn zoh_once(c: &mut Criterion) {
         b.iter(|| {
             sites
                 .iter()
-                .map(|&l| study.design(&[l]).map(|d| d.cost).ok())
-                .count()
+                .filter_map(|&l| study.design(&[l]).ok().map(|d| d.cost))
+                .sum::<f64>()
         })
     });
     g.bench_function("zoh_per_placement_20_sites", |b| {
         b.iter(|| {
             sites
                 .iter()
-                .map(|&l| {
+                .filter_map(|&l| {
                     quell::design::design(study.model(), &[l], &spec)
-                        .map(|d| d.cost)
                         .ok()
+                        .map(|d| d.cost)
                 })
-                .count()
+                .sum::<f64>()
         })
     });
     g.finish();
