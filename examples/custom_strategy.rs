@@ -1,34 +1,29 @@
 //! A search strategy written outside quell — simulated annealing over
 //! 1-swap moves — run through `Study::run_with` on a 3-of-10 chain study.
 //!
-//! `cargo run --release --example custom_strategy`
+//! `cargo run --release --example custom_strategy [-- DIR]` writes DIR/results.json.
 
-use quell::search::{Ask, Iteration, Placement, SearchSpace, Strategy, Termination, Told};
+use quell::search::{Ask, Placement, SearchSpace, Strategy, Termination, Told};
 use quell::study::Study;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand::{seq::IndexedRandom, Rng, SeedableRng};
 
-/// Simulated annealing: one 1-swap neighbour per step, accepted with
-/// probability exp(−Δ/T), T cooling geometrically.
+/// Simulated annealing: one random neighbour per step, a worse one accepted
+/// with probability exp(−Δ/T) (Δ relative to the current J); T falls from 1
+/// by 5 % a step, and the walk stops below 10⁻³ (135 steps).
 pub struct Annealing {
-    rng: ChaCha8Rng,
+    rng: rand_chacha::ChaCha8Rng,
     temperature: f64,
-    steps_left: usize,
+    /// Where the walk is, and its J.
     current: Option<(Placement, f64)>,
-    best: f64,
-    step: usize,
 }
 
 impl Annealing {
-    /// `steps` proposals from a seeded start; T starts at 1 (relative to J) and ends at 1e-3.
-    pub fn new(seed: u64, steps: usize) -> Self {
+    /// A walk from a random placement, drawn with `seed` like every move.
+    pub fn new(seed: u64) -> Self {
         Self {
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            rng: SeedableRng::seed_from_u64(seed),
             temperature: 1.0,
-            steps_left: steps,
             current: None,
-            best: f64::INFINITY,
-            step: 0,
         }
     }
 }
@@ -39,76 +34,43 @@ impl Strategy for Annealing {
     }
 
     fn ask(&mut self, space: &SearchSpace) -> Ask {
-        if self.steps_left == 0 {
+        if self.temperature < 1e-3 {
             return Ask::Stop(Termination::Custom("cooled".into()));
         }
-        self.steps_left -= 1;
-        let proposal = match &self.current {
-            None => space.random(&mut self.rng),
-            Some((p, _)) => {
-                let moves = space.neighbours(p);
-                moves[self.rng.random_range(0..moves.len())].clone()
-            }
-        };
-        Ask::Evaluate(vec![proposal])
+        let moves = self
+            .current
+            .as_ref()
+            .map_or(vec![], |(p, _)| space.neighbours(p));
+        let next = moves.choose(&mut self.rng).cloned();
+        Ask::Evaluate(vec![next.unwrap_or_else(|| space.random(&mut self.rng))])
     }
 
-    fn tell(&mut self, results: &[Told<'_>]) {
-        let Some(told) = results.first() else { return };
-        let cost = told.value();
-        let accept = match &self.current {
-            None => true,
-            Some((_, now)) => {
-                let scale = now.abs().max(f64::MIN_POSITIVE);
-                let delta = (cost - now) / scale;
-                delta <= 0.0 || self.rng.random::<f64>() < (-delta / self.temperature).exp()
-            }
-        };
+    fn tell(&mut self, told: &[Told<'_>]) {
+        let Some(t) = told.first() else { return };
+        let cost = t.value();
+        let accept = self.current.as_ref().is_none_or(|(_, now)| {
+            let delta = (cost - now) / now.abs().max(f64::MIN_POSITIVE);
+            self.rng.random::<f64>() < (-delta / self.temperature).exp()
+        });
         if accept && cost.is_finite() {
-            self.current = Some((told.placement.clone(), cost));
+            self.current = Some((t.placement.clone(), cost));
         }
-        self.best = self.best.min(cost);
         self.temperature *= 0.95;
-        self.step += 1;
-    }
-
-    fn iteration(&self) -> Option<Iteration> {
-        let now = self.current.as_ref().map_or(f64::NAN, |c| c.1);
-        Some(Iteration {
-            iteration: self.step - 1,
-            best: self.best,
-            mean: now,
-            infeasible: 0,
-        })
     }
 }
 
 /// A 10-mass chain, 3 actuators among its 11 elements (165 placements).
-pub const CONFIG: &str = r#"{
-  "plant": {"chain": {"masses": [1, 2, 1, 2, 1, 2, 1, 2, 1, 2],
-    "stiffness": [900, 500, 700, 500, 900, 500, 700, 500, 900, 500, 700],
-    "damping": [0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2]}},
-  "actuators": {"candidates": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11], "count": 3},
-  "control": {"dt": 0.002, "q": 1.0, "r": 0.01},
-  "simulation": {"horizon": 4.0, "initial_state": {"mode": 1, "peak_displacement": 0.001}},
-  "criterion": "sum_abs_displacement",
-  "search": {"strategy": "exhaustive", "max_evaluations": 60}
-}"#;
+pub const CONFIG: &str = include_str!("custom_strategy.json");
 
-/// Writes results.json (the CLI's schema) into the folder given as the first argument.
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| ".".into()));
-    let study = Study::from_json(CONFIG)?;
-    let results = study.run_with(&mut Annealing::new(7, 200), None)?;
+    let results = Study::from_json(CONFIG)?.run_with(&mut Annealing::new(7), None)?;
     std::fs::write(dir.join("results.json"), results.to_json()?)?;
     let best = results.best.as_ref().ok_or("no feasible placement")?;
+    let s = &results.search;
     println!(
         "{}: best {:?}, J = {:.6}, {} placements, stopped: {}",
-        results.search.strategy,
-        best.locations,
-        best.cost,
-        results.search.unique_evaluations,
-        results.search.termination
+        s.strategy, best.locations, best.cost, s.unique_evaluations, s.termination
     );
     Ok(())
 }

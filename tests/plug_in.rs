@@ -10,7 +10,9 @@ mod custom_strategy;
 
 use custom_strategy::{Annealing, CONFIG};
 use quell::criterion::{Criterion, Design};
-use quell::search::{Ask, SearchSpace, Strategy, Termination, Told};
+use quell::search::{
+    Ask, Iteration, Observer, Placement, Progress, SearchSpace, Strategy, Termination, Told,
+};
 use quell::study::{Study, StudyResults};
 
 /// The largest |displacement| over the transient: a criterion quell does not ship.
@@ -37,7 +39,7 @@ impl Criterion for PeakDisplacement {
 #[test]
 fn annealing_runs_through_the_study_and_writes_the_cli_schema() {
     let study = Study::from_json(CONFIG).unwrap();
-    let results = study.run_with(&mut Annealing::new(7, 200), None).unwrap();
+    let results = study.run_with(&mut Annealing::new(7), None).unwrap();
     assert_eq!(results.search.strategy, "simulated_annealing");
     assert!(
         ["cooled", "max_evaluations"].contains(&results.search.termination.as_str()),
@@ -47,7 +49,6 @@ fn annealing_runs_through_the_study_and_writes_the_cli_schema() {
     // The config's budget holds for a plug-in strategy too.
     assert!(results.search.unique_evaluations <= 60);
     assert_eq!(results.search.seed, None);
-    assert!(!results.search.history.is_empty());
     let best = results.best.as_ref().unwrap();
     let min = results
         .evaluated
@@ -133,4 +134,94 @@ fn budgets_stop_any_strategy_with_their_own_termination() {
     let again = serde_json::to_value(&r.config).unwrap();
     assert_eq!(again["search"]["max_evaluations"], 5);
     assert_eq!(again["search"]["seed"], 3);
+}
+
+/// Every placement in enumeration order, `BATCH` at a time, each batch
+/// reported as an iteration.
+struct Sweep {
+    next: Vec<Placement>,
+    told: Vec<f64>,
+    best: f64,
+    batches: usize,
+}
+
+const BATCH: usize = 10;
+
+impl Strategy for Sweep {
+    fn name(&self) -> &str {
+        "sweep"
+    }
+    fn ask(&mut self, _: &SearchSpace) -> Ask {
+        if self.next.is_empty() {
+            return Ask::Stop(Termination::Exhausted);
+        }
+        let rest = self.next.split_off(self.next.len().min(BATCH));
+        Ask::Evaluate(std::mem::replace(&mut self.next, rest))
+    }
+    fn tell(&mut self, results: &[Told<'_>]) {
+        self.told = results.iter().map(Told::value).collect();
+        self.best = self.told.iter().copied().fold(self.best, f64::min);
+        self.batches += 1;
+    }
+    fn iteration(&self) -> Option<Iteration> {
+        let feasible: Vec<f64> = self
+            .told
+            .iter()
+            .copied()
+            .filter(|c| c.is_finite())
+            .collect();
+        Some(Iteration {
+            iteration: self.batches - 1,
+            best: self.best,
+            mean: feasible.iter().sum::<f64>() / feasible.len() as f64,
+            infeasible: self.told.len() - feasible.len(),
+        })
+    }
+}
+
+/// Counts what the executor forwards.
+#[derive(Default)]
+struct Count {
+    iterations: Vec<Iteration>,
+    batches: usize,
+}
+
+impl Observer for Count {
+    fn observe(&mut self, _: &Progress<'_>) {
+        self.batches += 1;
+    }
+    fn iteration(&mut self, iteration: &Iteration) {
+        self.iterations.push(*iteration);
+    }
+}
+
+#[test]
+fn a_plug_in_strategys_iterations_reach_the_observer_and_the_history() {
+    let mut doc: serde_json::Value = serde_json::from_str(CONFIG).unwrap();
+    doc["search"] = serde_json::json!({"strategy": "exhaustive"});
+    let study = Study::from_json(&doc.to_string()).unwrap();
+    let mut sweep = Sweep {
+        next: study.space().combinations().collect(),
+        told: vec![],
+        best: f64::INFINITY,
+        batches: 0,
+    };
+    let mut seen = Count::default();
+    let r = study.run_with(&mut sweep, Some(&mut seen)).unwrap();
+    assert_eq!(r.search.strategy, "sweep");
+    assert_eq!(r.search.termination, "exhausted");
+    // C(11, 3) = 165 placements, 10 a batch: 17 batches, each an iteration.
+    assert_eq!(r.evaluated.len(), 165);
+    assert_eq!(seen.batches, 17);
+    assert_eq!(seen.iterations.len(), 17);
+    assert_eq!(r.search.history.len(), 17);
+    for (i, (h, it)) in r.search.history.iter().zip(&seen.iterations).enumerate() {
+        assert_eq!((h.generation, it.iteration), (i, i));
+        assert_eq!(h.best, Some(it.best));
+        assert_eq!(h.infeasible, it.infeasible);
+    }
+    // The last iteration's best is the study's best, = exhaustive search's.
+    let exhaustive = study.run(None).unwrap().best.unwrap();
+    assert_eq!(seen.iterations[16].best, exhaustive.cost);
+    assert_eq!(r.best.unwrap(), exhaustive);
 }
