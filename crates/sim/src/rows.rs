@@ -6,7 +6,12 @@
 //! of samples k + cL … k + cL + L − 1. The block advances by x ← Φᴮ x, one
 //! broadcast multiply–add per entry of Φᴮ and row, and the summand is
 //! formed on whole rows. The C chains are independent, so the multiply–add
-//! latency of one row product (N deep) overlaps with the others'.
+//! latency of one row product (N deep) overlaps with the others'. The
+//! blocks are written into a buffer of some 16 KB, each from the one
+//! before, and reduced from it a buffer at a time (the time loop inside
+//! the loop over rows): the advance then runs with nothing else in the
+//! registers, and the reduction keeps its accumulators in registers
+//! whatever the number and kind of blocks of rows.
 //!
 //! One kernel ([`Rows`]) serves them all: it reduces up to [`MAX_BLOCKS`]
 //! blocks of rows — the leading states themselves, or outputs y = C x
@@ -182,6 +187,13 @@ impl<S: Simd, R: Reducer> Kernel for (S, Rows<'_, R>) {
 /// The blocks' reductions: leading state rows directly, output rows formed
 /// from the first `used` state rows after every block (N² + m·used
 /// multiply–adds per sample), all from one run of [`drive`].
+///
+/// The state rows of up to [`BUFFERED`] f64s' worth of blocks are kept in
+/// a buffer and reduced block of rows by block of rows, the time loop
+/// inside: the accumulators of one block are then registers whatever the
+/// number and kind of blocks, and the advance runs with no reduction state
+/// beside it. Each accumulator still receives its values in the order of
+/// the samples, so the sums are those of reducing every block as it comes.
 #[inline(always)]
 fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
     simd: S,
@@ -211,36 +223,17 @@ fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
         })
         .collect();
     let zero = r.zero(simd);
-    // One accumulator per leading row, four per block of outputs (taken
-    // four at a time): short add chains whatever the sizes.
-    let mut lead = [[zero; N]; MAX_BLOCKS];
-    let mut comb = [[zero; 4]; MAX_BLOCKS];
-    let (last, live) = drive::<S, N, C>(simd, phi, x0, steps, |chain| {
-        for (b, block) in blocks.iter().enumerate() {
-            match *block {
-                RowBlock::Leading(count) => {
-                    for i in 0..N {
-                        if i < count {
-                            lead[b][i] = r.add(simd, lead[b][i], chain[i]);
-                        }
-                    }
-                }
-                RowBlock::Combined { used, .. } => {
-                    for group in rows[b].chunks(4) {
-                        for (a, row) in comb[b].iter_mut().zip(group) {
-                            *a = r.add(simd, *a, output::<S, N>(simd, row, chain, used));
-                        }
-                    }
-                }
-            }
-        }
+    let mut accs = vec![Accs::<R::Acc<S>, N>::new(zero); blocks.len()];
+    let (last, live) = drive::<S, N, C>(simd, phi, x0, steps, |buffer| {
+        reduce::<S, N, C, R>(simd, r, buffer, blocks, &rows, &mut accs);
     });
     blocks
         .iter()
-        .enumerate()
-        .map(|(b, block)| match *block {
+        .zip(&accs)
+        .zip(&rows)
+        .map(|((block, acc), rows)| match *block {
             RowBlock::Leading(count) => {
-                let mut total = r.total(simd, &lead[b][..count.min(N)]);
+                let mut total = r.total(simd, &acc.lead[..count.min(N)]);
                 for (c, chain) in last.iter().enumerate() {
                     for &row in &chain[..count.min(N)] {
                         add_live::<S, R>(&mut total, row, c, live, r);
@@ -249,9 +242,9 @@ fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
                 total
             }
             RowBlock::Combined { used, .. } => {
-                let mut total = r.total(simd, &comb[b]);
+                let mut total = r.total(simd, &acc.outputs);
                 for (ch, chain) in last.iter().enumerate() {
-                    for row in &rows[b] {
+                    for row in rows {
                         let y = output::<S, N>(simd, row, chain, used);
                         add_live::<S, R>(&mut total, y, ch, live, r);
                     }
@@ -260,6 +253,76 @@ fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
             }
         })
         .collect()
+}
+
+/// f64s of state rows buffered between reductions: 16 KB, half an L1 data
+/// cache.
+const BUFFERED: usize = 2048;
+
+/// One block of rows' accumulators: one per leading row, or four for
+/// outputs (taken four at a time: short add chains whatever the sizes).
+#[derive(Clone, Copy)]
+struct Accs<A, const N: usize> {
+    lead: [A; N],
+    outputs: [A; 4],
+}
+
+impl<A: Copy, const N: usize> Accs<A, N> {
+    fn new(zero: A) -> Self {
+        Self {
+            lead: [zero; N],
+            outputs: [zero; 4],
+        }
+    }
+}
+
+/// Adds the buffered blocks of samples (`buffer`, in order) to every block
+/// of rows' accumulators, one block of rows at a time.
+#[inline(always)]
+fn reduce<S: Simd, const N: usize, const C: usize, R: Reducer>(
+    simd: S,
+    r: R,
+    buffer: &[[[S::f64s; N]; C]],
+    blocks: &[RowBlock<'_>],
+    rows: &[Vec<[f64; N]>],
+    accs: &mut [Accs<R::Acc<S>, N>],
+) {
+    for ((block, rows), accs) in blocks.iter().zip(rows).zip(accs) {
+        match *block {
+            RowBlock::Leading(count) => {
+                // A local copy, indexed by constants only: registers.
+                let mut acc = accs.lead;
+                for chain in buffer.iter().flatten() {
+                    for i in 0..N {
+                        if i < count {
+                            acc[i] = r.add(simd, acc[i], chain[i]);
+                        }
+                    }
+                }
+                accs.lead = acc;
+            }
+            RowBlock::Combined { used, .. } => {
+                let mut acc = accs.outputs;
+                let groups = rows.chunks_exact(4);
+                let tail = groups.remainder();
+                for chain in buffer.iter().flatten() {
+                    for group in groups.clone() {
+                        for a in 0..4 {
+                            let y = output::<S, N>(simd, &group[a], chain, used);
+                            acc[a] = r.add(simd, acc[a], y);
+                        }
+                    }
+                    for a in 0..3 {
+                        if let Some(row) = tail.get(a) {
+                            let y = output::<S, N>(simd, row, chain, used);
+                            acc[a] = r.add(simd, acc[a], y);
+                        }
+                    }
+                }
+                accs.outputs = acc;
+            }
+        }
+    }
 }
 
 /// Σ_{j<used} row[j]·xⱼ on whole rows (row[0]·x₀ at least, 0 when used = 0
@@ -281,8 +344,8 @@ fn output<S: Simd, const N: usize>(
 }
 
 /// The row-layout loop for N states and C chains of L = `S::F64_LANES`
-/// lanes: calls `whole` on every chain of every complete block, in order,
-/// and returns the last (partial) block with the number of its samples
+/// lanes: calls `flush` on the complete blocks, in order, up to
+/// [`BUFFERED`] f64s of them at a time, and returns the last (partial) block with the number of its samples
 /// that are within the horizon, `steps` − its first sample.
 #[inline(always)]
 fn drive<S: Simd, const N: usize, const C: usize>(
@@ -290,7 +353,7 @@ fn drive<S: Simd, const N: usize, const C: usize>(
     phi: &[f64],
     x0: &[f64],
     steps: usize,
-    mut whole: impl FnMut(&[S::f64s; N]),
+    mut flush: impl FnMut(&[[[S::f64s; N]; C]]),
 ) -> ([[S::f64s; N]; C], usize) {
     let lanes = S::F64_LANES;
     let block = C * lanes;
@@ -334,25 +397,43 @@ fn drive<S: Simd, const N: usize, const C: usize>(
     for (c, chain) in x.iter_mut().enumerate() {
         chain.copy_from_slice(&rows_in[c * N..(c + 1) * N]);
     }
-    let mut start = 0;
-    while start + block <= steps {
-        for chain in &x {
-            whole(chain);
+    // Each block is written straight into the buffer from the one before
+    // it: no copy of the state rows besides the one the reduction reads.
+    let whole = steps / block;
+    let capacity = (BUFFERED / (C * N * lanes)).clamp(1, whole.max(1));
+    let mut buffer = vec![x; capacity];
+    let mut done = 0;
+    while done < whole {
+        let count = (whole - done).min(capacity);
+        buffer[0] = x;
+        for t in 1..count {
+            buffer[t] = advance::<S, N, C>(simd, &p, &buffer[t - 1]);
         }
-        let mut next = [[zero; N]; C];
-        for (out, chain) in next.iter_mut().zip(&x) {
-            for (o, p_row) in out.iter_mut().zip(&p) {
-                let mut s = simd.mul_f64s(simd.splat_f64s(p_row[0]), chain[0]);
-                for j in 1..N {
-                    s = simd.mul_add_e_f64s(simd.splat_f64s(p_row[j]), chain[j], s);
-                }
-                *o = s;
-            }
-        }
-        x = next;
-        start += block;
+        x = advance::<S, N, C>(simd, &p, &buffer[count - 1]);
+        flush(&buffer[..count]);
+        done += count;
     }
-    (x, steps - start)
+    (x, steps - whole * block)
+}
+
+/// The next block, Φᴮ x on every chain (`p` = Φᴮ by rows).
+#[inline(always)]
+fn advance<S: Simd, const N: usize, const C: usize>(
+    simd: S,
+    p: &[[f64; N]; N],
+    x: &[[S::f64s; N]; C],
+) -> [[S::f64s; N]; C] {
+    let mut next = [[simd.splat_f64s(0.0); N]; C];
+    for (out, chain) in next.iter_mut().zip(x) {
+        for (o, p_row) in out.iter_mut().zip(p) {
+            let mut s = simd.mul_f64s(simd.splat_f64s(p_row[0]), chain[0]);
+            for j in 1..N {
+                s = simd.mul_add_e_f64s(simd.splat_f64s(p_row[j]), chain[j], s);
+            }
+            *o = s;
+        }
+    }
+    next
 }
 
 /// total += the reduced v for the lanes of `row` (chain `chain` of the
