@@ -22,7 +22,7 @@ use pulp::Simd;
 
 use crate::compiled::{at_size, Kernel};
 use crate::double_double::power_dd;
-use crate::fold::mat_vec;
+use crate::fold::{mat_vec, ROW_MAX};
 
 /// The largest block: 8 lanes × 4 chains.
 pub(crate) const MAX_ROW_BLOCK: usize = 32;
@@ -208,30 +208,15 @@ fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
     if blocks.len() > MAX_BLOCKS {
         return Vec::new();
     }
-    let rows: Vec<Vec<[f64; N]>> = blocks
-        .iter()
-        .map(|b| match *b {
-            RowBlock::Leading(_) => Vec::new(),
-            RowBlock::Combined { c, .. } => c
-                .chunks_exact(N)
-                .map(|r| {
-                    let mut row = [0.0; N];
-                    row.copy_from_slice(r);
-                    row
-                })
-                .collect(),
-        })
-        .collect();
     let zero = r.zero(simd);
     let mut accs = vec![Accs::<R::Acc<S>, N>::new(zero); blocks.len()];
     let (last, live) = drive::<S, N, C>(simd, phi, x0, steps, |buffer| {
-        reduce::<S, N, C, R>(simd, r, buffer, blocks, &rows, &mut accs);
+        reduce::<S, N, R>(simd, r, buffer, blocks, &mut accs);
     });
     blocks
         .iter()
         .zip(&accs)
-        .zip(&rows)
-        .map(|((block, acc), rows)| match *block {
+        .map(|(block, acc)| match *block {
             RowBlock::Leading(count) => {
                 let mut total = r.total(simd, &acc.lead[..count.min(N)]);
                 for (c, chain) in last.iter().enumerate() {
@@ -241,10 +226,10 @@ fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
                 }
                 total
             }
-            RowBlock::Combined { used, .. } => {
+            RowBlock::Combined { c, used } => {
                 let mut total = r.total(simd, &acc.outputs);
                 for (ch, chain) in last.iter().enumerate() {
-                    for row in rows {
+                    for row in rows_of::<N>(c) {
                         let y = output::<S, N>(simd, row, chain, used);
                         add_live::<S, R>(&mut total, y, ch, live, r);
                     }
@@ -279,20 +264,19 @@ impl<A: Copy, const N: usize> Accs<A, N> {
 /// Adds the buffered blocks of samples (`buffer`, in order) to every block
 /// of rows' accumulators, one block of rows at a time.
 #[inline(always)]
-fn reduce<S: Simd, const N: usize, const C: usize, R: Reducer>(
+fn reduce<S: Simd, const N: usize, R: Reducer>(
     simd: S,
     r: R,
-    buffer: &[[[S::f64s; N]; C]],
+    buffer: &[S::f64s],
     blocks: &[RowBlock<'_>],
-    rows: &[Vec<[f64; N]>],
     accs: &mut [Accs<R::Acc<S>, N>],
 ) {
-    for ((block, rows), accs) in blocks.iter().zip(rows).zip(accs) {
+    for (block, accs) in blocks.iter().zip(accs) {
         match *block {
             RowBlock::Leading(count) => {
                 // A local copy, indexed by constants only: registers.
                 let mut acc = accs.lead;
-                for chain in buffer.iter().flatten() {
+                for chain in chains::<S, N>(buffer) {
                     for i in 0..N {
                         if i < count {
                             acc[i] = r.add(simd, acc[i], chain[i]);
@@ -301,28 +285,51 @@ fn reduce<S: Simd, const N: usize, const C: usize, R: Reducer>(
                 }
                 accs.lead = acc;
             }
-            RowBlock::Combined { used, .. } => {
-                let mut acc = accs.outputs;
-                let groups = rows.chunks_exact(4);
-                let tail = groups.remainder();
-                for chain in buffer.iter().flatten() {
-                    for group in groups.clone() {
-                        for a in 0..4 {
-                            let y = output::<S, N>(simd, &group[a], chain, used);
-                            acc[a] = r.add(simd, acc[a], y);
-                        }
+            RowBlock::Combined { c, used } if c.len() <= 4 * N => {
+                // One row per accumulator: each receives its samples in
+                // order whatever the loop order, so the time loop goes
+                // inside and the row's coefficients stay in registers.
+                for (acc, row) in accs.outputs.iter_mut().zip(rows_of::<N>(c)) {
+                    let row = row.map(|v| simd.splat_f64s(v));
+                    let mut a = *acc;
+                    for chain in chains::<S, N>(buffer) {
+                        a = r.add(simd, a, output_of::<S, N>(simd, &row, chain, used));
                     }
-                    for a in 0..3 {
-                        if let Some(row) = tail.get(a) {
+                    *acc = a;
+                }
+            }
+            RowBlock::Combined { c, used } => {
+                let mut acc = accs.outputs;
+                let groups = c.chunks_exact(4 * N);
+                let tail = groups.remainder();
+                for chain in chains::<S, N>(buffer) {
+                    for group in groups.clone() {
+                        for (a, row) in rows_of::<N>(group).enumerate() {
                             let y = output::<S, N>(simd, row, chain, used);
                             acc[a] = r.add(simd, acc[a], y);
                         }
+                    }
+                    for (a, row) in rows_of::<N>(tail).enumerate() {
+                        let y = output::<S, N>(simd, row, chain, used);
+                        acc[a] = r.add(simd, acc[a], y);
                     }
                 }
                 accs.outputs = acc;
             }
         }
     }
+}
+
+/// The rows of C (row-major, N wide), in order.
+#[inline(always)]
+fn rows_of<const N: usize>(c: &[f64]) -> impl Iterator<Item = &[f64; N]> {
+    c.chunks_exact(N).filter_map(|r| r.try_into().ok())
+}
+
+/// The chains of a buffer of blocks (N rows each), in order.
+#[inline(always)]
+fn chains<S: Simd, const N: usize>(buffer: &[S::f64s]) -> impl Iterator<Item = &[S::f64s; N]> {
+    buffer.chunks_exact(N).filter_map(|c| c.try_into().ok())
 }
 
 /// Σ_{j<used} row[j]·xⱼ on whole rows (row[0]·x₀ at least, 0 when used = 0
@@ -334,10 +341,21 @@ fn output<S: Simd, const N: usize>(
     chain: &[S::f64s; N],
     used: usize,
 ) -> S::f64s {
-    let mut y = simd.mul_f64s(simd.splat_f64s(row[0]), chain[0]);
+    output_of::<S, N>(simd, &row.map(|v| simd.splat_f64s(v)), chain, used)
+}
+
+/// [`output`] of a row given as splats.
+#[inline(always)]
+fn output_of<S: Simd, const N: usize>(
+    simd: S,
+    row: &[S::f64s; N],
+    chain: &[S::f64s; N],
+    used: usize,
+) -> S::f64s {
+    let mut y = simd.mul_f64s(row[0], chain[0]);
     for j in 1..N {
         if j < used {
-            y = simd.mul_add_e_f64s(simd.splat_f64s(row[j]), chain[j], y);
+            y = simd.mul_add_e_f64s(row[j], chain[j], y);
         }
     }
     y
@@ -353,7 +371,7 @@ fn drive<S: Simd, const N: usize, const C: usize>(
     phi: &[f64],
     x0: &[f64],
     steps: usize,
-    mut flush: impl FnMut(&[[[S::f64s; N]; C]]),
+    mut flush: impl FnMut(&[S::f64s]),
 ) -> ([[S::f64s; N]; C], usize) {
     let lanes = S::F64_LANES;
     let block = C * lanes;
@@ -398,33 +416,49 @@ fn drive<S: Simd, const N: usize, const C: usize>(
         chain.copy_from_slice(&rows_in[c * N..(c + 1) * N]);
     }
     // Each block is written straight into the buffer from the one before
-    // it: no copy of the state rows besides the one the reduction reads.
+    // it (on the stack: a heap buffer's malloc and free cost more than a
+    // short run), no copy of the state rows besides the one the reduction
+    // reads.
+    let stride = C * N;
     let whole = steps / block;
-    let capacity = (BUFFERED / (C * N * lanes)).clamp(1, whole.max(1));
-    let mut buffer = vec![x; capacity];
+    let mut storage = [0.0; BUFFERED];
+    let (buffer, _) = S::as_mut_simd_f64s(&mut storage);
+    let capacity = (buffer.len() / stride).min(whole).max(1);
     let mut done = 0;
     while done < whole {
         let count = (whole - done).min(capacity);
-        buffer[0] = x;
+        let filled = &mut buffer[..count * stride];
+        filled[..stride].copy_from_slice(x.as_flattened());
         for t in 1..count {
-            buffer[t] = advance::<S, N, C>(simd, &p, &buffer[t - 1]);
+            let (before, after) = filled.split_at_mut(t * stride);
+            advance::<S, N, C>(simd, &p, &before[(t - 1) * stride..], after);
         }
-        x = advance::<S, N, C>(simd, &p, &buffer[count - 1]);
-        flush(&buffer[..count]);
+        advance::<S, N, C>(
+            simd,
+            &p,
+            &filled[(count - 1) * stride..],
+            x.as_flattened_mut(),
+        );
+        flush(filled);
         done += count;
     }
     (x, steps - whole * block)
 }
 
-/// The next block, Φᴮ x on every chain (`p` = Φᴮ by rows).
+/// The rows of a buffer of blocks are `stride` = C·N SIMD rows apart; the
+/// largest block of the largest compiled size must fit.
+const _: () = assert!(BUFFERED >= MAX_ROW_BLOCK * ROW_MAX);
+
+/// The next block, Φᴮ x on every chain (`p` = Φᴮ by rows): the first C·N
+/// rows of `next` from the first C·N of `x`, chain by chain.
 #[inline(always)]
 fn advance<S: Simd, const N: usize, const C: usize>(
     simd: S,
     p: &[[f64; N]; N],
-    x: &[[S::f64s; N]; C],
-) -> [[S::f64s; N]; C] {
-    let mut next = [[simd.splat_f64s(0.0); N]; C];
-    for (out, chain) in next.iter_mut().zip(x) {
+    x: &[S::f64s],
+    next: &mut [S::f64s],
+) {
+    for (out, chain) in next.chunks_exact_mut(N).zip(x.chunks_exact(N)).take(C) {
         for (o, p_row) in out.iter_mut().zip(p) {
             let mut s = simd.mul_f64s(simd.splat_f64s(p_row[0]), chain[0]);
             for j in 1..N {
@@ -433,7 +467,6 @@ fn advance<S: Simd, const N: usize, const C: usize>(
             *o = s;
         }
     }
-    next
 }
 
 /// total += the reduced v for the lanes of `row` (chain `chain` of the

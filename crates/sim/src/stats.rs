@@ -71,13 +71,28 @@ pub fn output_stats(
     let reads = |c: &MatRef<'_, f64>, j: usize| (0..c.nrows()).any(|i| c[(i, j)] != 0.0);
     let (mut order, rest): (Vec<usize>, Vec<usize>) = (0..n).partition(|&j| reads(first, j));
     order.extend(rest);
-    let permuted = Mat::from_fn(n, n, |i, j| phi[(order[i], order[j])]);
+    // No copy for the identity (a short run spends more on copies than on
+    // the arithmetic).
+    let identity = order.iter().enumerate().all(|(i, &j)| i == j);
+    let permuted_copy;
+    let permuted = if identity {
+        phi
+    } else {
+        permuted_copy = Mat::from_fn(n, n, |i, j| phi[(order[i], order[j])]);
+        permuted_copy.as_ref()
+    };
     let x: Vec<f64> = order.iter().map(|&j| x0[j]).collect();
     // Per block: a leading selection in the permuted states, or the number
     // of leading permuted states its rows read.
     let leading: Vec<bool> = blocks
         .iter()
-        .map(|c| is_leading_selection(Mat::from_fn(c.nrows(), n, |i, j| c[(i, order[j])]).as_ref()))
+        .map(|c| {
+            if identity {
+                is_leading_selection(*c)
+            } else {
+                is_leading_selection(Mat::from_fn(c.nrows(), n, |i, j| c[(i, order[j])]).as_ref())
+            }
+        })
         .collect();
     let used: Vec<usize> = blocks
         .iter()
@@ -89,7 +104,7 @@ pub fn output_stats(
         })
         .collect();
 
-    let padded = pad(permuted.as_ref(), &x, ROW_MAX).filter(|_| steps >= 4 * MAX_ROW_BLOCK);
+    let padded = pad(permuted, &x, ROW_MAX).filter(|_| steps >= 4 * MAX_ROW_BLOCK);
     let Some(p) = padded else {
         // The column folds, one per-sample value for all blocks.
         let rows: Vec<Vec<f64>> = blocks
@@ -113,7 +128,7 @@ pub fn output_stats(
             }
             s
         };
-        let total = fold_checked(permuted.as_ref(), &x, steps, per_sample);
+        let total = fold_checked(permuted, &x, steps, per_sample);
         return Ok(total.0[..blocks.len()].to_vec());
     };
     let rows: Vec<Vec<f64>> = blocks
