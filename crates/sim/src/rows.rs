@@ -6,7 +6,12 @@
 //! of samples k + cL … k + cL + L − 1. The block advances by x ← Φᴮ x, one
 //! broadcast multiply–add per entry of Φᴮ and row, and the summand is
 //! formed on whole rows. The C chains are independent, so the multiply–add
-//! latency of one row product (N deep) overlaps with the others'.
+//! latency of one row product (N deep) overlaps with the others'. The
+//! blocks are written into a buffer of some 16 KB, each from the one
+//! before, and reduced from it a buffer at a time (the time loop inside
+//! the loop over rows): the advance then runs with nothing else in the
+//! registers, and the reduction keeps its accumulators in registers
+//! whatever the number and kind of blocks of rows.
 //!
 //! One kernel ([`Rows`]) serves them all: it reduces up to [`MAX_BLOCKS`]
 //! blocks of rows — the leading states themselves, or outputs y = C x
@@ -17,7 +22,7 @@ use pulp::Simd;
 
 use crate::compiled::{at_size, Kernel};
 use crate::double_double::power_dd;
-use crate::fold::mat_vec;
+use crate::fold::{mat_vec, ROW_MAX};
 
 /// The largest block: 8 lanes × 4 chains.
 pub(crate) const MAX_ROW_BLOCK: usize = 32;
@@ -182,6 +187,13 @@ impl<S: Simd, R: Reducer> Kernel for (S, Rows<'_, R>) {
 /// The blocks' reductions: leading state rows directly, output rows formed
 /// from the first `used` state rows after every block (N² + m·used
 /// multiply–adds per sample), all from one run of [`drive`].
+///
+/// The state rows of up to [`BUFFERED`] f64s' worth of blocks are kept in
+/// a buffer and reduced block of rows by block of rows, the time loop
+/// inside: the accumulators of one block are then registers whatever the
+/// number and kind of blocks, and the advance runs with no reduction state
+/// beside it. Each accumulator still receives its values in the order of
+/// the samples, so the sums are those of reducing every block as it comes.
 #[inline(always)]
 fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
     simd: S,
@@ -196,51 +208,17 @@ fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
     if blocks.len() > MAX_BLOCKS {
         return Vec::new();
     }
-    let rows: Vec<Vec<[f64; N]>> = blocks
-        .iter()
-        .map(|b| match *b {
-            RowBlock::Leading(_) => Vec::new(),
-            RowBlock::Combined { c, .. } => c
-                .chunks_exact(N)
-                .map(|r| {
-                    let mut row = [0.0; N];
-                    row.copy_from_slice(r);
-                    row
-                })
-                .collect(),
-        })
-        .collect();
     let zero = r.zero(simd);
-    // One accumulator per leading row, four per block of outputs (taken
-    // four at a time): short add chains whatever the sizes.
-    let mut lead = [[zero; N]; MAX_BLOCKS];
-    let mut comb = [[zero; 4]; MAX_BLOCKS];
-    let (last, live) = drive::<S, N, C>(simd, phi, x0, steps, |chain| {
-        for (b, block) in blocks.iter().enumerate() {
-            match *block {
-                RowBlock::Leading(count) => {
-                    for i in 0..N {
-                        if i < count {
-                            lead[b][i] = r.add(simd, lead[b][i], chain[i]);
-                        }
-                    }
-                }
-                RowBlock::Combined { used, .. } => {
-                    for group in rows[b].chunks(4) {
-                        for (a, row) in comb[b].iter_mut().zip(group) {
-                            *a = r.add(simd, *a, output::<S, N>(simd, row, chain, used));
-                        }
-                    }
-                }
-            }
-        }
+    let mut accs = vec![Accs::<R::Acc<S>, N>::new(zero); blocks.len()];
+    let (last, live) = drive::<S, N, C>(simd, phi, x0, steps, |buffer| {
+        reduce::<S, N, R>(simd, r, buffer, blocks, &mut accs);
     });
     blocks
         .iter()
-        .enumerate()
-        .map(|(b, block)| match *block {
+        .zip(&accs)
+        .map(|(block, acc)| match *block {
             RowBlock::Leading(count) => {
-                let mut total = r.total(simd, &lead[b][..count.min(N)]);
+                let mut total = r.total(simd, &acc.lead[..count.min(N)]);
                 for (c, chain) in last.iter().enumerate() {
                     for &row in &chain[..count.min(N)] {
                         add_live::<S, R>(&mut total, row, c, live, r);
@@ -248,10 +226,10 @@ fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
                 }
                 total
             }
-            RowBlock::Combined { used, .. } => {
-                let mut total = r.total(simd, &comb[b]);
+            RowBlock::Combined { c, used } => {
+                let mut total = r.total(simd, &acc.outputs);
                 for (ch, chain) in last.iter().enumerate() {
-                    for row in &rows[b] {
+                    for row in rows_of::<N>(c) {
                         let y = output::<S, N>(simd, row, chain, used);
                         add_live::<S, R>(&mut total, y, ch, live, r);
                     }
@@ -260,6 +238,98 @@ fn rows_simd<S: Simd, const N: usize, const C: usize, R: Reducer>(
             }
         })
         .collect()
+}
+
+/// f64s of state rows buffered between reductions: 16 KB, half an L1 data
+/// cache.
+const BUFFERED: usize = 2048;
+
+/// One block of rows' accumulators: one per leading row, or four for
+/// outputs (taken four at a time: short add chains whatever the sizes).
+#[derive(Clone, Copy)]
+struct Accs<A, const N: usize> {
+    lead: [A; N],
+    outputs: [A; 4],
+}
+
+impl<A: Copy, const N: usize> Accs<A, N> {
+    fn new(zero: A) -> Self {
+        Self {
+            lead: [zero; N],
+            outputs: [zero; 4],
+        }
+    }
+}
+
+/// Adds the buffered blocks of samples (`buffer`, in order) to every block
+/// of rows' accumulators, one block of rows at a time.
+#[inline(always)]
+fn reduce<S: Simd, const N: usize, R: Reducer>(
+    simd: S,
+    r: R,
+    buffer: &[S::f64s],
+    blocks: &[RowBlock<'_>],
+    accs: &mut [Accs<R::Acc<S>, N>],
+) {
+    for (block, accs) in blocks.iter().zip(accs) {
+        match *block {
+            RowBlock::Leading(count) => {
+                // A local copy, indexed by constants only: registers.
+                let mut acc = accs.lead;
+                for chain in chains::<S, N>(buffer) {
+                    for i in 0..N {
+                        if i < count {
+                            acc[i] = r.add(simd, acc[i], chain[i]);
+                        }
+                    }
+                }
+                accs.lead = acc;
+            }
+            RowBlock::Combined { c, used } if c.len() <= 4 * N => {
+                // One row per accumulator: each receives its samples in
+                // order whatever the loop order, so the time loop goes
+                // inside and the row's coefficients stay in registers.
+                for (acc, row) in accs.outputs.iter_mut().zip(rows_of::<N>(c)) {
+                    let row = row.map(|v| simd.splat_f64s(v));
+                    let mut a = *acc;
+                    for chain in chains::<S, N>(buffer) {
+                        a = r.add(simd, a, output_of::<S, N>(simd, &row, chain, used));
+                    }
+                    *acc = a;
+                }
+            }
+            RowBlock::Combined { c, used } => {
+                let mut acc = accs.outputs;
+                let groups = c.chunks_exact(4 * N);
+                let tail = groups.remainder();
+                for chain in chains::<S, N>(buffer) {
+                    for group in groups.clone() {
+                        for (a, row) in rows_of::<N>(group).enumerate() {
+                            let y = output::<S, N>(simd, row, chain, used);
+                            acc[a] = r.add(simd, acc[a], y);
+                        }
+                    }
+                    for (a, row) in rows_of::<N>(tail).enumerate() {
+                        let y = output::<S, N>(simd, row, chain, used);
+                        acc[a] = r.add(simd, acc[a], y);
+                    }
+                }
+                accs.outputs = acc;
+            }
+        }
+    }
+}
+
+/// The rows of C (row-major, N wide), in order.
+#[inline(always)]
+fn rows_of<const N: usize>(c: &[f64]) -> impl Iterator<Item = &[f64; N]> {
+    c.chunks_exact(N).filter_map(|r| r.try_into().ok())
+}
+
+/// The chains of a buffer of blocks (N rows each), in order.
+#[inline(always)]
+fn chains<S: Simd, const N: usize>(buffer: &[S::f64s]) -> impl Iterator<Item = &[S::f64s; N]> {
+    buffer.chunks_exact(N).filter_map(|c| c.try_into().ok())
 }
 
 /// Σ_{j<used} row[j]·xⱼ on whole rows (row[0]·x₀ at least, 0 when used = 0
@@ -271,18 +341,29 @@ fn output<S: Simd, const N: usize>(
     chain: &[S::f64s; N],
     used: usize,
 ) -> S::f64s {
-    let mut y = simd.mul_f64s(simd.splat_f64s(row[0]), chain[0]);
+    output_of::<S, N>(simd, &row.map(|v| simd.splat_f64s(v)), chain, used)
+}
+
+/// [`output`] of a row given as splats.
+#[inline(always)]
+fn output_of<S: Simd, const N: usize>(
+    simd: S,
+    row: &[S::f64s; N],
+    chain: &[S::f64s; N],
+    used: usize,
+) -> S::f64s {
+    let mut y = simd.mul_f64s(row[0], chain[0]);
     for j in 1..N {
         if j < used {
-            y = simd.mul_add_e_f64s(simd.splat_f64s(row[j]), chain[j], y);
+            y = simd.mul_add_e_f64s(row[j], chain[j], y);
         }
     }
     y
 }
 
 /// The row-layout loop for N states and C chains of L = `S::F64_LANES`
-/// lanes: calls `whole` on every chain of every complete block, in order,
-/// and returns the last (partial) block with the number of its samples
+/// lanes: calls `flush` on the complete blocks, in order, up to
+/// [`BUFFERED`] f64s of them at a time, and returns the last (partial) block with the number of its samples
 /// that are within the horizon, `steps` − its first sample.
 #[inline(always)]
 fn drive<S: Simd, const N: usize, const C: usize>(
@@ -290,7 +371,7 @@ fn drive<S: Simd, const N: usize, const C: usize>(
     phi: &[f64],
     x0: &[f64],
     steps: usize,
-    mut whole: impl FnMut(&[S::f64s; N]),
+    mut flush: impl FnMut(&[S::f64s]),
 ) -> ([[S::f64s; N]; C], usize) {
     let lanes = S::F64_LANES;
     let block = C * lanes;
@@ -334,25 +415,58 @@ fn drive<S: Simd, const N: usize, const C: usize>(
     for (c, chain) in x.iter_mut().enumerate() {
         chain.copy_from_slice(&rows_in[c * N..(c + 1) * N]);
     }
-    let mut start = 0;
-    while start + block <= steps {
-        for chain in &x {
-            whole(chain);
+    // Each block is written straight into the buffer from the one before
+    // it (on the stack: a heap buffer's malloc and free cost more than a
+    // short run), no copy of the state rows besides the one the reduction
+    // reads.
+    let stride = C * N;
+    let whole = steps / block;
+    let mut storage = [0.0; BUFFERED];
+    let (buffer, _) = S::as_mut_simd_f64s(&mut storage);
+    let capacity = (buffer.len() / stride).min(whole).max(1);
+    let mut done = 0;
+    while done < whole {
+        let count = (whole - done).min(capacity);
+        let filled = &mut buffer[..count * stride];
+        filled[..stride].copy_from_slice(x.as_flattened());
+        for t in 1..count {
+            let (before, after) = filled.split_at_mut(t * stride);
+            advance::<S, N, C>(simd, &p, &before[(t - 1) * stride..], after);
         }
-        let mut next = [[zero; N]; C];
-        for (out, chain) in next.iter_mut().zip(&x) {
-            for (o, p_row) in out.iter_mut().zip(&p) {
-                let mut s = simd.mul_f64s(simd.splat_f64s(p_row[0]), chain[0]);
-                for j in 1..N {
-                    s = simd.mul_add_e_f64s(simd.splat_f64s(p_row[j]), chain[j], s);
-                }
-                *o = s;
-            }
-        }
-        x = next;
-        start += block;
+        advance::<S, N, C>(
+            simd,
+            &p,
+            &filled[(count - 1) * stride..],
+            x.as_flattened_mut(),
+        );
+        flush(filled);
+        done += count;
     }
-    (x, steps - start)
+    (x, steps - whole * block)
+}
+
+/// The rows of a buffer of blocks are `stride` = C·N SIMD rows apart; the
+/// largest block of the largest compiled size must fit.
+const _: () = assert!(BUFFERED >= MAX_ROW_BLOCK * ROW_MAX);
+
+/// The next block, Φᴮ x on every chain (`p` = Φᴮ by rows): the first C·N
+/// rows of `next` from the first C·N of `x`, chain by chain.
+#[inline(always)]
+fn advance<S: Simd, const N: usize, const C: usize>(
+    simd: S,
+    p: &[[f64; N]; N],
+    x: &[S::f64s],
+    next: &mut [S::f64s],
+) {
+    for (out, chain) in next.chunks_exact_mut(N).zip(x.chunks_exact(N)).take(C) {
+        for (o, p_row) in out.iter_mut().zip(p) {
+            let mut s = simd.mul_f64s(simd.splat_f64s(p_row[0]), chain[0]);
+            for j in 1..N {
+                s = simd.mul_add_e_f64s(simd.splat_f64s(p_row[j]), chain[j], s);
+            }
+            *o = s;
+        }
+    }
 }
 
 /// total += the reduced v for the lanes of `row` (chain `chain` of the
