@@ -316,6 +316,7 @@ fn default_run_prints_table_1_and_writes_every_output() {
         "figures/cost.svg".to_string(),
         "figures/modes.svg".to_string(),
     ];
+    expected.push("trajectories/open_loop.csv".to_string());
     for p in 1..=3 {
         expected.push(format!("trajectories/{p}.csv"));
         for m in 1..=2 {
@@ -335,16 +336,18 @@ fn default_run_prints_table_1_and_writes_every_output() {
 
     let csv = read(&out.join("trajectories/3.csv"));
     let mut lines = csv.lines();
-    assert_eq!(
-        lines.next(),
-        Some("t,q1,q2,v1,v2,u1,q1_open,q2_open,v1_open,v2_open")
-    );
+    assert_eq!(lines.next(), Some("t,q1,q2,v1,v2,u1"));
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 10_000);
-    assert!(rows[0].starts_with("0,1e-3,0e0,0e0,0e0,"), "{}", rows[0]);
+    assert!(rows[0].starts_with("0,1e-3,0,0,0,"), "{}", rows[0]);
     let last: Vec<f64> = rows[9_999].split(',').map(|c| c.parse().unwrap()).collect();
-    assert_eq!(last.len(), 10);
+    assert_eq!(last.len(), 6);
     assert!((last[0] - 9.999).abs() < 1e-9);
+    let open = read(&out.join("trajectories/open_loop.csv"));
+    let mut lines = open.lines();
+    assert_eq!(lines.next(), Some("t,q1_open,q2_open,v1_open,v2_open"));
+    assert_eq!(lines.next(), Some("0,1e-3,0,0,0"));
+    assert_eq!(lines.count(), 9_999);
 
     let svg = read(&out.join("figures/response-3-m1.svg"));
     assert!(svg.starts_with("<svg"));

@@ -169,7 +169,7 @@ pub fn write_outputs(
     let table = results.table(TABLE_ROWS);
     staging.write("table.md", table.to_markdown())?;
     let sim = quell_report::simulate(study, results, quell_report::SHOWN_PLACEMENTS)?;
-    quell_report::csv::write(&staging, &sim, results.config.output.trajectories)?;
+    let csvs = quell_report::csv::write(&staging, &sim, results.config.output.trajectories)?;
     let figures = quell_report::figures::all(&sim, results)?;
     quell_report::figures::write(&staging, &figures)?;
     let html = quell_report::html::report(study, results, &sim, &figures);
@@ -187,10 +187,10 @@ pub fn write_outputs(
             );
         }
         println!(
-            "wrote {} (report.html, results.json, table.md, {} figures, {} trajectories)",
+            "wrote {} (report.html, results.json, table.md, {} figures, {} trajectory files)",
             written.display(),
             figures.len(),
-            sim.responses.len()
+            csvs.len()
         );
     }
     Ok(written)

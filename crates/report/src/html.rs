@@ -458,6 +458,13 @@ pub fn report(
         );
     }
     let with_csv = csv::count(sim, results.config.output.trajectories);
+    if with_csv > 0 {
+        let file = escape(csv::OPEN_LOOP_FILE);
+        let _ = writeln!(
+            out,
+            "<p>The uncontrolled run (the same for every placement): <a href=\"{file}\">{file}</a></p>"
+        );
+    }
     for (i, r) in sim.responses.iter().enumerate() {
         let mark = if results
             .best

@@ -36,24 +36,44 @@ fn trajectories_match_the_design() {
     assert_eq!(r.uncontrolled, sim.responses[1].uncontrolled);
     assert!(r.uncontrolled.forces.norm_max() == 0.0);
 
-    let text = csv::trajectory_csv(&sim, r);
-    let row: Vec<f64> = text
-        .lines()
-        .nth(2)
-        .unwrap()
-        .split(',')
-        .map(|c| c.parse().unwrap())
-        .collect();
-    assert_eq!(row[0], 1e-3);
-    // 10 significant digits: within half a unit of the 10th.
-    let close = |text: f64, x: f64| (text - x).abs() <= 5e-10 * x.abs();
-    assert!(close(row[1], r.controlled.states[(1, 0)]));
-    assert!(close(row[5], r.controlled.forces[(1, 0)]));
-    assert!(close(row[6], r.uncontrolled.states[(1, 0)]));
-    assert_ne!(
-        row[1], row[6],
-        "the controlled and open loops differ after one step"
+    let row = |text: &str| -> Vec<f64> {
+        text.lines()
+            .nth(2)
+            .unwrap()
+            .split(',')
+            .map(|c| c.parse().unwrap())
+            .collect()
+    };
+    let (text, open_text) = (
+        csv::trajectory_csv(&sim, r),
+        csv::open_loop_csv(&sim, &r.uncontrolled),
     );
+    // Proportionate: at most 16 bytes a number (10 digits, sign, point,
+    // exponent, comma), fewer where the transient has decayed.
+    assert!(text.len() <= 16 * 6 * 10_001, "{}", text.len());
+    assert!(open_text.len() <= 16 * 5 * 10_001, "{}", open_text.len());
+    let controlled = row(&text);
+    let open = row(&open_text);
+    assert_eq!(
+        (controlled.len(), open.len()),
+        (6, 5),
+        "t, q, v, u; t, q, v"
+    );
+    assert_eq!((controlled[0], open[0]), (1e-3, 1e-3));
+    // 10 significant digits of the column's peak: within half a unit of
+    // the peak's 10th digit.
+    let close = |text: f64, x: f64, column: faer::ColRef<'_, f64>| {
+        let peak = column.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        (text - x).abs() <= 5e-10 * peak
+    };
+    let (c, u) = (&r.controlled, &r.uncontrolled);
+    assert!(close(controlled[1], c.states[(1, 0)], c.states.col(0)));
+    assert!(close(controlled[3], c.states[(1, 2)], c.states.col(2)));
+    assert!(close(controlled[5], c.forces[(1, 0)], c.forces.col(0)));
+    assert!(close(open[1], u.states[(1, 0)], u.states.col(0)));
+    assert!(close(open[4], u.states[(1, 3)], u.states.col(3)));
+    // The actuator (element 3) pushes mass 2: its velocity differs after one step.
+    assert!((controlled[4] - open[4]).abs() > 1e-3 * open[4].abs());
 }
 
 #[test]
@@ -134,6 +154,11 @@ fn two_actuators_with_ga_write_everything() {
         .unwrap();
     staging.commit().unwrap();
     assert_eq!(written[0], format!("trajectories/{label}.csv"));
+    assert_eq!(written.len(), 3 + 1, "and the open loop once");
+    assert_eq!(written.last().unwrap(), csv::OPEN_LOOP_FILE);
+    let open = std::fs::read_to_string(out.join(csv::OPEN_LOOP_FILE)).unwrap();
+    assert!(open.starts_with(&format!("{}\n", csv::open_loop_header(4))));
+    assert_eq!(open.lines().count(), 1 + 400);
     let text = std::fs::read_to_string(out.join(&written[0])).unwrap();
     assert!(text.starts_with(&format!("{}\n", csv::header(4, 2))));
     assert_eq!(text.lines().count(), 1 + 400);
@@ -642,4 +667,45 @@ fn the_pareto_front_is_joined_in_order_of_j() {
             .filter(|e| e.cost.is_some())
             .count()
     );
+}
+
+#[test]
+fn a_modal_models_csv_names_its_coordinates_and_adds_the_displacements() {
+    let study = cantilever("cantilever-one-patch.json", None);
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, 2).unwrap();
+    assert!(sim.modal);
+    let (r, modes, outputs) = (&sim.responses[0], sim.dof, sim.labels.len());
+    assert!(outputs > 0 && sim.labels[0].starts_with("w(node "));
+    let text = csv::trajectory_csv(&sim, r);
+    let open = csv::open_loop_csv(&sim, &r.uncontrolled);
+    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let open_head: Vec<&str> = open.lines().next().unwrap().split(',').collect();
+    assert_eq!(head.len(), 1 + 2 * modes + 1 + outputs);
+    assert_eq!(open_head.len(), 1 + 2 * modes + outputs);
+    assert_eq!((head[1], head[1 + modes]), ("eta1", "etadot1"));
+    assert_eq!(head[1 + 2 * modes], "u1");
+    assert_eq!(head[2 + 2 * modes], sim.labels[0]);
+    assert_eq!(open_head[1], "eta1_open");
+    assert_eq!(open_head[1 + 2 * modes], format!("{}_open", sim.labels[0]));
+    // The displacement columns are C·x of the same row, to the precision
+    // of the column's peak.
+    let k = 25;
+    for (csv_text, run, first) in [
+        (&text, &r.controlled, 2 + 2 * modes),
+        (&open, &r.uncontrolled, 1 + 2 * modes),
+    ] {
+        let row: Vec<f64> = csv_text
+            .lines()
+            .nth(1 + k)
+            .unwrap()
+            .split(',')
+            .map(|c| c.parse().unwrap())
+            .collect();
+        for i in 0..outputs {
+            let w = |k| quell_report::output_at(&sim.displacement, run, i, k);
+            let peak = (0..sim.samples).fold(0.0f64, |m, k| m.max(w(k).abs()));
+            assert!((row[first + i] - w(k)).abs() <= 5e-10 * peak, "output {i}");
+        }
+    }
 }
