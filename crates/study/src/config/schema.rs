@@ -1,7 +1,7 @@
 //! The config schema: the serde types of every field, documented in
 //! `docs/config.md`. Reading them with JSON paths is [`super::parse`]'s job,
-//! checking their rules [`super::validate`]'s and building the plant
-//! [`super::plant`]'s.
+//! checking their rules the (private) `validate` module's and building the
+//! plant the `plant` module's.
 
 use quell_search::{GaParams, RandomParams};
 use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
