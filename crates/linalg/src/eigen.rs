@@ -1,7 +1,8 @@
 //! Eigenvalues of small dense real matrices, in place and without allocation.
 //!
-//! faer's general `eigenvalues()` costs ~3 µs at 4×4 — allocation and the
-//! machinery of its multishift QR, not arithmetic — and the spectral radius
+//! At 4×4 faer's general `eigenvalues()` spends its time on allocation and
+//! the machinery of its multishift QR, not arithmetic (docs/performance.md,
+//! `spectral_radius/*`), and the spectral radius
 //! of A − BK is taken once per LQR design. [`eigenvalues_small_in_place`] is
 //! the textbook dense path, working in the caller's column-major buffer
 //! (entry (i, j) of the n×n matrix is `a[i + j·n]`, as in [`crate::dense`]):

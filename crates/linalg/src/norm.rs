@@ -113,11 +113,10 @@ fn first_non_finite(a: MatRef<'_, f64>) -> Option<(usize, usize)> {
 /// The spectral radius ρ(A) = maxᵢ |λᵢ(A)|, with |λ| = hypot(re λ, im λ).
 ///
 /// Up to [`SMALL_MAX`]×[`SMALL_MAX`] the eigenvalues come from
-/// [`eigenvalues_small_in_place`] on a stack copy: no allocation, and ≈ 3×
-/// faster than faer's solver from 2×2 to 32×32 (criterion medians,
-/// `spectral_radius/*`: 0.87 µs against 2.9 µs at 4×4, 49 µs against
-/// 171 µs at 24×24, 134 µs against 374 µs at 32×32). Above, and in the (unobserved) case that its QR iteration does
-/// not converge, they come from faer's general solver.
+/// [`eigenvalues_small_in_place`] on a stack copy: no allocation, and about
+/// 3× faster than faer's solver from 2×2 to 32×32 (the `spectral_radius/*`
+/// benches, docs/performance.md). Above, and in the (unobserved) case that
+/// its QR iteration does not converge, they come from faer's general solver.
 ///
 /// Returns [`LinalgError::NotSquare`] or [`LinalgError::NonFinite`] for bad
 /// input and [`LinalgError::EigenNoConvergence`] if no eigenvalue solver
