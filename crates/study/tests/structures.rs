@@ -997,6 +997,51 @@ fn a_missing_file_is_named() {
     }
 }
 
+/// An exporter's rounding: K in `general` form, one entry and its mirror
+/// 1e-12 apart relative (below the file check's 1e-10, above the plant's
+/// norm-wise 1e-12 were the matrix taken as written). The study builds, on
+/// the unreduced path and the modal one, and designs as with the exact K.
+#[test]
+fn a_rounding_level_asymmetry_in_a_file_is_symmetrised() {
+    let general = |k21: f64| {
+        format!(
+            "%%MatrixMarket matrix coordinate real general\n3 3 7\n1 1 2000\n2 1 {k21:e}\n\
+             1 2 -1000\n2 2 2000\n3 2 -1000\n2 3 -1000\n3 3 1000\n"
+        )
+    };
+    let exact = general(-1000.0);
+    let rounded = general(-1000.0 * (1.0 + 4e-12));
+    for modes in [None, Some(2)] {
+        let mut v = fe_study();
+        match modes {
+            None => v["plant"]["fe_model"]
+                .as_object_mut()
+                .unwrap()
+                .remove("modes"),
+            Some(m) => v["plant"]["fe_model"]
+                .as_object_mut()
+                .unwrap()
+                .insert("modes".into(), json!(m)),
+        };
+        let run = |k: &str| {
+            let mut files = fe_files();
+            files.iter_mut().find(|(n, _)| *n == "K.mtx").unwrap().1 = k.to_string();
+            let dir = folder(&files);
+            let study =
+                study(&v.to_string(), dir.path()).unwrap_or_else(|e| panic!("{modes:?}: {e}"));
+            study.run(None).unwrap().best.unwrap()
+        };
+        let (a, b) = (run(&exact), run(&rounded));
+        assert_eq!(a.locations, b.locations, "{modes:?}");
+        assert!(
+            rel(a.cost, b.cost) < 1e-9,
+            "{modes:?}: {} vs {}",
+            a.cost,
+            b.cost
+        );
+    }
+}
+
 /// Above `DENSE_EIGEN_LIMIT` DOFs the model goes to the sparse eigensolver,
 /// which would not see an indefinite or singular M among the highest modes:
 /// the file check must.

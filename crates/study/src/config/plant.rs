@@ -487,11 +487,19 @@ fn fe_model(
     match f.modes {
         None => {
             too_many(&format!("{root}.mass"), n)?;
-            let m = mass.file.to_dense();
-            let k = stiffness.file.to_dense();
+            // The files passed the entry-wise check (an entry and its
+            // mirror within 1e-10 of the largest entry: an exporter's
+            // rounding); their symmetric parts go on, so that the plant's
+            // own (tighter, norm-wise) symmetry rule holds exactly.
+            let symmetric = |mut a: Mat<f64>| {
+                quell_linalg::symmetrise_in_place(a.as_mut());
+                a
+            };
+            let m = symmetric(mass.file.to_dense());
+            let k = symmetric(stiffness.file.to_dense());
             let fmat = influence.file.to_dense();
             let c = match (&damping_file, &ratios) {
-                (Some(c), _) => c.file.to_dense(),
+                (Some(c), _) => symmetric(c.file.to_dense()),
                 (None, Some(ModalDamping::Ratios(z))) => {
                     modal_damping_matrix(root, m.as_ref(), k.as_ref(), z)?
                 }
