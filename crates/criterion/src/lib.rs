@@ -280,19 +280,25 @@ fn finite(name: &str, value: f64) -> Result<f64> {
     }
 }
 
+/// Σₖ Σᵢ h((map x(k))ᵢ) over the design's closed loop, checked finite: what
+/// the time-domain criteria compute when evaluated on their own (without a
+/// shared [`Transient`]).
+fn folded(
+    name: &str,
+    d: &Design<'_>,
+    map: MatRef<'_, f64>,
+    h: impl Fn(f64) -> f64,
+) -> Result<f64> {
+    let j = quell_sim::fold_outputs(d.closed_loop, map, d.initial_state, d.samples, h)?;
+    finite(name, j)
+}
+
 impl Criterion for SumAbsDisplacement {
     fn name(&self) -> &str {
         "sum_abs_displacement"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let j = quell_sim::fold_outputs(
-            d.closed_loop,
-            d.displacements,
-            d.initial_state,
-            d.samples,
-            f64::abs,
-        )?;
-        finite(self.name(), j)
+        folded(self.name(), d, d.displacements, f64::abs)
     }
     fn uses_transient(&self) -> bool {
         true
@@ -307,14 +313,7 @@ impl Criterion for SumSquaredDisplacement {
         "sum_squared_displacement"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let j = quell_sim::fold_outputs(
-            d.closed_loop,
-            d.displacements,
-            d.initial_state,
-            d.samples,
-            |v| v * v,
-        )?;
-        finite(self.name(), j)
+        folded(self.name(), d, d.displacements, |v| v * v)
     }
     fn uses_transient(&self) -> bool {
         true
@@ -329,9 +328,7 @@ impl Criterion for ControlEffort {
         "control_effort"
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let j =
-            quell_sim::fold_outputs(d.closed_loop, d.gain, d.initial_state, d.samples, |v| v * v)?;
-        finite(self.name(), j)
+        folded(self.name(), d, d.gain, |v| v * v)
     }
     fn uses_transient(&self) -> bool {
         true

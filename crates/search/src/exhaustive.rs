@@ -1,10 +1,6 @@
 //! Exhaustive search: every one of the C(n, k) placements, streamed.
 
-use crate::{Ask, Combinations, SearchSpace, Strategy, Termination, Told};
-
-/// Placements per batch: enough to keep every core busy, few enough that the
-/// combinations are never all held in memory at once.
-const BATCH: usize = 256;
+use crate::{Ask, Combinations, SearchSpace, Strategy, Told};
 
 /// Asks for every placement once, in lexicographic order.
 #[derive(Debug, Clone, Default)]
@@ -35,12 +31,7 @@ impl Strategy for Exhaustive {
 
     fn ask(&mut self, space: &SearchSpace) -> Ask {
         let iter = self.iter.get_or_insert_with(|| space.combinations());
-        let batch: Vec<_> = iter.by_ref().take(BATCH).collect();
-        if batch.is_empty() {
-            Ask::Stop(Termination::Exhausted)
-        } else {
-            Ask::Evaluate(batch)
-        }
+        Ask::next_batch(iter.by_ref())
     }
 
     fn tell(&mut self, _results: &[Told<'_>]) {}

@@ -11,9 +11,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::{Ask, Placement, Result, SearchError, SearchSpace, Strategy, Termination, Told};
-
-const BATCH: usize = 256;
+use crate::{Ask, Placement, Result, SearchError, SearchSpace, Strategy, Told};
 
 /// Parameters of [`RandomSearch`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -106,16 +104,7 @@ impl Strategy for RandomSearch {
             let all = self.draw(space);
             self.queue = Some(all.into_iter());
         }
-        let batch: Vec<_> = self
-            .queue
-            .iter_mut()
-            .flat_map(|q| q.by_ref().take(BATCH))
-            .collect();
-        if batch.is_empty() {
-            Ask::Stop(Termination::Exhausted)
-        } else {
-            Ask::Evaluate(batch)
-        }
+        Ask::next_batch(self.queue.iter_mut().flatten())
     }
 
     fn tell(&mut self, _results: &[Told<'_>]) {}

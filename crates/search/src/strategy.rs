@@ -74,6 +74,24 @@ pub enum Ask {
     Stop(Termination),
 }
 
+/// Placements per batch of the streaming strategies: enough to keep every
+/// core busy, few enough that the placements are never all held in memory
+/// at once.
+pub(crate) const BATCH: usize = 256;
+
+impl Ask {
+    /// The next [`BATCH`] placements of a stream, or [`Termination::Exhausted`]
+    /// once it is empty: how the exhaustive and random searches ask.
+    pub(crate) fn next_batch(placements: impl Iterator<Item = Placement>) -> Self {
+        let batch: Vec<_> = placements.take(BATCH).collect();
+        if batch.is_empty() {
+            Ask::Stop(Termination::Exhausted)
+        } else {
+            Ask::Evaluate(batch)
+        }
+    }
+}
+
 /// One answer to an [`Ask::Evaluate`]: the placement and its cost, in the order asked.
 #[derive(Debug, Clone, Copy)]
 pub struct Told<'a> {

@@ -360,6 +360,19 @@ pub(crate) mod tests {
         })
     }
 
+    /// `lead` (its first `used` columns nonzero) with those columns moved
+    /// to the back: outputs that read the trailing states.
+    pub(crate) fn moved_back(lead: &Mat<f64>, used: usize) -> Mat<f64> {
+        let n = lead.ncols();
+        Mat::from_fn(lead.nrows(), n, |i, j| {
+            if j + used >= n {
+                lead[(i, j + used - n)]
+            } else {
+                0.0
+            }
+        })
+    }
+
     /// Σₖ Σᵢ h((C x(k))ᵢ) by the naive loop: the reference for [`fold_outputs`].
     pub(crate) fn outputs_naive(
         phi: MatRef<'_, f64>,
@@ -409,13 +422,7 @@ pub(crate) mod tests {
             for m in [1, 3, 2 * n + 1] {
                 let lead = shapes(m, n, used);
                 // The same columns moved to the back, and every third column.
-                let back = Mat::from_fn(m, n, |i, j| {
-                    if j + used >= n {
-                        lead[(i, j + used - n)]
-                    } else {
-                        0.0
-                    }
-                });
+                let back = moved_back(&lead, used);
                 let third =
                     Mat::from_fn(m, n, |i, j| if j % 3 == 1 { lead[(i, j / 3)] } else { 0.0 });
                 for c in [&lead, &back, &third] {

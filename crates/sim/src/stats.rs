@@ -201,7 +201,7 @@ impl Accumulate for Stacked {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fold::tests::{outputs_naive, rotations, shapes};
+    use crate::fold::tests::{moved_back, outputs_naive, rotations, shapes};
     use crate::fold::{fold_naive, fold_outputs};
     use crate::rows::tests::on_every_isa;
 
@@ -243,13 +243,7 @@ mod tests {
             let dof = n.div_ceil(2);
             let lead = Mat::from_fn(dof, n, |i, j| f64::from(u8::from(i == j)));
             let modal = shapes(3, n, dof);
-            let back = Mat::from_fn(2, n, |i, j| {
-                if j + dof >= n {
-                    modal[(i, j + dof - n)]
-                } else {
-                    0.0
-                }
-            });
+            let back = moved_back(&shapes(2, n, dof), dof);
             let gain = Mat::from_fn(2, n, |i, j| ((i + 2 * j) as f64 * 0.37).cos());
             for c in [&lead, &modal, &back] {
                 for steps in [0, 5, 127, 128, 1001] {
