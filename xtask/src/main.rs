@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use quell_cli::{export_model, study};
+use quell_cli::Shared;
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "quell project automation")]
@@ -29,10 +29,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a placement study: without --config, the paper's.
-    Study(study::Args),
-    /// Write a plant's M, K, F (and C) as Matrix Market files with a config reading them back.
-    ExportModel(export_model::Args),
+    #[command(flatten)]
+    Shared(Shared),
     /// Time the paper's and the beam study in quell, python-control and SciPy; check they agree on J.
     BenchCompare(bench_compare::Args),
     /// The million-placement target: time and peak memory of a 2-of-1500 study, and its shards merged.
@@ -54,9 +52,8 @@ fn default_out() -> PathBuf {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Study(args) => study::run(&args, &default_out()),
+        Command::Shared(shared) => shared.run(&default_out()),
         Command::BenchCompare(args) => bench_compare::run(&args),
         Command::BenchPlacements(args) => bench_placements::run(&args),
-        Command::ExportModel(args) => export_model::run(&args),
     }
 }

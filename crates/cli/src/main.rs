@@ -11,7 +11,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use quell_cli::{export_model, merge, study};
+use quell_cli::{merge, study, Shared};
 
 #[derive(Parser)]
 #[command(
@@ -26,18 +26,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a placement study: without --config, the paper's.
-    Study(study::Args),
-    /// Write a plant's M, K, F (and C) as Matrix Market files with a config reading them back.
-    ExportModel(export_model::Args),
+    #[command(flatten)]
+    Shared(Shared),
     /// Merge the parts of a sharded study (`study --shard I/N`) into its full outputs.
     Merge(merge::Args),
 }
 
 fn main() -> ExitCode {
     match Cli::parse().command {
-        Command::Study(args) => study::run(&args, Path::new(study::DEFAULT_OUT)),
-        Command::ExportModel(args) => export_model::run(&args),
+        Command::Shared(shared) => shared.run(Path::new(study::DEFAULT_OUT)),
         Command::Merge(args) => merge::run(&args),
     }
 }

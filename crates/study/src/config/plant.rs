@@ -164,15 +164,19 @@ fn one_based(path: &str, i: usize, n: usize, what: &str) -> Result<usize, Config
     Ok(i - 1)
 }
 
+/// A static load on a K that is not positive definite: the dense and the
+/// sparse solve refuse it alike.
+fn not_held() -> ConfigError {
+    ConfigError::new(
+        "simulation.initial_state.static_load",
+        "the stiffness matrix is not positive definite (the structure can move as a rigid body), so a static deflection does not exist",
+    )
+}
+
 /// K⁻¹ f for dense symmetric K (positive definite: a structure held against rigid motion).
 fn static_solve(k: MatRef<'_, f64>, f: Mat<f64>) -> Result<Vec<f64>, ConfigError> {
     use faer::linalg::solvers::Solve;
-    let llt = k.llt(Side::Lower).map_err(|_| {
-        ConfigError::new(
-            "simulation.initial_state.static_load",
-            "the stiffness matrix is not positive definite (the structure can move as a rigid body), so a static deflection does not exist",
-        )
-    })?;
+    let llt = k.llt(Side::Lower).map_err(|_| not_held())?;
     let w = llt.solve(&f);
     Ok((0..w.nrows()).map(|i| w[(i, 0)]).collect())
 }
@@ -523,18 +527,23 @@ fn fe_model(
             }
             let want = (r + LOOKAHEAD).min(n);
             let fmat = influence.file.to_dense();
-            if n <= DENSE_EIGEN_LIMIT {
+            let modes_error =
+                |e: quell_linalg::LinalgError| ConfigError::new(root, format!("the modes of (K, M): {e}"));
+            // The dense and the sparse eigenpairs are reduced alike.
+            let reduce = |pairs: &Eigenpairs| {
+                let damping = projected_damping(pairs, ratios, damping_file.as_ref())?;
+                quell_plant::reduce(pairs, fmat.as_ref(), &outputs, r, &damping)
+                    .map_err(|e| plant_error(root, e))
+            };
+            let (modal, static_state) = if n <= DENSE_EIGEN_LIMIT {
                 let m = mass.file.to_dense();
                 let k = stiffness.file.to_dense();
-                let pairs = eigh_generalized(k.as_ref(), m.as_ref(), want)
-                    .map_err(|e| ConfigError::new(root, format!("the modes of (K, M): {e}")))?;
+                let pairs = eigh_generalized(k.as_ref(), m.as_ref(), want).map_err(modes_error)?;
                 // The dense solver's vectors are good to u·λ_max/gap only; a
                 // few subspace steps bring them to working accuracy (see `refine`).
                 let pairs = quell_plant::refine(k.as_ref(), m.as_ref(), &pairs, r)
                     .map_err(|e| plant_error(root, e))?;
-                let damping = projected_damping(&pairs, ratios, damping_file.as_ref())?;
-                let modal = quell_plant::reduce(&pairs, fmat.as_ref(), &outputs, r, &damping)
-                    .map_err(|e| plant_error(root, e))?;
+                let modal = reduce(&pairs)?;
                 let static_state = match load_dof {
                     None => None,
                     Some((d, value)) => {
@@ -542,10 +551,7 @@ fn fe_model(
                         Some(project(&modal.shapes, m.as_ref(), &w))
                     }
                 };
-                Ok(Built {
-                    model: modal_model(ModelKind::FeModel, modal, labels, n),
-                    static_state,
-                })
+                (modal, static_state)
             } else {
                 let m = mass.sparse()?;
                 let k = stiffness.sparse()?;
@@ -556,10 +562,8 @@ fn fe_model(
                     want.min(n - 1),
                     &quell_linalg::lanczos::LanczosOptions::default(),
                 )
-                .map_err(|e| ConfigError::new(root, format!("the modes of (K, M): {e}")))?;
-                let damping = projected_damping(&pairs, ratios, damping_file.as_ref())?;
-                let modal = quell_plant::reduce(&pairs, fmat.as_ref(), &outputs, r, &damping)
-                    .map_err(|e| plant_error(root, e))?;
+                .map_err(modes_error)?;
+                let modal = reduce(&pairs)?;
                 let static_state = match load_dof {
                     None => None,
                     Some((d, value)) => {
@@ -572,10 +576,7 @@ fn fe_model(
                         let solver = quell_linalg::lanczos::SparseSymmetricSolver::new(k.as_ref())
                             .map_err(static_error)?;
                         if !solver.is_positive_definite() {
-                            return Err(ConfigError::new(
-                                "simulation.initial_state.static_load",
-                                "the stiffness matrix is not positive definite (the structure can move as a rigid body), so a static deflection does not exist",
-                            ));
+                            return Err(not_held());
                         }
                         let mut w = force(d)? * value;
                         solver.solve_in_place(w.as_mut()).map_err(static_error)?;
@@ -584,11 +585,12 @@ fn fe_model(
                         Some((0..eta.nrows()).map(|i| eta[(i, 0)]).collect())
                     }
                 };
-                Ok(Built {
-                    model: modal_model(ModelKind::FeModel, modal, labels, n),
-                    static_state,
-                })
-            }
+                (modal, static_state)
+            };
+            Ok(Built {
+                model: modal_model(ModelKind::FeModel, modal, labels, n),
+                static_state,
+            })
         }
     }
 }
