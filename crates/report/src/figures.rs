@@ -17,6 +17,8 @@
 //! the generic `sans-serif` family: no font files are needed to draw or to view.
 
 use plotters::coord::ranged1d::SegmentValue;
+use plotters::chart::MeshStyle;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use quell_study::output::Staging;
 use quell_study::results::{placement_label, sig3, GenerationSummary};
@@ -147,6 +149,71 @@ fn maximised(criterion: &str) -> bool {
     quell_criterion::by_name(criterion).is_ok_and(|c| c.sense() == quell_criterion::Sense::Maximise)
 }
 
+/// `#rrggbb`, for SVG written by hand beside plotters' output.
+pub(crate) fn hex(c: RGBColor) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+/// Draws one figure as SVG of that size: a white page handed to `draw`,
+/// then presented; plotters' errors name `file`. The frame every figure shares.
+pub(crate) fn draw_svg(
+    file: &str,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<()>,
+) -> Result<String> {
+    let err = plot_err(file.to_owned());
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        draw(&root)?;
+        root.present().map_err(&err)?;
+    }
+    Ok(svg)
+}
+
+/// A chart builder on `root` with the title above and the line and bar
+/// charts' margins and axis-label areas.
+fn captioned<'a, 'b, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    title: &str,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .caption(title, (FONT, 20))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(72);
+    builder
+}
+
+/// The axis text of every chart: descriptions at 16 px, tick labels at 13 px.
+pub(crate) fn axis_text<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    mesh.axis_desc_style((FONT, 16)).label_style((FONT, 13))
+}
+
+/// [`axis_text`] and the faint grid of the line and bar charts.
+fn light_grid<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    axis_text(mesh).light_line_style(RGBColor(242, 242, 242))
+}
+
+/// The series legend of the line charts: upper right, in a white box.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, 14))
+        .draw()
+}
+
 /// Maps a plotters error to [`ReportError::Plot`] naming the figure's file.
 pub(crate) fn plot_err<E: std::fmt::Display>(file: String) -> impl Fn(E) -> ReportError {
     move |e| ReportError::Plot {
@@ -208,25 +275,14 @@ pub fn response_figure(sim: &Simulation, response: &Response, mass: usize) -> Re
             .replacen("actuator", "actuator is", 1)
             .replacen("actuators", "actuators are", 1)
     );
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&title, (FONT, 20))
-            .margin(14)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
+    let svg = draw_svg(&file, SIZE, |root| {
+        let mut chart = captioned(root, &title)
             .build_cartesian_2d(0.0..t_end, -y..y)
             .map_err(&err)?;
-        chart
-            .configure_mesh()
+        light_grid(&mut chart.configure_mesh())
             .x_desc("time (s)")
             .y_desc(format!("displacement of {name} (mm)"))
             .y_label_formatter(&|v| tick(*v, 2.0 * y))
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
-            .light_line_style(RGBColor(242, 242, 242))
             .draw()
             .map_err(&err)?;
         chart
@@ -247,16 +303,9 @@ pub fn response_figure(sim: &Simulation, response: &Response, mass: usize) -> Re
             .legend(|(x, y)| {
                 PathElement::new(vec![(x, y), (x + 24, y)], CONTROLLED.stroke_width(2))
             });
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(&err)?;
-        root.present().map_err(&err)?;
-    }
+        legend(&mut chart).map_err(&err)?;
+        Ok(())
+    })?;
     Ok(Figure {
         file,
         title,
@@ -308,15 +357,8 @@ pub fn cost_figure(results: &StudyResults) -> Result<Option<Figure>> {
             "least"
         }
     );
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (width, SIZE.1)).into_drawing_area();
-        root.fill(&WHITE).map_err(&err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&title, (FONT, 20))
-            .margin(14)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
+    let svg = draw_svg(&file, (width, SIZE.1), |root| {
+        let mut chart = captioned(root, &title)
             .build_cartesian_2d((0..n - 1).into_segmented(), 0.0..top)
             .map_err(&err)?;
         let label = |v: &SegmentValue<usize>| match v {
@@ -325,16 +367,12 @@ pub fn cost_figure(results: &StudyResults) -> Result<Option<Figure>> {
             }
             SegmentValue::Last => String::new(),
         };
-        chart
-            .configure_mesh()
+        light_grid(&mut chart.configure_mesh())
             .disable_x_mesh()
             .x_labels(n)
             .x_label_formatter(&label)
             .x_desc("placement (actuator locations)")
             .y_desc(ranked_axis(results))
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
-            .light_line_style(RGBColor(242, 242, 242))
             .draw()
             .map_err(&err)?;
         chart
@@ -364,8 +402,8 @@ pub fn cost_figure(results: &StudyResults) -> Result<Option<Figure>> {
                 }))
                 .map_err(&err)?;
         }
-        root.present().map_err(&err)?;
-    }
+        Ok(())
+    })?;
     Ok(Some(Figure {
         file,
         title,
@@ -439,12 +477,9 @@ pub fn pareto_figure(results: &StudyResults, name: &str) -> Result<Option<Figure
         points.len(),
         if points.len() == 1 { "" } else { "s" },
     );
-    let mut svg = String::new();
     let mut drawn: Vec<(i32, i32)> = Vec::new();
-    let legend_y;
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&err)?;
+    let mut legend_y = 0;
+    let mut svg = draw_svg(&file, SIZE, |root| {
         // The title, then a band for the legend, then the plot.
         let titled = root
             .margin(14, 0, 0, 0)
@@ -459,8 +494,7 @@ pub fn pareto_figure(results: &StudyResults, name: &str) -> Result<Option<Figure
             .y_label_area_size(80)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(&err)?;
-        chart
-            .configure_mesh()
+        light_grid(&mut chart.configure_mesh())
             .x_desc(ranked_axis(results))
             .y_desc(format!(
                 "{}; {}",
@@ -469,16 +503,12 @@ pub fn pareto_figure(results: &StudyResults, name: &str) -> Result<Option<Figure
             ))
             .x_label_formatter(&|v| tick(*v, x1 - x0))
             .y_label_formatter(&|v| tick(*v, y1 - y0))
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
-            .light_line_style(RGBColor(242, 242, 242))
             .draw()
             .map_err(&err)?;
         drawn.extend(points.iter().map(|p| chart.backend_coord(&(p.1, p.2))));
-        root.present().map_err(&err)?;
-    }
-    let colour = |c: RGBColor| format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2);
-    let (red, blue) = (colour(CONTROLLED), colour(OPEN));
+        Ok(())
+    })?;
+    let (red, blue) = (hex(CONTROLLED), hex(OPEN));
     let mut marks = String::new();
     let line: Vec<String> = points
         .iter()
@@ -616,25 +646,14 @@ pub fn convergence_figure(results: &StudyResults) -> Result<Option<Figure>> {
         "Best-so-far and mean cost J ({}) of each generation of the genetic algorithm; generation 0 is the initial population.",
         results.criterion
     );
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(&err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&title, (FONT, 20))
-            .margin(14)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
+    let svg = draw_svg(&file, SIZE, |root| {
+        let mut chart = captioned(root, &title)
             .build_cartesian_2d(0.0..x_end, lo..hi)
             .map_err(&err)?;
-        chart
-            .configure_mesh()
+        light_grid(&mut chart.configure_mesh())
             .x_desc("generation")
             .y_desc(ranked_axis(results))
             .x_label_formatter(&|x| format!("{x:.0}"))
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
-            .light_line_style(RGBColor(242, 242, 242))
             .draw()
             .map_err(&err)?;
         let series: [(&str, RGBColor, Stat); 2] = [
@@ -663,16 +682,9 @@ pub fn convergence_figure(results: &StudyResults) -> Result<Option<Figure>> {
                     .map_err(&err)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(&err)?;
-        root.present().map_err(&err)?;
-    }
+        legend(&mut chart).map_err(&err)?;
+        Ok(())
+    })?;
     Ok(Some(Figure {
         file,
         title,

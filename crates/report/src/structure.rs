@@ -22,7 +22,7 @@ use quell_study::model::BeamLayout;
 use quell_study::results::{placement_label, sig3};
 use quell_study::{Model, ModelKind, StudyResults};
 
-use crate::figures::{plot_err, Figure, FONT};
+use crate::figures::{axis_text, draw_svg, hex, plot_err, Figure, FONT};
 use crate::html::escape;
 use crate::Result;
 
@@ -181,10 +181,6 @@ pub fn viridis(t: f64) -> RGBColor {
     let mix = |a: u8, b: u8| (f64::from(a) + f * (f64::from(b) - f64::from(a))).round() as u8;
     let (a, b) = (STOPS[k], STOPS[k + 1]);
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
-
-fn hex(c: RGBColor) -> String {
-    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
 }
 
 /// "Nice" ticks (steps of 1, 2 or 5 × 10ᵏ) in [lo, hi], about `target` of
@@ -407,10 +403,7 @@ pub fn modes_figure(s: &Structure) -> Result<Option<Figure>> {
         }
     );
     let tick_values: Vec<i64> = x_ticks.iter().map(|t| t.0).collect();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 450)).into_drawing_area();
-        root.fill(&WHITE).map_err(&err)?;
+    let svg = draw_svg(&file, (900, 450), |root| {
         let root = root.titled(&title, (FONT, 20)).map_err(&err)?;
         // The legend goes beside the plot, never over a line.
         let (plot, side) = root.split_horizontally(730);
@@ -426,15 +419,12 @@ pub fn modes_figure(s: &Structure) -> Result<Option<Figure>> {
                 .find(|t| t.0 == *v)
                 .map_or_else(String::new, |t| t.1.clone())
         };
-        chart
-            .configure_mesh()
+        axis_text(&mut chart.configure_mesh())
             .x_label_formatter(&x_label)
             .y_labels(5)
             .y_label_formatter(&|v| tick_label(*v, 0.5))
             .x_desc(x_desc)
             .y_desc("displacement / peak")
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
             .bold_line_style(RGBColor(232, 232, 232))
             .light_line_style(TRANSPARENT)
             .draw()
@@ -470,8 +460,8 @@ pub fn modes_figure(s: &Structure) -> Result<Option<Figure>> {
             ))
             .map_err(&err)?;
         }
-        root.present().map_err(&err)?;
-    }
+        Ok(())
+    })?;
     Ok(Some(Figure {
         file,
         title,
@@ -587,10 +577,7 @@ pub fn modal_input_figure(s: &Structure, results: &StudyResults) -> Result<Optio
             .map_or_else(String::new, usize::to_string)
     };
     let height = (140 + 26 * rows as u32).clamp(320, 900);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(&err)?;
+    let svg = draw_svg(&file, (900, height), |root| {
         let root = root.titled(&title, (FONT, 20)).map_err(&err)?;
         let (main, bar) = root.split_horizontally(790);
         let mut chart = ChartBuilder::on(&main)
@@ -602,15 +589,12 @@ pub fn modal_input_figure(s: &Structure, results: &StudyResults) -> Result<Optio
                 (0..2 * rows as i64).with_key_points(y_ticks),
             )
             .map_err(&err)?;
-        chart
-            .configure_mesh()
+        axis_text(&mut chart.configure_mesh())
             .disable_mesh()
             .x_label_formatter(&col_label)
             .y_label_formatter(&row_label)
             .x_desc(site)
             .y_desc("mode (natural frequency)")
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
             .draw()
             .map_err(&err)?;
         chart
@@ -626,8 +610,8 @@ pub fn modal_input_figure(s: &Structure, results: &StudyResults) -> Result<Optio
             }))
             .map_err(&err)?;
         colour_bar(&bar, scale, "|φᵢᵀ f|", &file)?;
-        root.present().map_err(&err)?;
-    }
+        Ok(())
+    })?;
     Ok(Some(Figure {
         file,
         title,
