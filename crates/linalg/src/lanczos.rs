@@ -27,7 +27,7 @@
 //!   symmetric matrix). Pairs are returned only when all pass; otherwise
 //!   [`LinalgError::LanczosNoConvergence`] reports the worst residual.
 
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::matmul::matmul;
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::sparse::linalg::cholesky::{
@@ -75,6 +75,17 @@ pub struct SparseSymmetricSolver {
     negative_pivots: usize,
 }
 
+/// Runs `f` on a fresh faer workspace of `req`; `what` names it when the
+/// allocation fails. Each factorisation and solve takes its own.
+fn in_workspace<T>(
+    req: StackReq,
+    what: &'static str,
+    f: impl FnOnce(&mut MemStack) -> T,
+) -> Result<T> {
+    let mut buf = MemBuffer::try_new(req).map_err(|_| LinalgError::OutOfMemory { what })?;
+    Ok(f(MemStack::new(&mut buf)))
+}
+
 impl SparseSymmetricSolver {
     /// Factors A (n × n, full or lower storage: only the lower triangle,
     /// i ≥ j, is read).
@@ -110,9 +121,8 @@ impl SparseSymmetricSolver {
         let len = symbolic.len_val();
         let mut values = vec![0.0; len];
         let par = Par::Seq;
-        let llt_ok = {
-            let req = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
-            let mut buf = MemBuffer::try_new(req).map_err(|_| LinalgError::OutOfMemory { what })?;
+        let req = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
+        let llt_ok = in_workspace(req, what, |stack| {
             symbolic
                 .factorize_numeric_llt(
                     &mut values,
@@ -120,28 +130,29 @@ impl SparseSymmetricSolver {
                     Side::Lower,
                     Default::default(),
                     par,
-                    MemStack::new(&mut buf),
+                    stack,
                     Default::default(),
                 )
                 .is_ok()
-        };
+        })?;
         let numeric = if llt_ok {
             Numeric::Llt(values)
         } else {
             values.fill(0.0);
             let req = symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default());
-            let mut buf = MemBuffer::try_new(req).map_err(|_| LinalgError::OutOfMemory { what })?;
-            let ok = symbolic
-                .factorize_numeric_ldlt(
-                    &mut values,
-                    a,
-                    Side::Lower,
-                    Default::default(),
-                    par,
-                    MemStack::new(&mut buf),
-                    Default::default(),
-                )
-                .is_ok();
+            let ok = in_workspace(req, what, |stack| {
+                symbolic
+                    .factorize_numeric_ldlt(
+                        &mut values,
+                        a,
+                        Side::Lower,
+                        Default::default(),
+                        par,
+                        stack,
+                        Default::default(),
+                    )
+                    .is_ok()
+            })?;
             if !ok {
                 return Err(LinalgError::Singular {
                     what,
@@ -199,19 +210,14 @@ impl SparseSymmetricSolver {
         let req = self
             .symbolic
             .solve_in_place_scratch::<f64>(rhs.ncols(), par);
-        let mut buf = MemBuffer::try_new(req).map_err(|_| LinalgError::OutOfMemory {
-            what: "the solve workspace",
-        })?;
-        let stack = MemStack::new(&mut buf);
-        match &self.numeric {
+        in_workspace(req, "the solve workspace", |stack| match &self.numeric {
             Numeric::Llt(v) => {
                 LltRef::new(&self.symbolic, v).solve_in_place_with_conj(Conj::No, rhs, par, stack)
             }
             Numeric::Ldlt(v) => {
                 LdltRef::new(&self.symbolic, v).solve_in_place_with_conj(Conj::No, rhs, par, stack)
             }
-        }
-        Ok(())
+        })
     }
 
     /// (min |dᵢ| / |a_pᵢpᵢ|, number of dᵢ < 0) over the pivots dᵢ (L_ii² for
