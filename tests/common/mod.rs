@@ -48,24 +48,27 @@ pub fn to_mat(rows: &Rows) -> Mat<f64> {
 
 /// ‖ours − reference‖₁ / ‖reference‖₁ (induced 1-norm); shapes must agree.
 pub fn rel_err_1(ours: MatRef<'_, f64>, reference: MatRef<'_, f64>) -> f64 {
-    assert_eq!(
-        (ours.nrows(), ours.ncols()),
-        (reference.nrows(), reference.ncols()),
-        "shape mismatch"
-    );
-    let d = ours - reference;
-    norm_1(d.as_ref()) / norm_1(reference).max(f64::MIN_POSITIVE)
+    rel_err(ours, reference, norm_1)
 }
 
 /// ‖ours − reference‖_F / ‖reference‖_F; shapes must agree.
 pub fn rel_err_fro(ours: MatRef<'_, f64>, reference: MatRef<'_, f64>) -> f64 {
+    rel_err(ours, reference, norm_fro)
+}
+
+/// ‖ours − reference‖ / ‖reference‖ in `norm`; shapes must agree.
+fn rel_err(
+    ours: MatRef<'_, f64>,
+    reference: MatRef<'_, f64>,
+    norm: fn(MatRef<'_, f64>) -> f64,
+) -> f64 {
     assert_eq!(
         (ours.nrows(), ours.ncols()),
         (reference.nrows(), reference.ncols()),
         "shape mismatch"
     );
     let d = ours - reference;
-    norm_fro(d.as_ref()) / norm_fro(reference).max(f64::MIN_POSITIVE)
+    norm(d.as_ref()) / norm(reference).max(f64::MIN_POSITIVE)
 }
 
 /// |ours − reference| / |reference|.

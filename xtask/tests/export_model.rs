@@ -159,20 +159,39 @@ fn beam(supports: &str, initial_state: Value, damping_ratio: Value) -> String {
     .to_string()
 }
 
-#[test]
-fn an_exported_beam_is_the_same_study() {
+/// [`beam`] written to a temporary config, exported and compared (no C.mtx:
+/// a beam is damped by modal ratios).
+fn export_beam(
+    name: &str,
+    supports: &str,
+    initial_state: Value,
+    damping_ratio: Value,
+) -> (Value, Value) {
     let root = tempfile::tempdir().unwrap();
     let config = root.path().join("beam.json");
-    std::fs::write(
-        &config,
-        beam(
-            "pinned-clamped",
-            json!({"mode": 2, "peak_displacement": 0.002}),
-            json!([0.01, 0.02, 0.015, 0.01]),
-        ),
-    )
-    .unwrap();
-    let (_, again) = export_and_compare("beam, mode 2", Some(&config), false);
+    std::fs::write(&config, beam(supports, initial_state, damping_ratio)).unwrap();
+    export_and_compare(name, Some(&config), false)
+}
+
+/// `export-model --config config --out out`, whatever its exit status.
+fn export(config: &Path, out: &Path) -> std::process::Output {
+    xtask(&[
+        "export-model",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn an_exported_beam_is_the_same_study() {
+    let (_, again) = export_beam(
+        "beam, mode 2",
+        "pinned-clamped",
+        json!({"mode": 2, "peak_displacement": 0.002}),
+        json!([0.01, 0.02, 0.015, 0.01]),
+    );
     // The beam's 19 free DOFs: w and θ at nodes 1 … 9, θ at the pin (node 0).
     assert_eq!(again["model"]["dofs"], 19);
     assert_eq!(again["config"]["plant"]["fe_model"]["modes"], 4);
@@ -182,18 +201,12 @@ fn an_exported_beam_is_the_same_study() {
 fn an_exported_cantilever_under_a_static_load_is_the_same_study() {
     // The beam's static-load node (0 … E) must become the DOF of its w in
     // the exported model (DOF 1 … n).
-    let root = tempfile::tempdir().unwrap();
-    let config = root.path().join("cantilever.json");
-    std::fs::write(
-        &config,
-        beam(
-            "clamped-free",
-            json!({"static_load": {"node": 10, "force": 0.05}}),
-            json!(0.01),
-        ),
-    )
-    .unwrap();
-    export_and_compare("cantilever, tip load", Some(&config), false);
+    export_beam(
+        "cantilever, tip load",
+        "clamped-free",
+        json!({"static_load": {"node": 10, "force": 0.05}}),
+        json!(0.01),
+    );
 }
 
 #[test]
@@ -228,26 +241,14 @@ fn an_invalid_config_exports_nothing() {
     let config = root.path().join("bad.json");
     std::fs::write(&config, bad.to_string()).unwrap();
     for case in [config.clone(), root.path().join("missing.json")] {
-        let output = xtask(&[
-            "export-model",
-            "--config",
-            case.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let output = export(&case, &out);
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(2), "{stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
         assert!(output.stdout.is_empty());
         assert!(!out.exists(), "nothing written");
     }
-    let output = xtask(&[
-        "export-model",
-        "--config",
-        config.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let output = export(&config, &out);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
         stderr.contains("plant.chain.masses[1]: a mass must be finite and > 0, got -5"),
@@ -261,13 +262,7 @@ fn an_invalid_config_exports_nothing() {
     let mut bad: Value = serde_json::from_str(quell_study::PAPER_CONFIG).unwrap();
     bad["control"]["dt"] = json!(0);
     std::fs::write(&config, bad.to_string()).unwrap();
-    let output = xtask(&[
-        "export-model",
-        "--config",
-        config.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let output = export(&config, &out);
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("control.dt"));
     assert!(!out.exists());

@@ -11,6 +11,13 @@ use std::path::{Path, PathBuf};
 use common::{chain_2_of_8, ok, quell_in, read_json};
 use serde_json::{json, Value};
 
+/// `quell study --quiet --config <config> --out <out>` and `extra`, asserting success.
+fn study(root: &Path, config: &str, out: &Path, extra: &[&str]) {
+    let mut args = vec!["study", "--quiet", "--config", config, "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    ok(root, &args);
+}
+
 /// Writes the config, runs `shards` parts and the one-process study; returns (parts, one run).
 fn parts(root: &Path, search: Value, shards: usize) -> (Vec<PathBuf>, Value) {
     let config = root.join("chain.json");
@@ -20,35 +27,13 @@ fn parts(root: &Path, search: Value, shards: usize) -> (Vec<PathBuf>, Value) {
     for i in 0..shards {
         let part = root.join(format!("part{i}"));
         let shard = format!("{i}/{shards}");
-        ok(
-            root,
-            &[
-                "study",
-                "--quiet",
-                "--config",
-                c,
-                "--out",
-                part.to_str().unwrap(),
-                "--shard",
-                &shard,
-            ],
-        );
+        study(root, c, &part, &["--shard", &shard]);
         assert!(part.join("results.json").is_file());
         assert!(!part.join("report.html").exists(), "a part has no report");
         out.push(part);
     }
     let one = root.join("one");
-    ok(
-        root,
-        &[
-            "study",
-            "--quiet",
-            "--config",
-            c,
-            "--out",
-            one.to_str().unwrap(),
-        ],
-    );
+    study(root, c, &one, &[]);
     (out, read_json(&one.join("results.json")))
 }
 

@@ -32,9 +32,8 @@ fn inconsistent_designs_are_errors() {
     let x4 = [1.0, 0.0, 0.0, 0.0];
     let c2 = lead(2, 4);
     let (k, g, h) = plant();
-    // An output map with more columns than states: the displacement criteria must refuse.
-    let c_wide = lead(2, 5);
-    let d = Design {
+    // Consistent but for the one field each case changes.
+    let base = Design {
         closed_loop: phi.as_ref(),
         gain: k.as_ref(),
         riccati: p4.as_ref(),
@@ -42,7 +41,13 @@ fn inconsistent_designs_are_errors() {
         continuous_b: h.as_ref(),
         initial_state: &x4,
         samples: 100,
+        displacements: c2.as_ref(),
+    };
+    // An output map with more columns than states: the displacement criteria must refuse.
+    let c_wide = lead(2, 5);
+    let d = Design {
         displacements: c_wide.as_ref(),
+        ..base
     };
     for (name, ok) in evaluate_all(&d) {
         if name.ends_with("displacement") {
@@ -52,14 +57,8 @@ fn inconsistent_designs_are_errors() {
     // A non-square P: the quadratic cost must refuse (it used to index x out of range).
     for p in [&p_rect, &p_tall] {
         let d = Design {
-            closed_loop: phi.as_ref(),
-            gain: k.as_ref(),
             riccati: p.as_ref(),
-            continuous_a: g.as_ref(),
-            continuous_b: h.as_ref(),
-            initial_state: &x4,
-            samples: 100,
-            displacements: c2.as_ref(),
+            ..base
         };
         let results = evaluate_all(&d);
         assert!(
@@ -69,14 +68,8 @@ fn inconsistent_designs_are_errors() {
     }
     // x(0) of the wrong length.
     let d = Design {
-        closed_loop: phi.as_ref(),
-        gain: k.as_ref(),
-        riccati: p4.as_ref(),
-        continuous_a: g.as_ref(),
-        continuous_b: h.as_ref(),
         initial_state: &[1.0, 0.0],
-        samples: 100,
-        displacements: c2.as_ref(),
+        ..base
     };
     for (name, ok) in evaluate_all(&d) {
         // tr P and the gramian criteria do not read x(0).

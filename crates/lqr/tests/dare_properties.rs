@@ -303,19 +303,12 @@ fn assert_certified(p: &Problem) -> Check {
         Err(e) => panic!("stabilisable system rejected: {e}\n{p:?}"),
     };
     let c = check(p, sol.p.as_ref(), sol.k.as_ref());
-    let n = p.a.nrows() as f64;
     assert!(
         c.residual <= RESIDUAL_TOL,
         "residual {:e} > {RESIDUAL_TOL:e}: {c:?}",
         c.residual
     );
-    assert!(c.asymmetry <= 1e-14, "P asymmetric: {c:?}");
-    assert!(c.min_eig_rel >= -1e3 * n * f64::EPSILON, "P not PSD: {c:?}");
-    assert!(c.rho < 1.0, "closed loop unstable: {c:?}");
-    assert!(
-        c.gain_mismatch <= 64.0 * n * f64::EPSILON,
-        "K ≠ (R + BᵀPB)⁻¹BᵀPA: {c:?}"
-    );
+    assert_solution(&c, p.a.nrows());
     // The returned ρ agrees with faer's to rounding, measured on the scale
     // on which ρ of this closed loop moves under rounding-size perturbations
     // (both solvers are backward stable; some of these closed loops are
@@ -328,6 +321,19 @@ fn assert_certified(p: &Problem) -> Check {
         c.rho
     );
     c
+}
+
+/// What every returned solution must be beyond its residual: P symmetric
+/// and PSD, A − BK stable, K the gain of P.
+fn assert_solution(c: &Check, states: usize) {
+    let n = states as f64;
+    assert!(c.asymmetry <= 1e-14, "P asymmetric: {c:?}");
+    assert!(c.min_eig_rel >= -1e3 * n * f64::EPSILON, "P not PSD: {c:?}");
+    assert!(c.rho < 1.0, "closed loop unstable: {c:?}");
+    assert!(
+        c.gain_mismatch <= 64.0 * n * f64::EPSILON,
+        "K ≠ (R + BᵀPB)⁻¹BᵀPA: {c:?}"
+    );
 }
 
 /// Runs `property` on `cases` values of `strategy` with shrinking (a plain
@@ -378,20 +384,13 @@ fn assert_sound(p: &Problem) -> Option<Check> {
     )
     .ok()?;
     let c = check(p, sol.p.as_ref(), sol.k.as_ref());
-    let n = p.a.nrows() as f64;
     // The solver computes the same residual in another order: allow rounding.
     assert!(
         c.residual <= opts.residual_tolerance * (1.0 + 1e-6) + 1e3 * f64::EPSILON,
         "returned residual {:e} > tolerance: {c:?}",
         c.residual
     );
-    assert!(c.asymmetry <= 1e-14, "P asymmetric: {c:?}");
-    assert!(c.min_eig_rel >= -1e3 * n * f64::EPSILON, "P not PSD: {c:?}");
-    assert!(c.rho < 1.0, "closed loop unstable: {c:?}");
-    assert!(
-        c.gain_mismatch <= 64.0 * n * f64::EPSILON,
-        "K ≠ (R + BᵀPB)⁻¹BᵀPA: {c:?}"
-    );
+    assert_solution(&c, p.a.nrows());
     Some(c)
 }
 

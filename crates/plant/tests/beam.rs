@@ -191,14 +191,7 @@ fn steel_cantilever_textbook_frequencies() {
 
 #[test]
 fn modes_are_orthonormal_and_signed() {
-    for supports in [
-        "clamped-free",
-        "free-clamped",
-        "pinned-pinned",
-        "clamped-clamped",
-        "clamped-pinned",
-        "pinned-clamped",
-    ] {
+    for supports in quell_test_support::BEAM_SUPPORTS {
         for elements in [7, 20] {
             let (fe, m) = modal(&beam(supports, elements), 6);
             let phi = &m.shapes;
@@ -456,14 +449,7 @@ fn invalid_fields_are_refused_by_name() {
     ] {
         let e = bad.parse::<Supports>().unwrap_err();
         let text = e.to_string();
-        for ok in [
-            "clamped-free",
-            "free-clamped",
-            "pinned-pinned",
-            "clamped-clamped",
-            "clamped-pinned",
-            "pinned-clamped",
-        ] {
+        for ok in quell_test_support::BEAM_SUPPORTS {
             assert!(text.contains(ok), "{text}");
         }
         assert_eq!(field_of(e), "supports");

@@ -515,14 +515,7 @@ fn every_wrong_beam_field_names_its_path_and_rule() {
 #[test]
 fn every_accepted_support_and_an_optional_patch_width_build() {
     let here = Path::new(".");
-    for s in [
-        "clamped-free",
-        "free-clamped",
-        "pinned-pinned",
-        "clamped-clamped",
-        "clamped-pinned",
-        "pinned-clamped",
-    ] {
+    for s in quell_test_support::BEAM_SUPPORTS {
         let mut v = beam();
         v["plant"]["beam"]["supports"] = json!(s);
         let study = study_of(&v, here);

@@ -6,6 +6,8 @@
 //! * [`runner`]: a runner with a fixed seed, so CI runs the same cases every time.
 //! * [`run`]: runs a property whose value is its error in units of its
 //!   tolerance (≤ 1 passes), with shrinking, and prints the worst ratio.
+//! * [`BEAM_SUPPORTS`]: every support pair a beam accepts, for the tests
+//!   that try them all.
 #![allow(clippy::panic)]
 
 use std::cell::Cell;
@@ -55,6 +57,17 @@ where
         panic!("{name}: {e}");
     }
 }
+
+/// Every `supports` value a beam accepts (free-free and pinned-free are
+/// refused: rigid-body modes).
+pub const BEAM_SUPPORTS: [&str; 6] = [
+    "clamped-free",
+    "free-clamped",
+    "pinned-pinned",
+    "clamped-clamped",
+    "clamped-pinned",
+    "pinned-clamped",
+];
 
 /// A study with many placements and cheap ones: a 2-DOF plant (two masses,
 /// coupled springs, light damping) with `patterns` candidate force patterns
