@@ -13,7 +13,14 @@ use serde_json::{json, Value};
 
 /// `quell study --quiet --config <config> --out <out>` and `extra`, asserting success.
 fn study(root: &Path, config: &str, out: &Path, extra: &[&str]) {
-    let mut args = vec!["study", "--quiet", "--config", config, "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "study",
+        "--quiet",
+        "--config",
+        config,
+        "--out",
+        out.to_str().unwrap(),
+    ];
     args.extend_from_slice(extra);
     ok(root, &args);
 }

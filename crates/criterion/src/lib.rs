@@ -283,12 +283,7 @@ fn finite(name: &str, value: f64) -> Result<f64> {
 /// Σₖ Σᵢ h((map x(k))ᵢ) over the design's closed loop, checked finite: what
 /// the time-domain criteria compute when evaluated on their own (without a
 /// shared [`Transient`]).
-fn folded(
-    name: &str,
-    d: &Design<'_>,
-    map: MatRef<'_, f64>,
-    h: impl Fn(f64) -> f64,
-) -> Result<f64> {
+fn folded(name: &str, d: &Design<'_>, map: MatRef<'_, f64>, h: impl Fn(f64) -> f64) -> Result<f64> {
     let j = quell_sim::fold_outputs(d.closed_loop, map, d.initial_state, d.samples, h)?;
     finite(name, j)
 }

@@ -16,8 +16,8 @@
 //! [`decimate`]); the CSV files keep every sample. Text is SVG `<text>` in
 //! the generic `sans-serif` family: no font files are needed to draw or to view.
 
-use plotters::coord::ranged1d::SegmentValue;
 use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::SegmentValue;
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use quell_study::output::Staging;

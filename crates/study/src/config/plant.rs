@@ -527,8 +527,9 @@ fn fe_model(
             }
             let want = (r + LOOKAHEAD).min(n);
             let fmat = influence.file.to_dense();
-            let modes_error =
-                |e: quell_linalg::LinalgError| ConfigError::new(root, format!("the modes of (K, M): {e}"));
+            let modes_error = |e: quell_linalg::LinalgError| {
+                ConfigError::new(root, format!("the modes of (K, M): {e}"))
+            };
             // The dense and the sparse eigenpairs are reduced alike.
             let reduce = |pairs: &Eigenpairs| {
                 let damping = projected_damping(pairs, ratios, damping_file.as_ref())?;
