@@ -35,8 +35,10 @@ SIGN_TIE = 1e-9
 # ---------------------------------------------------------------------------
 
 
-def element_matrices(ei: float, rho_a: float, h: float):
-    ke = ei / h**3 * np.array(
+def element_matrices(ei, rho_a, h, matrix=np.array):
+    """The Hermite cubic element's stiffness and consistent mass; `matrix`
+    builds them (np.array here, mp.matrix in beams_mp.py)."""
+    ke = ei / h**3 * matrix(
         [
             [12.0, 6 * h, -12.0, 6 * h],
             [6 * h, 4 * h * h, -6 * h, 2 * h * h],
@@ -44,7 +46,7 @@ def element_matrices(ei: float, rho_a: float, h: float):
             [6 * h, 2 * h * h, -6 * h, 4 * h * h],
         ]
     )
-    me = rho_a * h / 420.0 * np.array(
+    me = rho_a * h / 420.0 * matrix(
         [
             [156.0, 22 * h, 54.0, -13 * h],
             [22 * h, 4 * h * h, 13 * h, -3 * h * h],

@@ -53,22 +53,7 @@ class MpBeam:
         h = length / ne
         ei = e_mod * b * t**3 / 12
         rho_a = rho * b * t
-        ke = ei / h**3 * mp.matrix(
-            [
-                [12, 6 * h, -12, 6 * h],
-                [6 * h, 4 * h * h, -6 * h, 2 * h * h],
-                [-12, -6 * h, 12, -6 * h],
-                [6 * h, 2 * h * h, -6 * h, 4 * h * h],
-            ]
-        )
-        me = rho_a * h / 420 * mp.matrix(
-            [
-                [156, 22 * h, 54, -13 * h],
-                [22 * h, 4 * h * h, 13 * h, -3 * h * h],
-                [54, 13 * h, 156, -22 * h],
-                [-13 * h, -3 * h * h, -22 * h, 4 * h * h],
-            ]
-        )
+        ke, me = beams.element_matrices(ei, rho_a, h, matrix=mp.matrix)
         held = beams.held_dofs(beam["supports"], ne)
         free = [d for d in range(2 * (ne + 1)) if d not in held]
         index = {d: i for i, d in enumerate(free)}

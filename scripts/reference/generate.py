@@ -19,7 +19,9 @@ Writes, into tests/fixtures/ (relative to the repository root):
 
 Matrices are stored as lists of rows (row-major). Floats are written with
 Python's repr, which round-trips exactly. Run through run.sh, which pins the
-package versions; the output is deterministic for those versions.
+package versions; for those versions the output is deterministic on one
+machine, and equal to the last bit or two elsewhere (BLAS kernels differ by
+CPU), far inside every tolerance of the tests that read it.
 """
 
 from __future__ import annotations
@@ -111,17 +113,9 @@ def zoh(g, h, dt):
     return a, b
 
 
-def lqr(a, b, q, r):
-    p = sl.solve_discrete_are(a, b, q, r)
-    k = np.linalg.solve(r + b.T @ p @ b, b.T @ p @ a)
-    return p, k
-
-
-def riccati_residual(a, b, q, r, p):
-    pa, pb = p @ a, p @ b
-    gain = np.linalg.solve(r + b.T @ pb, b.T @ pa)
-    res = a.T @ pa - p - (a.T @ pb) @ gain + q
-    return float(np.linalg.norm(res) / np.linalg.norm(p))
+# One DARE solve and one residual for every fixture (beams.py's).
+lqr = beams.dlqr
+riccati_residual = beams.riccati_residual
 
 
 def criterion(phi, x0, samples, dof):

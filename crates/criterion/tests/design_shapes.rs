@@ -25,24 +25,11 @@ fn evaluate_all(d: &Design<'_>) -> Vec<(&'static str, bool)> {
 
 #[test]
 fn inconsistent_designs_are_errors() {
-    let phi = Mat::<f64>::identity(4, 4) * faer::Scale(0.5);
-    let p4 = Mat::<f64>::identity(4, 4);
     let p_rect = Mat::<f64>::zeros(4, 6);
     let p_tall = Mat::<f64>::zeros(6, 4);
-    let x4 = [1.0, 0.0, 0.0, 0.0];
-    let c2 = lead(2, 4);
-    let (k, g, h) = plant();
+    let f = Fixture::new();
     // Consistent but for the one field each case changes.
-    let base = Design {
-        closed_loop: phi.as_ref(),
-        gain: k.as_ref(),
-        riccati: p4.as_ref(),
-        continuous_a: g.as_ref(),
-        continuous_b: h.as_ref(),
-        initial_state: &x4,
-        samples: 100,
-        displacements: c2.as_ref(),
-    };
+    let base = f.design(&[1.0, 0.0, 0.0, 0.0], 100);
     // An output map with more columns than states: the displacement criteria must refuse.
     let c_wide = lead(2, 5);
     let d = Design {
@@ -81,20 +68,8 @@ fn inconsistent_designs_are_errors() {
 
 #[test]
 fn consistent_design_evaluates() {
-    let c2 = lead(2, 4);
-    let (k, g, h) = plant();
-    let phi = Mat::<f64>::identity(4, 4) * faer::Scale(0.5);
-    let p = Mat::<f64>::identity(4, 4);
-    let d = Design {
-        closed_loop: phi.as_ref(),
-        gain: k.as_ref(),
-        riccati: p.as_ref(),
-        continuous_a: g.as_ref(),
-        continuous_b: h.as_ref(),
-        initial_state: &[1.0, -1.0, 0.0, 0.0],
-        samples: 60,
-        displacements: c2.as_ref(),
-    };
+    let f = Fixture::new();
+    let d = f.design(&[1.0, -1.0, 0.0, 0.0], 60);
     for (name, ok) in evaluate_all(&d) {
         assert!(ok, "{name}");
     }
@@ -106,18 +81,47 @@ fn consistent_design_evaluates() {
     assert!((j - 4.0 * (1.0 - 0.5f64.powi(60))).abs() < 1e-14, "{j}");
 }
 
-/// K (1 × 4), and a damped 2-mass (A_c, B_c) with one actuator.
-fn plant() -> (Mat<f64>, Mat<f64>, Mat<f64>) {
-    let k = Mat::from_fn(1, 4, |_, j| 1.0 + j as f64);
-    let g = Mat::from_fn(4, 4, |i, j| match (i, j) {
-        (0, 2) | (1, 3) => 1.0,
-        (2, 0) | (3, 1) => -2.0,
-        (2, 1) | (3, 0) => 1.0,
-        (2, 2) | (3, 3) => -0.1,
-        _ => 0.0,
-    });
-    let h = Mat::from_fn(4, 1, |i, _| f64::from(u8::from(i == 2)));
-    (k, g, h)
+/// Φ = I/2, P = I, K (1 × 4), a damped 2-mass (A_c, B_c) with one actuator
+/// and its two displacements: a consistent design of 4 states.
+struct Fixture {
+    phi: Mat<f64>,
+    p: Mat<f64>,
+    k: Mat<f64>,
+    g: Mat<f64>,
+    h: Mat<f64>,
+    c: Mat<f64>,
+}
+
+impl Fixture {
+    fn new() -> Self {
+        Self {
+            phi: Mat::<f64>::identity(4, 4) * faer::Scale(0.5),
+            p: Mat::<f64>::identity(4, 4),
+            k: Mat::from_fn(1, 4, |_, j| 1.0 + j as f64),
+            g: Mat::from_fn(4, 4, |i, j| match (i, j) {
+                (0, 2) | (1, 3) => 1.0,
+                (2, 0) | (3, 1) => -2.0,
+                (2, 1) | (3, 0) => 1.0,
+                (2, 2) | (3, 3) => -0.1,
+                _ => 0.0,
+            }),
+            h: Mat::from_fn(4, 1, |i, _| f64::from(u8::from(i == 2))),
+            c: lead(2, 4),
+        }
+    }
+
+    fn design<'a>(&'a self, initial_state: &'a [f64], samples: usize) -> Design<'a> {
+        Design {
+            closed_loop: self.phi.as_ref(),
+            gain: self.k.as_ref(),
+            riccati: self.p.as_ref(),
+            continuous_a: self.g.as_ref(),
+            continuous_b: self.h.as_ref(),
+            initial_state,
+            samples,
+            displacements: self.c.as_ref(),
+        }
+    }
 }
 
 /// [I 0], m × states: the leading m states are the displacements.

@@ -441,8 +441,8 @@ fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// The ranking criterion J (x) against extra criterion `name` (y) over the
 /// feasible evaluated placements with both values; `None` if there are none.
 ///
-/// The Pareto-front placements ([`EvaluatedPlacement::pareto`]
-/// (quell_study::results::EvaluatedPlacement::pareto), over J and every
+/// The Pareto-front placements ([`EvaluatedPlacement::pareto`](quell_study::results::EvaluatedPlacement::pareto),
+/// over J and every
 /// extra criterion) are red discs labelled with their placement and joined
 /// in order of J; the others are hollow blue circles. Markers, the front's
 /// line and its labels are hand-written SVG (`class="placement"`,

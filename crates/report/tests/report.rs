@@ -4,12 +4,22 @@
 // Test helpers may panic: clippy.toml allows it in #[test] functions only.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use quell_report::{csv, figures, html, simulate, SHOWN_PLACEMENTS};
+use quell_report::figures::Figure;
+use quell_report::{csv, figures, html, simulate, Simulation, SHOWN_PLACEMENTS};
 use quell_study::output::Staging;
+use quell_study::results::StudyResults;
 use quell_study::Study;
 
 fn paper() -> Study {
     Study::from_json(quell_study::PAPER_CONFIG).unwrap()
+}
+
+/// The study's results and its report's figures, `shown` placements simulated.
+fn run_with_figures(study: &Study, shown: usize) -> (StudyResults, Simulation, Vec<Figure>) {
+    let results = study.run(None).unwrap();
+    let sim = simulate(study, &results, shown).unwrap();
+    let figs = figures::all(&sim, &results).unwrap();
+    (results, sim, figs)
 }
 
 #[test]
@@ -79,9 +89,7 @@ fn trajectories_match_the_design() {
 #[test]
 fn figures_are_decimated_labelled_svg() {
     let study = paper();
-    let results = study.run(None).unwrap();
-    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
-    let figs = figures::all(&sim, &results).unwrap();
+    let (_, _, figs) = run_with_figures(&study, SHOWN_PLACEMENTS);
     let files: Vec<&str> = figs.iter().map(|f| f.file.as_str()).collect();
     assert_eq!(files[0], "figures/cost.svg");
     assert!(files.contains(&"figures/response-3-m1.svg"));
@@ -118,8 +126,8 @@ fn figures_are_decimated_labelled_svg() {
     }
 }
 
-#[test]
-fn two_actuators_with_ga_write_everything() {
+/// The paper's study on a four-mass chain, two actuators of its five springs.
+fn four_masses_two_actuators() -> serde_json::Value {
     let mut v: serde_json::Value = serde_json::from_str(quell_study::PAPER_CONFIG).unwrap();
     v["plant"]["chain"] = serde_json::json!({
         "masses": [3, 2, 2, 3],
@@ -130,6 +138,12 @@ fn two_actuators_with_ga_write_everything() {
     v["control"] = serde_json::json!({"dt": 0.005, "q": 1, "r": 0.01});
     v["simulation"] =
         serde_json::json!({"horizon": 2.0, "initial_state": [0.001, 0, 0, 0, 0, 0, 0, 0]});
+    v
+}
+
+#[test]
+fn two_actuators_with_ga_write_everything() {
+    let mut v = four_masses_two_actuators();
     v["search"] = serde_json::json!({"strategy": "ga", "seed": 2, "population": 6, "generations": 5, "elite": 1});
     let study = Study::from_json(&v.to_string()).unwrap();
     let results = study.run(None).unwrap();
@@ -212,7 +226,7 @@ fn mode_lines(svg: &str) -> (Vec<Vec<(f64, f64)>>, f64) {
     (lines, y)
 }
 
-fn figure<'a>(figs: &'a [figures::Figure], file: &str) -> &'a figures::Figure {
+fn figure<'a>(figs: &'a [Figure], file: &str) -> &'a Figure {
     figs.iter()
         .find(|f| f.file == file)
         .unwrap_or_else(|| panic!("{file} missing"))
@@ -221,9 +235,7 @@ fn figure<'a>(figs: &'a [figures::Figure], file: &str) -> &'a figures::Figure {
 #[test]
 fn the_chain_report_shows_its_modes() {
     let study = paper();
-    let results = study.run(None).unwrap();
-    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
-    let figs = figures::all(&sim, &results).unwrap();
+    let (results, sim, figs) = run_with_figures(&study, SHOWN_PLACEMENTS);
     // No beam drawing and no modal input for a chain (physical coordinates).
     assert!(!figs
         .iter()
@@ -292,9 +304,7 @@ fn cantilever(file: &str, search: Option<serde_json::Value>) -> Study {
 fn a_maximised_criterion_colours_its_largest_j_as_the_best() {
     let mut study = cantilever("cantilever-one-patch.json", None);
     study = study.with_criterion(quell_criterion::by_name("hac_liu").unwrap());
-    let results = study.run(None).unwrap();
-    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
-    let figs = figures::all(&sim, &results).unwrap();
+    let (results, _, figs) = run_with_figures(&study, SHOWN_PLACEMENTS);
     let drawing = &figure(&figs, "figures/structure.svg").svg;
     assert!(
         drawing.contains("yellow = largest"),
@@ -321,9 +331,7 @@ fn a_maximised_criterion_colours_its_largest_j_as_the_best() {
 #[test]
 fn a_beam_report_draws_the_structure() {
     let study = cantilever("cantilever-one-patch.json", None);
-    let results = study.run(None).unwrap();
-    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
-    let figs = figures::all(&sim, &results).unwrap();
+    let (results, sim, figs) = run_with_figures(&study, SHOWN_PLACEMENTS);
 
     // The beam: one patch per candidate site (elements 1 … 20), coloured by
     // J from yellow (least) to dark purple (largest), the best labelled.
@@ -430,9 +438,7 @@ fn two_patches_colour_each_site_by_its_best_placement() {
         "cantilever-two-patches-ga.json",
         Some(serde_json::json!({"strategy": "ga", "seed": 3, "population": 12, "generations": 4})),
     );
-    let results = study.run(None).unwrap();
-    let sim = simulate(&study, &results, 2).unwrap();
-    let figs = figures::all(&sim, &results).unwrap();
+    let (results, sim, figs) = run_with_figures(&study, 2);
     let drawing = &figure(&figs, "figures/structure.svg");
     assert_eq!(drawing.svg.matches("class=\"site\"").count(), 40);
     assert!(drawing
@@ -610,16 +616,7 @@ fn a_maximised_criterion_with_extra_criteria_shows_its_trade_offs() {
 fn the_pareto_front_is_joined_in_order_of_j() {
     // Two actuators of five on a four-mass chain, J against the peak input:
     // damping more costs more input, so several placements trade one for the other.
-    let mut v: serde_json::Value = serde_json::from_str(quell_study::PAPER_CONFIG).unwrap();
-    v["plant"]["chain"] = serde_json::json!({
-        "masses": [3, 2, 2, 3],
-        "stiffness": [500, 400, 400, 400, 500],
-        "damping": [0.3, 0.2, 0.2, 0.2, 0.3]
-    });
-    v["actuators"] = serde_json::json!({"candidates": [1, 2, 3, 4, 5], "count": 2});
-    v["control"] = serde_json::json!({"dt": 0.005, "q": 1, "r": 0.01});
-    v["simulation"] =
-        serde_json::json!({"horizon": 2.0, "initial_state": [0.001, 0, 0, 0, 0, 0, 0, 0]});
+    let mut v = four_masses_two_actuators();
     v["criteria"] = serde_json::json!(["peak_input"]);
     let study = Study::from_json(&v.to_string()).unwrap();
     let results = study.run(None).unwrap();

@@ -134,8 +134,8 @@ pub(crate) fn fold_checked<T: Accumulate>(
 ///
 /// This is the fastest path: blocks of B = C·L consecutive samples (L SIMD
 /// lanes, C independent chains, 8 lanes on AVX-512) as SIMD rows, row i of
-/// a chain holding state i of L consecutive samples, advanced by Φᴮ (see
-/// [`crate::rows`]); any n ≤ 32 (padded to a compiled size), larger n and
+/// a chain holding state i of L consecutive samples, advanced by Φᴮ (the
+/// crate's row kernels); any n ≤ 32 (padded to a compiled size), larger n and
 /// horizons under 128 samples take [`fold`]. Agrees with [`fold_naive`] to
 /// rounding (tested to 1e-12 relative).
 pub fn fold_entries(
@@ -186,7 +186,7 @@ pub fn fold_entries(
 /// multiply–adds. When C is exactly a leading selection [I_m 0] this is
 /// [`fold_entries`] with `entries` = m, bit for bit. Otherwise, for n ≤ 32
 /// and at least 128 samples, the row kernel of [`fold_entries`] forms the m
-/// output rows from the state rows after each block ([`crate::rows`]);
+/// output rows from the state rows after each block (the row kernels);
 /// larger n and shorter horizons take [`fold`] with y = C x per sample.
 /// Agrees with the naive loop (x(k), then C x(k), then h) to rounding
 /// (tested to 1e-12 relative).
