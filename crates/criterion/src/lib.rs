@@ -288,50 +288,49 @@ fn folded(name: &str, d: &Design<'_>, map: MatRef<'_, f64>, h: impl Fn(f64) -> f
     finite(name, j)
 }
 
-impl Criterion for SumAbsDisplacement {
-    fn name(&self) -> &str {
-        "sum_abs_displacement"
-    }
-    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        folded(self.name(), d, d.displacements, f64::abs)
-    }
-    fn uses_transient(&self) -> bool {
-        true
-    }
-    fn of_transient(&self, t: &Transient, _: &Design<'_>) -> Result<f64> {
-        finite(self.name(), t.displacement.sum_abs)
-    }
+/// The [`Criterion`] impl of a sum Σₖ Σᵢ h((map x(k))ᵢ) over the transient
+/// (`map` a field of [`Design`]): one fold when evaluated alone, the
+/// statistic `block.stat` of the shared [`Transient`] otherwise.
+macro_rules! sum_over_transient {
+    ($ty:ty, $name:literal, $map:ident, $h:expr, $block:ident . $stat:ident) => {
+        impl Criterion for $ty {
+            fn name(&self) -> &str {
+                $name
+            }
+            fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
+                folded(self.name(), d, d.$map, $h)
+            }
+            fn uses_transient(&self) -> bool {
+                true
+            }
+            fn of_transient(&self, t: &Transient, _: &Design<'_>) -> Result<f64> {
+                finite(self.name(), t.$block.$stat)
+            }
+        }
+    };
 }
 
-impl Criterion for SumSquaredDisplacement {
-    fn name(&self) -> &str {
-        "sum_squared_displacement"
-    }
-    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        folded(self.name(), d, d.displacements, |v| v * v)
-    }
-    fn uses_transient(&self) -> bool {
-        true
-    }
-    fn of_transient(&self, t: &Transient, _: &Design<'_>) -> Result<f64> {
-        finite(self.name(), t.displacement.sum_squares)
-    }
-}
-
-impl Criterion for ControlEffort {
-    fn name(&self) -> &str {
-        "control_effort"
-    }
-    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        folded(self.name(), d, d.gain, |v| v * v)
-    }
-    fn uses_transient(&self) -> bool {
-        true
-    }
-    fn of_transient(&self, t: &Transient, _: &Design<'_>) -> Result<f64> {
-        finite(self.name(), t.input.sum_squares)
-    }
-}
+sum_over_transient!(
+    SumAbsDisplacement,
+    "sum_abs_displacement",
+    displacements,
+    f64::abs,
+    displacement.sum_abs
+);
+sum_over_transient!(
+    SumSquaredDisplacement,
+    "sum_squared_displacement",
+    displacements,
+    |v| v * v,
+    displacement.sum_squares
+);
+sum_over_transient!(
+    ControlEffort,
+    "control_effort",
+    gain,
+    |v| v * v,
+    input.sum_squares
+);
 
 impl PeakInput {
     /// max|u| from the input block, refused unless its sums are finite too
