@@ -183,6 +183,12 @@ fn two_actuators_with_ga_write_everything() {
     assert!(page.contains("GA convergence") && page.contains("seed"));
 }
 
+/// The value of attribute `name` of one SVG element's line.
+fn svg_attr<'a>(line: &'a str, name: &str) -> &'a str {
+    let value = line.split(&format!(" {name}=\"")).nth(1).unwrap();
+    value.split('"').next().unwrap()
+}
+
 /// A polyline of a plotters SVG: stroke width, opacity, points in px.
 type Polyline = (String, String, Vec<(f64, f64)>);
 
@@ -190,23 +196,18 @@ fn polylines(svg: &str) -> Vec<Polyline> {
     svg.lines()
         .filter(|l| l.starts_with("<polyline"))
         .map(|l| {
-            let attr = |name: &str| {
-                l.split(&format!(" {name}=\""))
-                    .nth(1)
-                    .unwrap()
-                    .split('"')
-                    .next()
-                    .unwrap()
-                    .to_string()
-            };
-            let points = attr("points")
+            let points = svg_attr(l, "points")
                 .split_whitespace()
                 .map(|p| {
                     let (x, y) = p.split_once(',').unwrap();
                     (x.parse().unwrap(), y.parse().unwrap())
                 })
                 .collect();
-            (attr("stroke-width"), attr("opacity"), points)
+            (
+                svg_attr(l, "stroke-width").to_string(),
+                svg_attr(l, "opacity").to_string(),
+                points,
+            )
         })
         .collect()
 }
@@ -474,23 +475,13 @@ fn two_patches_colour_each_site_by_its_best_placement() {
 
 /// The bars of cost.svg, left to right: (x px, height px, red?).
 fn bars(svg: &str) -> Vec<(f64, f64, bool)> {
-    let attr = |l: &str, name: &str| -> f64 {
-        l.split(&format!(" {name}=\""))
-            .nth(1)
-            .unwrap()
-            .split('"')
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
     let mut out: Vec<(f64, f64, bool)> = svg
         .lines()
         .filter(|l| l.starts_with("<rect") && !l.contains("fill=\"#FFFFFF\""))
         .map(|l| {
             (
-                attr(l, "x"),
-                attr(l, "height"),
+                svg_attr(l, "x").parse().unwrap(),
+                svg_attr(l, "height").parse().unwrap(),
                 l.contains("fill=\"#C81E1E\""),
             )
         })
