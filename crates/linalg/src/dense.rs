@@ -1,7 +1,7 @@
 //! Column-major kernels on plain slices, for iterations that must not allocate.
 //!
-//! faer's dynamic matrices cost ~100–400 ns per operation at 4×4
-//! (allocation, dispatch) — more than the arithmetic. These kernels work in
+//! At 4×4 a faer dynamic-matrix operation costs more in allocation and
+//! dispatch than in arithmetic (docs/performance.md has the measurements). These kernels work in
 //! caller-owned buffers and pick their path by size: loops the compiler
 //! vectorises for small matrices, faer's blocked `matmul` above
 //! [`SMALL`] rows. The Riccati iteration in quell-lqr is written once on them.

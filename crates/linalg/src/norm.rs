@@ -113,9 +113,9 @@ fn first_non_finite(a: MatRef<'_, f64>) -> Option<(usize, usize)> {
 /// The spectral radius ρ(A) = maxᵢ |λᵢ(A)|, with |λ| = hypot(re λ, im λ).
 ///
 /// Up to [`SMALL_MAX`]×[`SMALL_MAX`] the eigenvalues come from
-/// [`eigenvalues_small_in_place`] on a stack copy: no allocation, and about
-/// 3× faster than faer's solver from 2×2 to 32×32 (the `spectral_radius/*`
-/// benches, docs/performance.md). Above, and in the (unobserved) case that
+/// [`eigenvalues_small_in_place`] on a stack copy: no allocation, and
+/// faster than faer's solver at these sizes (the `spectral_radius/*`
+/// benches; docs/performance.md has the numbers). Above, and in the (unobserved) case that
 /// its QR iteration does not converge, they come from faer's general solver.
 ///
 /// Returns [`LinalgError::NotSquare`] or [`LinalgError::NonFinite`] for bad

@@ -153,7 +153,7 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
     /// Costs of `batch`, in order. The first placement is evaluated on this
     /// thread and timed: when the whole batch would take less than
     /// [`SERIAL_BUDGET`], waking rayon's workers would cost more than it saves
-    /// (the paper's 3 placements take ~20 µs each), so the rest run here too.
+    /// (the paper's placements are that cheap), so the rest run here too.
     /// Either way each cost is the same pure function of its placement.
     fn evaluate(&self, batch: &[&Placement]) -> Vec<Cost> {
         let one = |p: &&Placement| match self.problem.cost(p) {

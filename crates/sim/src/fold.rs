@@ -104,7 +104,7 @@ pub(crate) fn naive<T: Accumulate>(
 /// as [`fold_naive`]'s. Eight independent columns, eight partial sums,
 /// fixed-size kernels for n ≤ 32 (padded to a compiled size) and AVX2/FMA
 /// when the CPU has them keep the loop bound by throughput rather than
-/// latency: about 1 ns per step at n = 4.
+/// latency (docs/performance.md: the `simulate/*` benches).
 pub fn fold(
     phi: MatRef<'_, f64>,
     x0: &[f64],
