@@ -415,10 +415,12 @@ fn drive<S: Simd, const N: usize, const C: usize>(
     for (c, chain) in x.iter_mut().enumerate() {
         chain.copy_from_slice(&rows_in[c * N..(c + 1) * N]);
     }
-    // Each block is written straight into the buffer from the one before
-    // it (on the stack: a heap buffer's malloc and free cost more than a
-    // short run), no copy of the state rows besides the one the reduction
-    // reads.
+    // A block of at most IN_REGISTERS SIMD rows is advanced in registers
+    // and copied into the buffer (a block read back from memory would put a
+    // store-to-load forward on the recurrence's critical path); a larger
+    // one would spill, and is written straight into the buffer from the one
+    // before it. The buffer is on the stack: a heap buffer's malloc and free
+    // cost more than a short run. Both paths do the same arithmetic.
     let stride = C * N;
     let whole = steps / block;
     let mut storage = [0.0; BUFFERED];
@@ -428,22 +430,37 @@ fn drive<S: Simd, const N: usize, const C: usize>(
     while done < whole {
         let count = (whole - done).min(capacity);
         let filled = &mut buffer[..count * stride];
-        filled[..stride].copy_from_slice(x.as_flattened());
-        for t in 1..count {
-            let (before, after) = filled.split_at_mut(t * stride);
-            advance::<S, N, C>(simd, &p, &before[(t - 1) * stride..], after);
+        if stride <= IN_REGISTERS {
+            for out in filled.chunks_exact_mut(stride) {
+                out.copy_from_slice(x.as_flattened());
+                let mut next = [[zero; N]; C];
+                advance::<S, N, C>(simd, &p, x.as_flattened(), next.as_flattened_mut());
+                x = next;
+            }
+        } else {
+            filled[..stride].copy_from_slice(x.as_flattened());
+            for t in 1..count {
+                let (before, after) = filled.split_at_mut(t * stride);
+                advance::<S, N, C>(simd, &p, &before[(t - 1) * stride..], after);
+            }
+            advance::<S, N, C>(
+                simd,
+                &p,
+                &filled[(count - 1) * stride..],
+                x.as_flattened_mut(),
+            );
         }
-        advance::<S, N, C>(
-            simd,
-            &p,
-            &filled[(count - 1) * stride..],
-            x.as_flattened_mut(),
-        );
         flush(filled);
         done += count;
     }
     (x, steps - whole * block)
 }
+
+/// SIMD rows of a block (C·N) up to which [`drive`] advances it in
+/// registers: the block and the next take 16 registers, all of AVX2's (the
+/// paper's N = 4, C = 2). Measured with interleaved runs on AVX2: 13 %
+/// faster on the paper's fold that way, while N = 12 (12 rows) lost 5–19 %.
+const IN_REGISTERS: usize = 8;
 
 /// The rows of a buffer of blocks are `stride` = C·N SIMD rows apart; the
 /// largest block of the largest compiled size must fit.
