@@ -39,7 +39,7 @@ fn discretise(c: &mut Criterion) {
     for (name, chain) in plants() {
         let ss = common::state_space(&chain, 1);
         g.bench_function(BenchmarkId::from_parameter(&name), |b| {
-            b.iter(|| zoh(ss.a.as_ref(), ss.b.as_ref(), black_box(1e-3)).map(|d| d.a[(0, 0)]))
+            b.iter(|| zoh(ss.a.as_ref(), ss.b.as_ref(), black_box(1e-3)).map(|(a, _)| a[(0, 0)]))
         });
     }
     g.finish();
@@ -100,7 +100,7 @@ fn simulate_beam(c: &mut Criterion) {
             }
         }
     });
-    let d = zoh(g.as_ref(), Mat::<f64>::zeros(states, 1).as_ref(), 1e-3).expect("zoh");
+    let (a, _) = zoh(g.as_ref(), Mat::<f64>::zeros(states, 1).as_ref(), 1e-3).expect("zoh");
     let x0: Vec<f64> = (0..states)
         .map(|i| {
             if i < modes {
@@ -123,7 +123,7 @@ fn simulate_beam(c: &mut Criterion) {
         group.bench_function(format!("beam_{states}x{nodes}_10k"), |b| {
             b.iter(|| {
                 fold_outputs(
-                    d.a.as_ref(),
+                    a.as_ref(),
                     shapes.as_ref(),
                     black_box(&x0),
                     10_000,

@@ -46,7 +46,7 @@ fn a_maximised_criterion_ranks_the_other_way() {
     assert!(r.table(30).to_markdown().contains("| 3 (best) |"));
     // The minimised criterion on the same plant: sense recorded too.
     let r = paper_with(|_| {}).unwrap();
-    assert_eq!(r.sense, "minimise");
+    assert_eq!(r.sense.as_str(), "minimise");
 }
 
 #[test]

@@ -9,7 +9,7 @@ mod common;
 
 use common::{load, rel_err_1, rel_err_fro, rel_err_scalar, to_mat, Generator, Rows};
 use quell::criterion::SumAbsDisplacement;
-use quell::design::{design, DesignSpec, LqrDesign};
+use quell::design::{design, DesignSpec, PlacementDesign};
 use quell::linalg::{expm, Mat};
 use quell::plant::{Chain, SecondOrderSystem};
 use quell::study::{Study, PAPER_CONFIG};
@@ -90,7 +90,7 @@ fn spec() -> DesignSpec {
 }
 
 /// quell's design at one location (1-based), in one call.
-fn paper_design(sys: &SecondOrderSystem, location: usize) -> LqrDesign {
+fn paper_design(sys: &SecondOrderSystem, location: usize) -> PlacementDesign {
     design(sys, &[location], &spec()).unwrap()
 }
 
@@ -175,37 +175,18 @@ fn location_3_in_one_call() {
 
 #[test]
 fn one_call_design_is_the_studys() {
-    // `design` and `Study::design` share the DLQR → criterion step; the study
-    // takes B's columns from one all-locations ZOH (B = Γ B_c), `design` its
-    // own ZOH of (A_c, B_c): the same numbers to rounding. The study's model
-    // is a plant `design` takes too.
+    // One pipeline: `design`, a `Designer` of the plant and `Study::design`
+    // all pick B's columns from one all-locations ZOH (B = Γ B_c) and run
+    // the same DLQR → criteria → limit steps, so they agree to the bit. The
+    // study's model is a plant `design` takes too.
     let study = Study::from_json(PAPER_CONFIG).unwrap();
     let sys = system();
     for location in 1..=3 {
         let one = paper_design(&sys, location);
         let of_model = design(study.model(), &[location], &spec()).unwrap();
         assert_eq!(of_model, one, "location {location}");
-        let st = study.design(&[location]).unwrap();
-        let errs = [
-            (
-                "A",
-                rel_err_fro(one.discrete.a.as_ref(), st.discrete.a.as_ref()),
-            ),
-            (
-                "B",
-                rel_err_fro(one.discrete.b.as_ref(), st.discrete.b.as_ref()),
-            ),
-            ("K", rel_err_fro(one.lqr.k.as_ref(), st.lqr.k.as_ref())),
-            ("P", rel_err_fro(one.lqr.p.as_ref(), st.lqr.p.as_ref())),
-            ("J", rel_err_scalar(one.cost, st.cost)),
-        ];
-        for (what, err) in errs {
-            assert!(
-                err <= 1e-12,
-                "location {location}: {what} relative difference {err:e}"
-            );
-        }
-        assert_eq!(one.discrete.dt, st.discrete.dt);
+        assert_eq!(study.design(&[location]).unwrap(), one, "location {location}");
+        assert_eq!(one.discrete.dt, 1e-3);
     }
 }
 
@@ -282,7 +263,7 @@ fn zoh_riccati_gain_and_criterion_match_scipy() {
     let f = fixture();
     assert_eq!(spec().samples(), f.samples);
     for loc in &f.locations {
-        let LqrDesign {
+        let PlacementDesign {
             discrete: d,
             lqr,
             cost,

@@ -110,10 +110,10 @@ fn every_placement_of_every_chain_matches_scipy() {
             let at = || format!("chain {} placement {:?}", chain.index, pl.locations);
             assert_eq!(pl.locations.len(), m, "{}", at());
             let ss = sys.state_space(&pl.locations).unwrap();
-            let d = zoh(ss.a.as_ref(), ss.b.as_ref(), chain.dt).unwrap();
+            let (a, b) = zoh(ss.a.as_ref(), ss.b.as_ref(), chain.dt).unwrap();
             let lqr = dlqr(
-                d.a.as_ref(),
-                d.b.as_ref(),
+                a.as_ref(),
+                b.as_ref(),
                 q.as_ref(),
                 r.as_ref(),
                 &DareOptions::default(),
@@ -133,8 +133,8 @@ fn every_placement_of_every_chain_matches_scipy() {
                 .unwrap();
             ours_j.push(j);
             let errs = [
-                rel_err_fro(d.a.as_ref(), to_mat(&pl.a).as_ref()),
-                rel_err_fro(d.b.as_ref(), to_mat(&pl.b).as_ref()),
+                rel_err_fro(a.as_ref(), to_mat(&pl.a).as_ref()),
+                rel_err_fro(b.as_ref(), to_mat(&pl.b).as_ref()),
                 rel_err_fro(lqr.p.as_ref(), to_mat(&pl.p).as_ref()),
                 rel_err_fro(lqr.k.as_ref(), to_mat(&pl.k).as_ref()),
                 rel_err_scalar(j, pl.j),

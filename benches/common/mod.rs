@@ -2,9 +2,9 @@
 
 #![allow(clippy::expect_used)] // bench set-up: a broken input must stop the run loudly
 
-use quell::linalg::{zoh, DiscreteStateSpace, Mat};
+use quell::linalg::{DiscreteStateSpace, Mat, StateSpace};
 use quell::lqr::{dlqr, DareOptions, Dlqr};
-use quell::plant::{Chain, StateSpace};
+use quell::plant::Chain;
 
 /// A chain of n masses with mildly varied parameters, actuator on element 1.
 pub fn chain(n: usize) -> Chain {
@@ -26,8 +26,7 @@ pub fn state_space(chain: &Chain, location: usize) -> StateSpace {
 
 /// ZOH at 1 ms.
 pub fn discrete(chain: &Chain, location: usize) -> DiscreteStateSpace {
-    let ss = state_space(chain, location);
-    zoh(ss.a.as_ref(), ss.b.as_ref(), 1e-3).expect("zoh")
+    state_space(chain, location).zoh(1e-3).expect("zoh")
 }
 
 /// Q = I, R = 0.01.

@@ -52,6 +52,7 @@
 
 use faer::{Mat, MatRef, Side};
 use quell_sim::OutputStats;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Errors of criterion evaluation.
@@ -96,9 +97,12 @@ pub enum CriterionError {
 /// Result alias of this crate.
 pub type Result<T, E = CriterionError> = std::result::Result<T, E>;
 
-/// Whether lower or higher values of a criterion are better.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// Whether lower or higher values of a criterion are better; serialised
+/// as `"minimise"` / `"maximise"` (configs, results.json).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Sense {
+    #[default]
     /// Lower is better (costs: displacements, inputs, LQR costs).
     Minimise,
     /// Higher is better (controllability measures).
@@ -112,6 +116,22 @@ impl Sense {
             Self::Minimise => "minimise",
             Self::Maximise => "maximise",
         }
+    }
+
+    /// J as a minimiser sees it: J when minimised, −J when maximised. The
+    /// one place where a maximised criterion's sign is flipped for the
+    /// search (costs, budgets, limits, histograms); the map is its own
+    /// inverse, so it also takes a searched value back to J.
+    pub fn minimised(self, j: f64) -> f64 {
+        match self {
+            Self::Minimise => j,
+            Self::Maximise => -j,
+        }
+    }
+
+    /// Whether `a` is strictly better than `b` in this sense.
+    pub fn better(self, a: f64, b: f64) -> bool {
+        self.minimised(a) < self.minimised(b)
     }
 }
 
@@ -204,6 +224,12 @@ pub trait Criterion: Send + Sync {
     fn of_transient(&self, transient: &Transient, design: &Design<'_>) -> Result<f64> {
         let _ = transient;
         self.evaluate(design)
+    }
+    /// `true` when J reads the continuous open loop ([`Design::continuous_a`],
+    /// [`Design::continuous_b`]), as the gramian criteria do; a design built
+    /// from a discrete model alone has none and refuses such a criterion.
+    fn uses_continuous(&self) -> bool {
+        false
     }
 }
 
@@ -421,6 +447,9 @@ impl Criterion for HacLiu {
     fn sense(&self) -> Sense {
         Sense::Maximise
     }
+    fn uses_continuous(&self) -> bool {
+        true
+    }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
         let w = controllability_gramian(d.continuous_a, d.continuous_b)?;
         let n = w.nrows();
@@ -450,6 +479,9 @@ impl Criterion for OpenLoopH2 {
     }
     fn sense(&self) -> Sense {
         Sense::Maximise
+    }
+    fn uses_continuous(&self) -> bool {
+        true
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
         let w = controllability_gramian(d.continuous_a, d.continuous_b)?;
@@ -702,5 +734,20 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn sense_flips_a_maximised_criterion_and_reads_as_in_configs() {
+        assert_eq!(Sense::Minimise.minimised(2.5), 2.5);
+        assert_eq!(Sense::Maximise.minimised(2.5), -2.5);
+        // Its own inverse: a searched value goes back to J.
+        assert_eq!(Sense::Maximise.minimised(Sense::Maximise.minimised(3.0)), 3.0);
+        assert!(Sense::Minimise.better(1.0, 2.0) && !Sense::Minimise.better(2.0, 1.0));
+        assert!(Sense::Maximise.better(2.0, 1.0) && !Sense::Maximise.better(1.0, 1.0));
+        assert_eq!(serde_json::to_string(&Sense::Maximise).unwrap(), "\"maximise\"");
+        let s: Sense = serde_json::from_str("\"minimise\"").unwrap();
+        assert_eq!((s, s.as_str()), (Sense::Minimise, "minimise"));
+        assert!(HacLiu.uses_continuous() && OpenLoopH2.uses_continuous());
+        assert!(!QuadraticCost.uses_continuous());
     }
 }

@@ -1,6 +1,8 @@
 use thiserror::Error;
 
-/// Why a design failed: a spec field, or the step that rejected the problem.
+/// Why a design failed: a spec field, or the step that rejected the
+/// problem. The one error of a placement's failure: a study reports its
+/// text as the placement's reason.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum DesignError {
     /// A required field of the spec was not given.
@@ -13,7 +15,8 @@ pub enum DesignError {
     /// A spec field breaks its rule, on its own or for this plant and placement.
     #[error("design spec: `{field}` {rule}")]
     Invalid {
-        /// `dt`, `q`, `r`, `initial_state`, `horizon`, `samples` or `options`.
+        /// `dt`, `q`, `r`, `criteria`, `initial_state`, `horizon`,
+        /// `samples`, `max_input` or `options`.
         field: &'static str,
         /// The rule broken and the value found.
         rule: String,
@@ -27,6 +30,16 @@ pub enum DesignError {
     /// No stabilising LQR gain (not stabilisable, no convergence, unstable loop).
     #[error("LQR: {0}")]
     Lqr(#[from] quell_lqr::LqrError),
+    /// The transient's peak input exceeds the spec's `max_input`.
+    #[error("peak input {peak:.1} {unit} exceeds max_input {max} {unit}")]
+    InputLimit {
+        /// maxₖ maxⱼ |uⱼ(k)| (NaN when the transient did not stay finite).
+        peak: f64,
+        /// The limit.
+        max: f64,
+        /// The plant's input unit, `N` or `V` ([`quell_plant::Plant::input_unit`]).
+        unit: &'static str,
+    },
     /// The criterion could not be evaluated.
     #[error("criterion: {0}")]
     Criterion(#[from] quell_criterion::CriterionError),

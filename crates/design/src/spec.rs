@@ -18,19 +18,22 @@ enum Horizon {
 }
 
 /// A validated design spec: sample time dt, LQR weights Q and R, the
-/// criterion, x(0) and the number of samples N of the scored transient.
+/// criteria (the ranked one first), x(0), the number of samples N of the
+/// scored transient, the input limit and the Riccati options.
 ///
 /// Built with [`DesignSpec::builder`]; every field is checked once, on its
 /// own, by [`DesignSpecBuilder::build`]. Whether Q, R and x(0) fit a plant
-/// and a placement (Q and x(0) one entry per state, R one per actuator) is
-/// checked by [`crate::design`], naming the field too.
+/// (Q and x(0) one entry per state, R one per actuator of a full placement)
+/// is checked by [`crate::Designer`], naming the field too.
 #[derive(Clone)]
 pub struct DesignSpec {
     dt: f64,
     weights: Weights,
-    criterion: Arc<dyn Criterion>,
+    /// Never empty: `criteria[0]` ranks the placements.
+    criteria: Vec<Arc<dyn Criterion>>,
     initial_state: Vec<f64>,
     samples: usize,
+    max_input: Option<f64>,
     options: DareOptions,
 }
 
@@ -39,9 +42,13 @@ impl std::fmt::Debug for DesignSpec {
         f.debug_struct("DesignSpec")
             .field("dt", &self.dt)
             .field("weights", &self.weights)
-            .field("criterion", &self.criterion.name())
+            .field(
+                "criteria",
+                &self.criteria.iter().map(|c| c.name()).collect::<Vec<_>>(),
+            )
             .field("initial_state", &self.initial_state)
             .field("samples", &self.samples)
+            .field("max_input", &self.max_input)
             .field("options", &self.options)
             .finish()
     }
@@ -63,9 +70,29 @@ impl DesignSpec {
         &self.weights
     }
 
-    /// The criterion that gives the design's cost J.
+    /// The ranked criterion: the one that gives a design's cost J.
     pub fn criterion(&self) -> &dyn Criterion {
-        self.criterion.as_ref()
+        // `build` refuses an empty list.
+        self.criteria[0].as_ref()
+    }
+
+    /// Every criterion, the ranked one first: each design is scored by all
+    /// of them with one simulation of its transient.
+    pub fn criteria(&self) -> impl ExactSizeIterator<Item = &dyn Criterion> {
+        self.criteria.iter().map(|c| c.as_ref())
+    }
+
+    /// The spec with `criterion` ranking instead of the first one (the
+    /// others stay).
+    pub fn with_criterion(mut self, criterion: Box<dyn Criterion>) -> Self {
+        self.criteria[0] = Arc::from(criterion);
+        self
+    }
+
+    /// The limit on maxₖ maxⱼ |uⱼ(k)| over the transient: a design whose
+    /// peak input exceeds it fails with [`DesignError::InputLimit`].
+    pub fn max_input(&self) -> Option<f64> {
+        self.max_input
     }
 
     /// x(0) of the scored transient.
@@ -83,20 +110,19 @@ impl DesignSpec {
         &self.options
     }
 
-    /// Checks that Q and x(0) have one entry per state and R one per actuator.
-    pub(crate) fn check_fits(&self, states: usize, actuators: usize) -> Result<()> {
-        let square = |field, m: MatRef<'_, f64>, n: usize, what: &str| {
-            if m.nrows() == n && m.ncols() == n {
-                Ok(())
-            } else {
-                Err(DesignError::Invalid {
-                    field,
-                    rule: format!("must be {n}×{n} ({what}), got {}×{}", m.nrows(), m.ncols()),
-                })
-            }
-        };
-        square("q", self.weights.q(), states, "one row per state")?;
-        square("r", self.weights.r(), actuators, "one row per actuator")?;
+    /// Checks that Q and x(0) have one entry per state.
+    pub(crate) fn check_states(&self, states: usize) -> Result<()> {
+        let q = self.weights.q();
+        if q.nrows() != states {
+            return Err(DesignError::Invalid {
+                field: "q",
+                rule: format!(
+                    "must be {states}×{states} (one row per state), got {}×{}",
+                    q.nrows(),
+                    q.ncols()
+                ),
+            });
+        }
         if self.initial_state.len() != states {
             return Err(DesignError::Invalid {
                 field: "initial_state",
@@ -120,9 +146,10 @@ impl DesignSpec {
 pub struct DesignSpecBuilder {
     dt: Option<f64>,
     weights: Option<(Mat<f64>, Mat<f64>)>,
-    criterion: Option<Arc<dyn Criterion>>,
+    criteria: Vec<Arc<dyn Criterion>>,
     initial_state: Option<Vec<f64>>,
     horizon: Option<Horizon>,
+    max_input: Option<f64>,
     options: DareOptions,
 }
 
@@ -141,10 +168,24 @@ impl DesignSpecBuilder {
         self
     }
 
-    /// The criterion that gives the cost J: any implementation, e.g.
-    /// `Box::new(SumAbsDisplacement)` or one of `quell_criterion::by_name`.
-    pub fn criterion(mut self, criterion: Box<dyn Criterion>) -> Self {
-        self.criterion = Some(Arc::from(criterion));
+    /// The one criterion that gives the cost J: any implementation, e.g.
+    /// `Box::new(SumAbsDisplacement)` or one of `quell_criterion::by_name`
+    /// (the same as [`criteria`](Self::criteria) with one entry).
+    pub fn criterion(self, criterion: Box<dyn Criterion>) -> Self {
+        self.criteria(vec![criterion])
+    }
+
+    /// The criteria, the ranked one (the cost J) first; the others are
+    /// evaluated beside it ([`crate::PlacementDesign::criteria`]).
+    pub fn criteria(mut self, criteria: Vec<Box<dyn Criterion>>) -> Self {
+        self.criteria = criteria.into_iter().map(Arc::from).collect();
+        self
+    }
+
+    /// The largest peak input maxₖ maxⱼ |uⱼ(k)| a design may need over the
+    /// transient (N or V), finite and > 0; none by default.
+    pub fn max_input(mut self, limit: f64) -> Self {
+        self.max_input = Some(limit);
         self
     }
 
@@ -188,9 +229,9 @@ impl DesignSpecBuilder {
             field: weight_field(&e),
             rule: e.to_string(),
         })?;
-        let criterion = self
-            .criterion
-            .ok_or(DesignError::Missing { field: "criterion" })?;
+        if self.criteria.is_empty() {
+            return Err(DesignError::Missing { field: "criterion" });
+        }
         let initial_state = self.initial_state.ok_or(DesignError::Missing {
             field: "initial_state",
         })?;
@@ -216,6 +257,14 @@ impl DesignSpecBuilder {
             }
             Horizon::Samples(n) => n,
         };
+        if let Some(limit) = self.max_input {
+            if !(limit.is_finite() && limit > 0.0) {
+                return Err(DesignError::Invalid {
+                    field: "max_input",
+                    rule: format!("must be finite and > 0, got {limit}"),
+                });
+            }
+        }
         self.options.validate().map_err(|e| DesignError::Invalid {
             field: "options",
             rule: e.to_string(),
@@ -223,9 +272,10 @@ impl DesignSpecBuilder {
         Ok(DesignSpec {
             dt,
             weights,
-            criterion,
+            criteria: self.criteria,
             initial_state,
             samples,
+            max_input: self.max_input,
             options: self.options,
         })
     }

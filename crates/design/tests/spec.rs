@@ -149,12 +149,12 @@ fn two_actuators_and_another_criterion() {
     assert_eq!(d.locations, vec![3, 1]);
     assert_eq!((d.lqr.k.nrows(), d.lqr.k.ncols()), (2, 4));
     assert_eq!((d.discrete.b.nrows(), d.discrete.b.ncols()), (4, 2));
-    // Input j is the actuator at locations[j]: the plant's model in that order.
-    assert_eq!(d.continuous, plant.state_space(&[3, 1]).unwrap());
-    assert!(
-        (d.continuous.b[(3, 0)] + 1.0 / 5.0).abs() < 1e-16,
-        "−1/M₂ on q̇₂"
-    );
+    // Input j is the actuator at locations[j]: the ZOH of the plant's model
+    // in that order (Γ·B_c against the augmented exponential: to rounding).
+    let ss = plant.state_space(&[3, 1]).unwrap();
+    let (_, b) = quell_linalg::zoh(ss.a.as_ref(), ss.b.as_ref(), 1e-3).unwrap();
+    assert!((&d.discrete.b - &b).norm_max() <= 1e-15 * b.norm_max());
+    assert!((ss.b[(3, 0)] + 1.0 / 5.0).abs() < 1e-16, "−1/M₂ on q̇₂");
     let p = &d.lqr.p;
     let want: f64 = (0..4)
         .flat_map(|i| (0..4).map(move |j| (i, j)))

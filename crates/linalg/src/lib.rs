@@ -4,12 +4,14 @@
 //!   squaring (Higham 2005, with the sharper norm bounds and the overscaling
 //!   guard of Al-Mohy & Higham 2009).
 //! * [`zoh()`]: zero-order-hold discretisation through the exponential of the
-//!   augmented matrix `[[A_c, B_c], [0, 0]]·dt`, as a [`DiscreteStateSpace`] (A, B, dt).
+//!   augmented matrix `[[A_c, B_c], [0, 0]]·dt`, the pair (A, B);
+//!   [`StateSpace`] (A, B, C) and [`DiscreteStateSpace`] (A, B, C, dt), the
+//!   models in python-control's words, [`StateSpace::zoh`] from one to the other.
 //! * [`norm`]: induced 1- and ∞-norms, the Frobenius norm, spectral radius,
 //!   symmetry helpers.
 //! * [`eigen`]: eigenvalues of small dense real matrices in place, without
 //!   allocation (balancing, Householder–Hessenberg, Francis double-shift QR
-//!   as in LAPACK `dlahqr`); the spectral radius uses it up to 16×16.
+//!   as in LAPACK `dlahqr`); the spectral radius uses it up to 32×32.
 //!
 //! * [`generalized_eigen`]: K φ = λ M φ for dense symmetric K and SPD M
 //!   (Cholesky reduction, mass-normalised vectors); [`lanczos`]: the lowest
@@ -30,6 +32,7 @@ pub mod generalized_eigen;
 pub mod lanczos;
 pub mod lyapunov;
 pub mod norm;
+mod state_space;
 pub mod zoh;
 
 pub use error::{LinalgError, Result};
@@ -41,4 +44,5 @@ pub use lyapunov::{lyapunov_continuous, lyapunov_residual};
 pub use norm::{
     asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
 };
-pub use zoh::{zoh, DiscreteStateSpace};
+pub use state_space::{DiscreteStateSpace, StateSpace};
+pub use zoh::zoh;

@@ -17,52 +17,22 @@ use crate::expm::expm;
 use crate::norm::{ensure_finite, ensure_shape, ensure_square};
 use crate::{LinalgError, Result};
 
-/// A discrete-time model x(k+1) = A x(k) + B u(k) sampled every `dt`
-/// seconds, as [`zoh`] returns it from the continuous ẋ = A_c x + B_c u:
-///
-/// ```text
-///     A = e^{A_c dt},   B = ∫₀^dt e^{A_c s} ds · B_c.
-/// ```
-///
-/// The sample time travels with the matrices, so nothing downstream (the
-/// horizon's sample count, a simulation's time axis) can pair them with
-/// another dt.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DiscreteStateSpace {
-    /// State transition matrix A = e^{A_c dt}, n×n.
-    pub a: Mat<f64>,
-    /// Input matrix B = ∫₀^dt e^{A_c s} ds · B_c, n×m.
-    pub b: Mat<f64>,
-    /// Sample time dt (s), finite and > 0.
-    pub dt: f64,
-}
-
-impl DiscreteStateSpace {
-    /// Number of states n.
-    pub fn states(&self) -> usize {
-        self.a.nrows()
-    }
-
-    /// Number of inputs m.
-    pub fn inputs(&self) -> usize {
-        self.b.ncols()
-    }
-}
-
 /// Zero-order-hold discretisation of the continuous pair (A_c, B_c) with
-/// sample time `dt` (seconds): A = e^{A_c dt}, B = ∫₀^dt e^{A_c s} ds · B_c.
+/// sample time `dt` (seconds): the pair (A, B), A = e^{A_c dt},
+/// B = ∫₀^dt e^{A_c s} ds · B_c — MATLAB's `[Phi, Gamma] = c2d(A, B, dt)`.
+/// [`crate::StateSpace::zoh`] gives the whole [`crate::DiscreteStateSpace`]
+/// (with C and dt).
 ///
 /// ```
 /// use quell_linalg::{zoh, Mat};
 /// // A single integrator ẋ = u: A = 1, B = dt.
 /// let a_c = Mat::<f64>::zeros(1, 1);
 /// let b_c = Mat::<f64>::from_fn(1, 1, |_, _| 1.0);
-/// let d = zoh(a_c.as_ref(), b_c.as_ref(), 0.25).unwrap();
-/// assert_eq!(d.a[(0, 0)], 1.0);
-/// assert!((d.b[(0, 0)] - 0.25).abs() < 1e-16);
-/// assert_eq!(d.dt, 0.25);
+/// let (a, b) = zoh(a_c.as_ref(), b_c.as_ref(), 0.25).unwrap();
+/// assert_eq!(a[(0, 0)], 1.0);
+/// assert!((b[(0, 0)] - 0.25).abs() < 1e-16);
 /// ```
-pub fn zoh(a_c: MatRef<'_, f64>, b_c: MatRef<'_, f64>, dt: f64) -> Result<DiscreteStateSpace> {
+pub fn zoh(a_c: MatRef<'_, f64>, b_c: MatRef<'_, f64>, dt: f64) -> Result<(Mat<f64>, Mat<f64>)> {
     ensure_square("A_c", a_c)?;
     let n = a_c.nrows();
     ensure_shape("B_c", b_c, n, b_c.ncols())?;
@@ -82,11 +52,10 @@ pub fn zoh(a_c: MatRef<'_, f64>, b_c: MatRef<'_, f64>, dt: f64) -> Result<Discre
         _ => 0.0,
     });
     let e = expm(aug.as_ref())?;
-    Ok(DiscreteStateSpace {
-        a: e.as_ref().submatrix(0, 0, n, n).to_owned(),
-        b: e.as_ref().submatrix(0, n, n, m).to_owned(),
-        dt,
-    })
+    Ok((
+        e.as_ref().submatrix(0, 0, n, n).to_owned(),
+        e.as_ref().submatrix(0, n, n, m).to_owned(),
+    ))
 }
 
 #[cfg(test)]
@@ -102,16 +71,15 @@ mod tests {
         let dt = 0.01;
         let a_c = mat![[0.0, 1.0], [-w * w, 0.0]];
         let b_c = mat![[0.0], [1.0]];
-        let d = zoh(a_c.as_ref(), b_c.as_ref(), dt).unwrap();
-        assert_eq!(d.dt, dt);
+        let (a, b) = zoh(a_c.as_ref(), b_c.as_ref(), dt).unwrap();
         let (s, c) = (w * dt).sin_cos();
         let want_a = mat![[c, s / w], [-w * s, c]];
         let want_b = mat![[(1.0 - c) / (w * w)], [s / w]];
         for i in 0..2 {
             for j in 0..2 {
-                assert!((d.a[(i, j)] - want_a[(i, j)]).abs() < 1e-15);
+                assert!((a[(i, j)] - want_a[(i, j)]).abs() < 1e-15);
             }
-            assert!((d.b[(i, 0)] / want_b[(i, 0)] - 1.0).abs() < 1e-12);
+            assert!((b[(i, 0)] / want_b[(i, 0)] - 1.0).abs() < 1e-12);
         }
     }
 

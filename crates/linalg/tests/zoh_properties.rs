@@ -24,7 +24,7 @@ use quell_test_support::run;
 
 use faer::Mat;
 use proptest::prelude::*;
-use quell_linalg::{expm, norm_1, zoh, MatRef};
+use quell_linalg::{expm, norm_1, zoh, DiscreteStateSpace, MatRef};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -54,6 +54,13 @@ fn kind() -> impl Strategy<Value = Kind> {
         Just(Kind::Mechanical),
         Just(Kind::Scaled)
     ]
+}
+
+/// The ZOH of (G, H) at dt as a model (no outputs): the tests read its A and B.
+fn sampled(g: MatRef<'_, f64>, h: MatRef<'_, f64>, dt: f64) -> DiscreteStateSpace {
+    let (a, b) = zoh(g, h, dt).unwrap();
+    let c = Mat::zeros(0, a.nrows());
+    DiscreteStateSpace { a, b, c, dt }
 }
 
 fn uniform(rng: &mut ChaCha8Rng, rows: usize, cols: usize) -> Mat<f64> {
@@ -155,7 +162,7 @@ fn zoh_matches_taylor_series() {
             } else {
                 frac
             };
-            let d = zoh(g.as_ref(), h.as_ref(), dt).unwrap();
+            let d = sampled(g.as_ref(), h.as_ref(), dt);
             let (a_t, b_t) = taylor(g.as_ref(), h.as_ref(), dt, 30);
             let nf = n as f64;
             let err_a = norm_1((&d.a - &a_t).as_ref());
@@ -180,7 +187,7 @@ fn zoh_state_matrix_is_expm() {
             let n = g.nrows();
             let h = uniform(&mut rng, n, m);
             let dt = 10f64.powf(dt_exp);
-            let d = zoh(g.as_ref(), h.as_ref(), dt).unwrap();
+            let d = sampled(g.as_ref(), h.as_ref(), dt);
             let e = expm((&g * faer::Scale(dt)).as_ref()).unwrap();
             let scale = norm_1(g.as_ref()) * dt;
             let tol = SEMI_C * n as f64 * U * norm_1(e.as_ref()) * scale.max(1.0);
@@ -244,9 +251,9 @@ fn zoh_semigroup() {
             let s = total * split.max(1e-3);
             let t = total - s;
             let t = if t > 0.0 { t } else { total };
-            let ds = zoh(g.as_ref(), h.as_ref(), s).unwrap();
-            let dt = zoh(g.as_ref(), h.as_ref(), t).unwrap();
-            let dst = zoh(g.as_ref(), h.as_ref(), s + t).unwrap();
+            let ds = sampled(g.as_ref(), h.as_ref(), s);
+            let dt = sampled(g.as_ref(), h.as_ref(), t);
+            let dst = sampled(g.as_ref(), h.as_ref(), s + t);
             let a_prod = &dt.a * &ds.a;
             let b_comp = &dt.a * &ds.b + &dt.b;
             let growth = (norm_1(g.as_ref()) * (s + t)).max(1.0);

@@ -17,6 +17,8 @@
 //! Hₖ against rounding). Breakdown (a singular Wₖ, or Hₖ blowing up) means the
 //! stabilising solution does not exist.
 
+use std::sync::Arc;
+
 use faer::{Mat, MatRef, Side};
 use quell_linalg::dense::{
     cholesky_in_place, from_col_major, gemm, norm_1_slice, norm_fro_slice, solve_in_place,
@@ -117,7 +119,8 @@ pub struct Dlqr {
 /// eigenvalue checks out of the per-placement path.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weights {
-    q: Mat<f64>,
+    /// Shared: the weights of a placement's fewer actuators ([`Weights::leading`]) keep Q.
+    q: Arc<Mat<f64>>,
     r: Mat<f64>,
 }
 
@@ -133,14 +136,37 @@ impl Weights {
         check_weight("Q", q, false)?;
         check_weight("R", r, true)?;
         Ok(Self {
-            q: q.to_owned(),
+            q: Arc::new(q.to_owned()),
+            r: r.to_owned(),
+        })
+    }
+
+    /// The weights of the first `m` inputs: the same Q and R's leading m×m
+    /// block, 1 ≤ m ≤ R's size (a principal block of a positive definite R
+    /// is positive definite; it is checked all the same). Q is shared, not
+    /// copied or checked again.
+    pub fn leading(&self, m: usize) -> Result<Self> {
+        let size = self.r.nrows();
+        if m == 0 || m > size {
+            return Err(LqrError::Shape {
+                what: "R",
+                expected_rows: m,
+                expected_cols: m,
+                rows: size,
+                cols: size,
+            });
+        }
+        let r = self.r.as_ref().submatrix(0, 0, m, m);
+        check_weight("R", r, true)?;
+        Ok(Self {
+            q: Arc::clone(&self.q),
             r: r.to_owned(),
         })
     }
 
     /// Q.
     pub fn q(&self) -> MatRef<'_, f64> {
-        self.q.as_ref()
+        (*self.q).as_ref()
     }
 
     /// R.
@@ -414,8 +440,8 @@ pub fn dlqr(
     dlqr_with(a, b, &Weights::new(q, r)?, options)
 }
 
-/// [`dlqr`] with weights validated beforehand ([`dlqr_discrete`] on a
-/// [`DiscreteStateSpace`]).
+/// [`dlqr`] with weights validated beforehand; [`dlqr`] and
+/// [`dlqr_discrete`] delegate here.
 pub fn dlqr_with(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -451,14 +477,18 @@ pub fn dlqr_with(
     })
 }
 
-/// [`dlqr_with`] on a discrete model, e.g. the one [`quell_linalg::zoh()`]
-/// returns: the gain of x(k+1) = A x(k) + B u(k) sampled at `sys.dt`.
+/// [`dlqr_with`] on a discrete model, e.g. the zero-order hold
+/// [`quell_linalg::StateSpace::zoh`] returns: the gain of
+/// x(k+1) = A x(k) + B u(k) sampled at `sys.dt`.
 ///
 /// ```
-/// use quell_linalg::{zoh, Mat};
+/// use quell_linalg::{Mat, StateSpace};
 /// use quell_lqr::{dlqr_discrete, DareOptions, Weights};
-/// // A sampled integrator ẋ = u with Q = R = 1.
-/// let sys = zoh(Mat::zeros(1, 1).as_ref(), Mat::identity(1, 1).as_ref(), 0.1).unwrap();
+/// // A sampled integrator ẋ = u, y = x with Q = R = 1.
+/// let sys = StateSpace::new(Mat::zeros(1, 1), Mat::identity(1, 1), Mat::identity(1, 1))
+///     .unwrap()
+///     .zoh(0.1)
+///     .unwrap();
 /// let weights = Weights::new(Mat::identity(1, 1).as_ref(), Mat::identity(1, 1).as_ref()).unwrap();
 /// let lqr = dlqr_discrete(&sys, &weights, &DareOptions::default()).unwrap();
 /// assert!(lqr.spectral_radius < 1.0);

@@ -157,8 +157,7 @@ fn chain_pair(rng: &mut ChaCha8Rng, masses: usize, m: usize) -> (Mat<f64>, Mat<f
     let ss = system.state_space(&locations[..m]).unwrap();
     // dt so that the fastest mode is sampled ≥ 10 times per period, at least.
     let dt = 10f64.powf(rng.random_range(-3.5..-2.0)) / k0.sqrt().max(1.0) * 10.0;
-    let d = quell_linalg::zoh(ss.a.as_ref(), ss.b.as_ref(), dt).unwrap();
-    (d.a, d.b)
+    quell_linalg::zoh(ss.a.as_ref(), ss.b.as_ref(), dt).unwrap()
 }
 
 /// A random stabilisable problem with n states (n even for chains) and m inputs.
@@ -591,10 +590,10 @@ fn undamped_symmetric_chain_middle_actuator_is_an_error() {
             damping: vec![0.0; 3],
         };
         let ss = chain.build().unwrap().state_space(&[2]).unwrap();
-        let d = quell_linalg::zoh(ss.a.as_ref(), ss.b.as_ref(), dt).unwrap();
+        let (a, b) = quell_linalg::zoh(ss.a.as_ref(), ss.b.as_ref(), dt).unwrap();
         let p = Problem {
-            a: d.a,
-            b: d.b,
+            a,
+            b,
             q: Mat::<f64>::identity(4, 4),
             r: Mat::from_fn(1, 1, |_, _| 0.01),
         };

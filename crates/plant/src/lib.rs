@@ -23,8 +23,9 @@
 //! * [`Beam`]: an Euler–Bernoulli beam by Hermite finite elements ([`FeModel`])
 //!   with a piezoelectric patch on any element; [`reduce`] turns any FE model
 //!   into a modal [`SecondOrderSystem`] ([`ModalModel`]).
-//! * [`Plant`]: what one design needs of any of them — the [`StateSpace`]
-//!   (A, B) of a placement and the displacement outputs C.
+//! * [`Plant`]: what one design needs of any of them — the candidate
+//!   locations and the [`StateSpace`] (A, B, C) of a placement, C the
+//!   displacement outputs.
 
 mod beam;
 mod chain;
@@ -40,5 +41,6 @@ pub use modal::{
     reduce, refine, ModalDamping, ModalModel, CLUSTER_TOL, SIGN_TIE_TOL, SUBSPACE_STEPS,
     SUBSPACE_TOL,
 };
-pub use plant::Plant;
-pub use second_order::{SecondOrderSystem, StateSpace};
+pub use plant::{check_placement, Plant};
+pub use quell_linalg::StateSpace;
+pub use second_order::SecondOrderSystem;

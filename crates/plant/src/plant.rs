@@ -1,39 +1,58 @@
 //! What a single design needs of a plant, whatever kind it is.
 
-use faer::Mat;
+use crate::{PlantError, Result, SecondOrderSystem, StateSpace};
 
-use crate::{Result, SecondOrderSystem, StateSpace};
-
-/// A plant with candidate actuator locations: the continuous model of any
-/// placement and the displacements the criteria score.
+/// A plant with candidate actuator locations 1 … L: the continuous model of
+/// any placement, whose outputs are the displacements the criteria score.
 ///
-/// [`SecondOrderSystem`] is one (displacements q, the first half of
-/// x = [q; q̇]); a study's model in modal coordinates, with displacements
-/// at chosen nodes, is another. `quell_design::design` takes any of them.
+/// [`SecondOrderSystem`] is one (outputs q, the first half of x = [q; q̇]);
+/// a study's model in modal coordinates, with displacements at chosen
+/// nodes, is another. `quell_design::Designer::new` takes any of them.
 pub trait Plant {
-    /// ẋ = A x + B u with actuators at `locations` (1-based), input j of B
-    /// being the actuator at `locations[j]`; an invalid placement is an error.
+    /// The number of candidate locations L: placements pick from 1 … L.
+    fn locations(&self) -> usize;
+
+    /// ẋ = A x + B u, y = C x with actuators at `locations` (1-based), input
+    /// j of B being the actuator at `locations[j]`, C the displacement
+    /// outputs; an invalid placement is an error.
     fn state_space(&self, locations: &[usize]) -> Result<StateSpace>;
 
-    /// C (outputs × states): the displacements y = C x.
-    fn displacement_outputs(&self) -> Mat<f64>;
+    /// The unit of an actuator's input u in messages: `N` for forces (the
+    /// default), `V` for piezoelectric patches.
+    fn input_unit(&self) -> &'static str {
+        "N"
+    }
 }
 
 impl Plant for SecondOrderSystem {
-    fn state_space(&self, locations: &[usize]) -> Result<StateSpace> {
-        SecondOrderSystem::state_space(self, locations)
+    fn locations(&self) -> usize {
+        SecondOrderSystem::locations(self)
     }
 
     /// C = [I 0]: every coordinate q of x = [q; q̇].
-    fn displacement_outputs(&self) -> Mat<f64> {
-        Mat::identity(self.dof(), self.states())
+    fn state_space(&self, locations: &[usize]) -> Result<StateSpace> {
+        SecondOrderSystem::state_space(self, locations)
     }
+}
+
+/// Checks a placement among L locations: every location in 1 … L, none
+/// repeated. Every plant and the designer share this one rule.
+pub fn check_placement(locations: &[usize], count: usize) -> Result<()> {
+    for (i, &location) in locations.iter().enumerate() {
+        if location == 0 || location > count {
+            return Err(PlantError::LocationOutOfRange { location, count });
+        }
+        if locations[..i].contains(&location) {
+            return Err(PlantError::RepeatedLocation { location });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use faer::mat;
+    use faer::{mat, Mat};
 
     #[test]
     fn second_order_outputs_are_the_coordinates() {
@@ -45,12 +64,10 @@ mod tests {
         )
         .unwrap();
         let plant: &dyn Plant = &s;
-        let c = plant.displacement_outputs();
+        let ss = plant.state_space(&[1]).unwrap();
         let want = mat![[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]];
-        assert_eq!(c, want);
-        assert_eq!(
-            plant.state_space(&[1]).unwrap(),
-            s.state_space(&[1]).unwrap()
-        );
+        assert_eq!(ss.c, want);
+        assert_eq!(ss, s.state_space(&[1]).unwrap());
+        assert_eq!((plant.locations(), plant.input_unit()), (1, "N"));
     }
 }

@@ -2,7 +2,7 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
-use quell_linalg::asymmetry;
+use quell_linalg::{asymmetry, StateSpace};
 
 use crate::{PlantError, Result};
 
@@ -24,22 +24,6 @@ pub struct SecondOrderSystem {
     minv_k: Mat<f64>,
     minv_c: Mat<f64>,
     minv_f: Mat<f64>,
-}
-
-/// A continuous-time state-space model ẋ = A x + B u with x = [q; q̇]:
-///
-/// ```text
-///     A = [[0, I], [−M⁻¹K, −M⁻¹C]],   B = [[0], [M⁻¹F]]   (F: the placement's columns).
-/// ```
-///
-/// The docs write the pair (A_c, B_c) where it meets the discrete (A, B) of
-/// the zero-order hold ([`quell_linalg::zoh()`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct StateSpace {
-    /// The 2n×2n state matrix A.
-    pub a: Mat<f64>,
-    /// The 2n×m input matrix B, one column per actuator of the placement.
-    pub b: Mat<f64>,
 }
 
 impl SecondOrderSystem {
@@ -148,20 +132,17 @@ impl SecondOrderSystem {
 
     /// Checks a placement: every location in 1 … L, none repeated.
     pub fn check_placement(&self, locations: &[usize]) -> Result<()> {
-        let count = self.locations();
-        for (i, &location) in locations.iter().enumerate() {
-            if location == 0 || location > count {
-                return Err(PlantError::LocationOutOfRange { location, count });
-            }
-            if locations[..i].contains(&location) {
-                return Err(PlantError::RepeatedLocation { location });
-            }
-        }
-        Ok(())
+        crate::check_placement(locations, self.locations())
     }
 
-    /// The state-space model (A, B) with actuators at `locations` (1-based), in that order:
-    /// input j of B is the actuator at `locations[j]`.
+    /// The continuous model with actuators at `locations` (1-based), in that
+    /// order (input j of B is the actuator at `locations[j]`), x = [q; q̇]:
+    ///
+    /// ```text
+    ///     A = [[0, I], [−M⁻¹K, −M⁻¹C]],   B = [[0], [M⁻¹F]],   C = [I 0]
+    /// ```
+    ///
+    /// (F: the placement's columns; the outputs are the coordinates q).
     pub fn state_space(&self, locations: &[usize]) -> Result<StateSpace> {
         self.check_placement(locations)?;
         let n = self.dof();
@@ -178,7 +159,8 @@ impl SecondOrderSystem {
                 self.minv_f[(i - n, locations[j] - 1)]
             }
         });
-        Ok(StateSpace { a, b })
+        let c = Mat::from_fn(n, 2 * n, |i, j| f64::from(u8::from(i == j)));
+        Ok(StateSpace { a, b, c })
     }
 }
 

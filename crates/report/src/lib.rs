@@ -43,7 +43,7 @@ pub enum ReportError {
         /// The placement's label, e.g. `2+5`.
         placement: String,
         /// The cause.
-        source: quell_study::PlacementError,
+        source: quell_study::DesignError,
     },
     /// Simulating a transient failed.
     #[error("simulating placement {placement}: {source}")]

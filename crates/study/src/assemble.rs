@@ -2,40 +2,16 @@
 //! each kept placement's design (gain, certificates, extra criteria), the
 //! Pareto front; and the same rules applied when shards' parts are merged.
 
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{HashMap, HashSet};
 
 use quell_search::{rank_order, Cost, Infeasible, Placement, SearchReport};
 
 use crate::config::SearchConfig;
-use crate::pipeline::{rows, PlacementDesign, Study};
+use crate::pipeline::Study;
 use crate::results::{
     BestPlacement, CostSummary, EvaluatedPlacement, GenerationSummary, SearchSummary, StudyResults,
 };
-
-/// Designs kept while the search runs, at most this many; a kept placement
-/// beyond them is designed again for the results (a design is a pure
-/// function of the placement), so memory stays bounded.
-pub(crate) const DESIGN_CACHE: usize = 100_000;
-
-/// What the results keep of a design.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct DesignSummary {
-    gain: Vec<Vec<f64>>,
-    spectral_radius: f64,
-    residual: f64,
-    criteria: BTreeMap<String, Option<f64>>,
-}
-
-impl DesignSummary {
-    pub(crate) fn of(d: &PlacementDesign) -> Self {
-        Self {
-            gain: rows(&d.lqr.k),
-            spectral_radius: d.lqr.spectral_radius,
-            residual: d.lqr.residual,
-            criteria: d.criteria.iter().cloned().collect(),
-        }
-    }
-}
+use crate::summary::DesignSummary;
 
 fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
@@ -51,7 +27,7 @@ impl Study {
         mut designs: HashMap<Vec<usize>, DesignSummary>,
     ) -> StudyResults {
         // The search minimised −J for a maximised criterion: back to J.
-        let sign = if self.maximises() { -1.0 } else { 1.0 };
+        let j = |c: f64| self.sense().minimised(c);
         let locations: Vec<Vec<usize>> = report
             .evaluated
             .iter()
@@ -73,7 +49,7 @@ impl Study {
                 let d = designs.get(&locations);
                 EvaluatedPlacement {
                     gain: d.map(|d| d.gain.clone()),
-                    cost: e.cost.as_ref().ok().map(|c| sign * c),
+                    cost: e.cost.as_ref().ok().map(|&c| j(c)),
                     error: e.cost.as_ref().err().map(|i| i.0.clone()),
                     spectral_radius: d.map(|d| d.spectral_radius),
                     riccati_residual: d.map(|d| d.residual),
@@ -92,7 +68,7 @@ impl Study {
         StudyResults {
             quell_version: env!("CARGO_PKG_VERSION").to_string(),
             criterion: self.criterion().name().to_string(),
-            sense: self.criterion().sense().as_str().to_string(),
+            sense: self.sense(),
             samples: self.samples(),
             model: self.model().summary(),
             initial_state: self.initial_state().to_vec(),
@@ -100,7 +76,7 @@ impl Study {
             costs: CostSummary::of(report.costs.feasible, report.costs.infeasible, &histogram),
             best: report.best.as_ref().map(|b| BestPlacement {
                 locations: self.locations_of(&b.placement),
-                cost: sign * b.cost,
+                cost: j(b.cost),
             }),
             search: SearchSummary {
                 strategy: report.strategy.to_string(),
@@ -116,8 +92,8 @@ impl Study {
                     .iter()
                     .map(|g| GenerationSummary {
                         generation: g.iteration,
-                        best: finite(sign * g.best),
-                        mean: finite(sign * g.mean),
+                        best: finite(j(g.best)),
+                        mean: finite(j(g.mean)),
                         infeasible: g.infeasible,
                     })
                     .collect(),
@@ -136,11 +112,8 @@ impl Study {
         if names.is_empty() {
             return;
         }
-        let mut senses = vec![self.maximises()];
-        senses.extend(
-            self.extra_criteria()
-                .map(|c| c.sense() == quell_criterion::Sense::Maximise),
-        );
+        let mut senses = vec![self.sense()];
+        senses.extend(self.extra_criteria().map(|c| c.sense()));
         // Each value as "lower is better".
         let point = |e: &EvaluatedPlacement| -> Option<Vec<f64>> {
             let mut v = vec![e.cost?];
@@ -150,7 +123,7 @@ impl Study {
             Some(
                 v.iter()
                     .zip(&senses)
-                    .map(|(x, &max)| if max { -x } else { *x })
+                    .map(|(&x, s)| s.minimised(x))
                     .collect(),
             )
         };
@@ -191,9 +164,8 @@ impl Study {
             .map(|l| cand.iter().position(|c| c == l))
             .collect();
         let placement = Placement::new(indices?).ok()?;
-        let sign = if self.maximises() { -1.0 } else { 1.0 };
         let cost = match e.cost {
-            Some(j) => Ok(sign * j),
+            Some(j) => Ok(self.sense().minimised(j)),
             None => Err(Infeasible(e.error.clone().unwrap_or_default())),
         };
         Some((placement, cost))
@@ -244,13 +216,10 @@ impl Study {
             }
             if let Some(b) = p.best {
                 // Ties keep the earlier shard's, as one run keeps the earlier placement.
-                let better = merged.best.as_ref().is_none_or(|m| {
-                    if merged.sense == "maximise" {
-                        b.cost > m.cost
-                    } else {
-                        b.cost < m.cost
-                    }
-                });
+                let better = merged
+                    .best
+                    .as_ref()
+                    .is_none_or(|m| merged.sense.better(b.cost, m.cost));
                 if better {
                     merged.best = Some(b);
                 }
@@ -292,9 +261,10 @@ fn redesign(study: &Study, placements: &[&Vec<usize>]) -> Vec<(Vec<usize>, Desig
         .par_iter()
         .filter_map(|l| {
             study
-                .design(l)
+                .designer()
+                .evaluate(l)
                 .ok()
-                .map(|d| (l.to_vec(), DesignSummary::of(&d)))
+                .map(|d| (l.to_vec(), DesignSummary::of(&d.lqr, &d.criteria)))
         })
         .collect()
 }

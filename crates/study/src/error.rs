@@ -51,31 +51,3 @@ pub enum StudyError {
 
 /// Result alias of this crate.
 pub type Result<T, E = StudyError> = std::result::Result<T, E>;
-
-/// Why one placement has no cost. A failed placement does not end a study:
-/// it is reported with its reason and the best is chosen among the rest.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum PlacementError {
-    /// The plant rejected the placement.
-    #[error("plant: {0}")]
-    Plant(#[from] quell_plant::PlantError),
-    /// The zero-order hold failed.
-    #[error("discretisation: {0}")]
-    Discretisation(#[from] quell_linalg::LinalgError),
-    /// No stabilising LQR gain (not stabilisable, no convergence, unstable loop).
-    #[error("LQR: {0}")]
-    Lqr(#[from] quell_lqr::LqrError),
-    /// The transient's peak input exceeds `control.max_input`.
-    #[error("peak input {peak:.1} {unit} exceeds max_input {max} {unit}")]
-    InputLimit {
-        /// maxₖ maxⱼ |uⱼ(k)|.
-        peak: f64,
-        /// The limit.
-        max: f64,
-        /// N or V.
-        unit: &'static str,
-    },
-    /// The criterion could not be evaluated.
-    #[error("criterion: {0}")]
-    Criterion(#[from] quell_criterion::CriterionError),
-}

@@ -19,12 +19,14 @@ pub mod output;
 pub mod pipeline;
 pub mod results;
 pub mod shard;
+mod summary;
 pub mod table;
 
 pub use config::Config;
-pub use error::{ConfigError, PlacementError, Result, StudyError};
+pub use error::{ConfigError, Result, StudyError};
 pub use model::{Model, ModelKind, ModelSummary};
-pub use pipeline::{PlacementDesign, Study};
+pub use pipeline::Study;
+pub use quell_design::{DesignError, PlacementDesign};
 pub use results::StudyResults;
 
 /// The paper's study (Singhal, Sharma & Mangal), embedded; also shipped as

@@ -123,14 +123,24 @@ impl Model {
     }
 }
 
-/// A study's model as a plant of `quell_design::design`: the state space of
-/// its system (in the controller's coordinates) and C = [D 0].
+/// A study's model as a plant of `quell_design::Designer`: the state space
+/// of its system (in the controller's coordinates) with C = [D 0]; a beam's
+/// inputs are its patches' voltages.
 impl Plant for Model {
-    fn state_space(&self, locations: &[usize]) -> quell_plant::Result<StateSpace> {
-        self.system.state_space(locations)
+    fn locations(&self) -> usize {
+        self.system.locations()
     }
 
-    fn displacement_outputs(&self) -> Mat<f64> {
-        self.output()
+    fn state_space(&self, locations: &[usize]) -> quell_plant::Result<StateSpace> {
+        let mut ss = self.system.state_space(locations)?;
+        ss.c = self.output();
+        Ok(ss)
+    }
+
+    fn input_unit(&self) -> &'static str {
+        match self.kind {
+            ModelKind::Beam => "V",
+            _ => "N",
+        }
     }
 }

@@ -5,6 +5,7 @@
 
 use std::collections::BTreeMap;
 
+use quell_criterion::Sense;
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
@@ -20,8 +21,8 @@ pub struct StudyResults {
     pub criterion: String,
     /// `minimise` or `maximise`: which way the criterion ranks (`best`, the
     /// table's ratio and the bar chart follow it; `cost` is J as defined).
-    #[serde(default = "minimise")]
-    pub sense: String,
+    #[serde(default)]
+    pub sense: Sense,
     /// N, samples of the transient (k = 0 … N−1).
     pub samples: usize,
     /// The structure: kind, DOFs, states, natural frequencies of the kept modes.
@@ -136,10 +137,6 @@ impl CostSummary {
     }
 }
 
-fn minimise() -> String {
-    "minimise".to_string()
-}
-
 /// The best placement.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BestPlacement {
@@ -197,7 +194,7 @@ impl StudyResults {
 
     /// Whether the criterion is maximised.
     pub fn maximises(&self) -> bool {
-        self.sense == "maximise"
+        self.sense == Sense::Maximise
     }
 
     /// How much worse J is than J_best, ≥ 1: J / J_best when minimising,
@@ -210,14 +207,10 @@ impl StudyResults {
     /// Orders placements best first in the criterion's sense (infeasible
     /// last), ties by location.
     pub fn by_rank(&self, a: &EvaluatedPlacement, b: &EvaluatedPlacement) -> std::cmp::Ordering {
-        if self.maximises() {
-            let key = |e: &EvaluatedPlacement| e.cost.map_or(f64::INFINITY, |c| -c);
-            key(a)
-                .total_cmp(&key(b))
-                .then_with(|| a.locations.cmp(&b.locations))
-        } else {
-            by_cost(a, b)
-        }
+        let key = |e: &EvaluatedPlacement| e.cost.map_or(f64::INFINITY, |c| self.sense.minimised(c));
+        key(a)
+            .total_cmp(&key(b))
+            .then_with(|| a.locations.cmp(&b.locations))
     }
 
     /// Fails with [`StudyError::NoFeasible`] when no placement could be controlled.
@@ -254,15 +247,6 @@ impl StudyResults {
     pub fn table(&self, limit: usize) -> crate::table::Table {
         crate::table::Table::of(self, limit)
     }
-}
-
-/// Orders placements by J (infeasible last), ties by location.
-pub fn by_cost(a: &EvaluatedPlacement, b: &EvaluatedPlacement) -> std::cmp::Ordering {
-    let (x, y) = (
-        a.cost.unwrap_or(f64::INFINITY),
-        b.cost.unwrap_or(f64::INFINITY),
-    );
-    x.total_cmp(&y).then_with(|| a.locations.cmp(&b.locations))
 }
 
 /// "3" or "2+5".

@@ -61,7 +61,7 @@ impl Study {
                 Some(p.seed),
             ),
             SearchConfig::Ga(p) => {
-                let mut island = *p;
+                let mut island = self.ga_params(p);
                 island.seed = p.seed.wrapping_add(shard.index() as u64);
                 (
                     self.run_with(&mut Ga::new(island)?, observer)?,

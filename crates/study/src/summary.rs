@@ -1,0 +1,40 @@
+//! What results.json keeps of one placement's design, and the bound on how
+//! many are kept while a search runs.
+
+use std::collections::BTreeMap;
+
+use faer::Mat;
+use quell_lqr::Dlqr;
+
+/// Designs kept while the search runs, at most this many; a kept placement
+/// beyond them is designed again for the results (a design is a pure
+/// function of the placement), so memory stays bounded.
+pub(crate) const DESIGN_CACHE: usize = 100_000;
+
+/// What the results keep of a design.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct DesignSummary {
+    pub(crate) gain: Vec<Vec<f64>>,
+    pub(crate) spectral_radius: f64,
+    pub(crate) residual: f64,
+    pub(crate) criteria: BTreeMap<String, Option<f64>>,
+}
+
+impl DesignSummary {
+    /// The summary of a design's LQR solution and its other criteria.
+    pub(crate) fn of(lqr: &Dlqr, criteria: &[(String, Option<f64>)]) -> Self {
+        Self {
+            gain: rows(&lqr.k),
+            spectral_radius: lqr.spectral_radius,
+            residual: lqr.residual,
+            criteria: criteria.iter().cloned().collect(),
+        }
+    }
+}
+
+/// Rows of a matrix as nested vectors, for JSON.
+pub(crate) fn rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}
