@@ -9,7 +9,8 @@ use quell::study::{Study, PAPER_CONFIG};
 
 fn paper_study(c: &mut Criterion) {
     let study = Study::from_json(PAPER_CONFIG).expect("the paper's config is valid");
-    // ZOH, DLQR and the 10 000-step loop for each of the 3 placements; no file output.
+    // DLQR, ρ(A − BK) and the 10 000-step loop for each of the 3 placements on
+    // the columns of the study's one ZOH (done in `from_json`, not timed); no file output.
     c.bench_function("paper_study", |b| {
         b.iter(|| study.run(None).map(|r| r.best.map(|b| b.cost)))
     });
@@ -126,9 +127,9 @@ fn force_patterns(c: &mut Criterion) {
 }
 
 /// What computing the ZOH once per study saves: the beam study's 20
-/// placements designed by `Study::design` (columns of one all-locations
-/// ZOH, B = Γ B_c) against `quell::design::design` (a ZOH per placement),
-/// the same K and J.
+/// placements designed by `Study::design` (its `Designer`: columns of one
+/// all-locations ZOH, B = Γ B_c) against `quell::design::design` (a new
+/// `Designer`, so a ZOH, per placement), the same K and J.
 fn zoh_once(c: &mut Criterion) {
     let study = Study::from_json(CANTILEVER).expect("the example config is valid");
     let v = study.validated();

@@ -10,9 +10,14 @@
 //! | [`lqr`] | discrete algebraic Riccati equation and `dlqr` |
 //! | [`sim`] | closed-loop and open-loop simulation |
 //! | [`criterion`] | placement criteria (the paper's J and others) |
-//! | [`design`] | one placement in one call: ZOH → DLQR → criterion |
+//! | [`mtx`] | Matrix Market files as FE software writes them |
+//! | [`design`] | the per-placement pipeline: `Designer` (ZOH once → DLQR → criteria) |
 //! | [`search`] | placement search strategies behind one trait |
-//! | [`study`] | config, the placement study pipeline, results |
+//! | [`study`] | config, the placement study, results |
+//! | [`report`] | figures, CSVs and report.html of a finished study |
+//!
+//! Not re-exported: `quell-cli` (the `quell` binary's front end) and
+//! `quell-test-support` (the tests' shared harness, unpublished).
 //!
 //! ```
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -36,8 +41,10 @@
 //! # }
 //! ```
 //!
-//! The same steps one crate at a time: `quell::linalg::zoh` (a
-//! `DiscreteStateSpace` carrying its dt), `quell::lqr::dlqr_discrete` (or
+//! Many placements of one plant: `quell::design::Designer` (one ZOH for
+//! every location, then `design(&locations)` per placement). The same steps
+//! one crate at a time: `quell::linalg::StateSpace::zoh` (a
+//! `DiscreteStateSpace` carrying C and dt), `quell::lqr::dlqr_discrete` (or
 //! MATLAB's `dlqr(A, B, Q, R)` on views, `quell::lqr::dlqr`), a
 //! `quell::criterion::Criterion` on the closed loop. A whole study (configs,
 //! search over placements): `quell::study::Study`.
@@ -46,7 +53,9 @@ pub use quell_criterion as criterion;
 pub use quell_design as design;
 pub use quell_linalg as linalg;
 pub use quell_lqr as lqr;
+pub use quell_mtx as mtx;
 pub use quell_plant as plant;
+pub use quell_report as report;
 pub use quell_search as search;
 pub use quell_sim as sim;
 pub use quell_study as study;

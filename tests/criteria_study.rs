@@ -126,3 +126,37 @@ fn bad_criteria_settings_name_their_path() {
         assert!(e.starts_with("control.max_input:"), "{e}");
     }
 }
+
+/// A GA on `hac_liu` (maximised) over 2 of the five-mass chain's 6 elements
+/// (15 placements) with `fitness_limit`, which is J's: "stop once the best
+/// J is at least this".
+fn hac_liu_ga(fitness_limit: f64) -> StudyResults {
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../docs/examples/five-mass-chain.json")).unwrap();
+    v["criterion"] = json!("hac_liu");
+    v["actuators"]["count"] = json!(2);
+    v["search"] = json!({"strategy": "ga", "seed": 5, "population": 6, "generations": 30,
+                         "fitness_limit": fitness_limit});
+    Study::from_json(&v.to_string()).unwrap().run(None).unwrap()
+}
+
+#[test]
+fn the_ga_fitness_limit_of_a_maximised_criterion_is_js() {
+    // Every placement's J, from an exhaustive run of the same study.
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../docs/examples/five-mass-chain.json")).unwrap();
+    v["criterion"] = json!("hac_liu");
+    v["actuators"]["count"] = json!(2);
+    let all = Study::from_json(&v.to_string()).unwrap().run(None).unwrap();
+    let mut j: Vec<f64> = all.evaluated.iter().filter_map(|e| e.cost).collect();
+    j.sort_by(|a, b| b.total_cmp(a));
+    assert_eq!(j.len(), 15);
+    // A limit no placement reaches never stops the GA (compared unflipped
+    // with −J, every J > 0 "reached" it at generation 0).
+    let never = hac_liu_ga(2.0 * j[0]);
+    assert_ne!(never.search.termination, "fitness_limit");
+    // A limit the third best reaches stops it with a best J at least as good.
+    let reached = hac_liu_ga(j[2]);
+    assert_eq!(reached.search.termination, "fitness_limit");
+    assert!(reached.best.unwrap().cost >= j[2]);
+}

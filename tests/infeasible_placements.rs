@@ -90,10 +90,7 @@ fn middle_actuator_is_infeasible_and_walls_are_feasible() {
 fn design_of_the_middle_actuator_is_an_error() {
     let study = Study::from_json(&chain_config(100.0, &[1, 2, 3], 1)).unwrap();
     let err = study.design(&[2]).unwrap_err();
-    assert!(
-        matches!(err, quell::design::DesignError::Lqr(_)),
-        "{err:?}"
-    );
+    assert!(matches!(err, quell::design::DesignError::Lqr(_)), "{err:?}");
     assert!(study.design(&[1]).is_ok());
     assert!(study.design(&[3]).is_ok());
 }

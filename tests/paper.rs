@@ -185,7 +185,11 @@ fn one_call_design_is_the_studys() {
         let one = paper_design(&sys, location);
         let of_model = design(study.model(), &[location], &spec()).unwrap();
         assert_eq!(of_model, one, "location {location}");
-        assert_eq!(study.design(&[location]).unwrap(), one, "location {location}");
+        assert_eq!(
+            study.design(&[location]).unwrap(),
+            one,
+            "location {location}"
+        );
         assert_eq!(one.discrete.dt, 1e-3);
     }
 }

@@ -741,10 +741,16 @@ mod tests {
         assert_eq!(Sense::Minimise.minimised(2.5), 2.5);
         assert_eq!(Sense::Maximise.minimised(2.5), -2.5);
         // Its own inverse: a searched value goes back to J.
-        assert_eq!(Sense::Maximise.minimised(Sense::Maximise.minimised(3.0)), 3.0);
+        assert_eq!(
+            Sense::Maximise.minimised(Sense::Maximise.minimised(3.0)),
+            3.0
+        );
         assert!(Sense::Minimise.better(1.0, 2.0) && !Sense::Minimise.better(2.0, 1.0));
         assert!(Sense::Maximise.better(2.0, 1.0) && !Sense::Maximise.better(1.0, 1.0));
-        assert_eq!(serde_json::to_string(&Sense::Maximise).unwrap(), "\"maximise\"");
+        assert_eq!(
+            serde_json::to_string(&Sense::Maximise).unwrap(),
+            "\"maximise\""
+        );
         let s: Sense = serde_json::from_str("\"minimise\"").unwrap();
         assert_eq!((s, s.as_str()), (Sense::Minimise, "minimise"));
         assert!(HacLiu.uses_continuous() && OpenLoopH2.uses_continuous());

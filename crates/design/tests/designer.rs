@@ -133,10 +133,7 @@ fn every_criterion_of_the_list_is_its_own_value() {
     assert_eq!(all.criteria.len(), 2);
     for (i, (name, value)) in all.criteria.iter().enumerate() {
         assert_eq!(name, names[i + 1]);
-        let single = paper()
-            .criterion(by_name(name).unwrap())
-            .build()
-            .unwrap();
+        let single = paper().criterion(by_name(name).unwrap()).build().unwrap();
         let alone = Designer::new(&plant, single).unwrap().design(&[2]).unwrap();
         let v = value.unwrap();
         // The shared transient sums u as the single pass does, to rounding.
@@ -166,16 +163,22 @@ fn every_criterion_of_the_list_is_its_own_value() {
 #[test]
 fn the_input_limit_refuses_a_larger_peak_with_the_plants_unit() {
     let plant = paper_plant();
-    let peak = Designer::new(&plant, paper().criterion(Box::new(PeakInput)).build().unwrap())
-        .unwrap()
-        .design(&[3])
-        .unwrap()
-        .cost;
+    let peak = Designer::new(
+        &plant,
+        paper().criterion(Box::new(PeakInput)).build().unwrap(),
+    )
+    .unwrap()
+    .design(&[3])
+    .unwrap()
+    .cost;
     assert!(peak > 0.0);
     let ok = paper().max_input(peak * 1.01).build().unwrap();
     assert!(Designer::new(&plant, ok).unwrap().design(&[3]).is_ok());
     let tight = paper().max_input(peak * 0.99).build().unwrap();
-    let e = Designer::new(&plant, tight).unwrap().design(&[3]).unwrap_err();
+    let e = Designer::new(&plant, tight)
+        .unwrap()
+        .design(&[3])
+        .unwrap_err();
     match e {
         DesignError::InputLimit { peak: p, max, unit } => {
             assert_eq!((p, unit), (peak, "N"));
@@ -186,7 +189,13 @@ fn the_input_limit_refuses_a_larger_peak_with_the_plants_unit() {
     for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let e = paper().max_input(bad).build().unwrap_err();
         assert!(
-            matches!(e, DesignError::Invalid { field: "max_input", .. }),
+            matches!(
+                e,
+                DesignError::Invalid {
+                    field: "max_input",
+                    ..
+                }
+            ),
             "{bad}"
         );
     }

@@ -72,7 +72,8 @@ pub struct GaParams {
     pub crossover_fraction: f64,
     /// Stall threshold on the best cost's improvement (relative to max(1, |best|)).
     pub function_tolerance: f64,
-    /// Stop as soon as the best cost is ≤ this; `null` in JSON means −∞ (never).
+    /// Stop as soon as the best cost (the minimised one: a study passes −J's
+    /// limit for a maximised criterion) is ≤ this; `null` in JSON means −∞ (never).
     pub fitness_limit: Option<f64>,
     /// Initial mutation scale in (0, 1]; per-bit flip probability is scale/2.
     pub mutation_initial_scale: f64,

@@ -207,7 +207,8 @@ impl StudyResults {
     /// Orders placements best first in the criterion's sense (infeasible
     /// last), ties by location.
     pub fn by_rank(&self, a: &EvaluatedPlacement, b: &EvaluatedPlacement) -> std::cmp::Ordering {
-        let key = |e: &EvaluatedPlacement| e.cost.map_or(f64::INFINITY, |c| self.sense.minimised(c));
+        let key =
+            |e: &EvaluatedPlacement| e.cost.map_or(f64::INFINITY, |c| self.sense.minimised(c));
         key(a)
             .total_cmp(&key(b))
             .then_with(|| a.locations.cmp(&b.locations))

@@ -79,8 +79,15 @@ pub(super) fn render(title: &str, rows: &[Row], locations: &[usize]) -> String {
     for r in rows {
         s.push_str(&format!("{}: {}\n", r.name, r.measured));
     }
+    s.push_str(WORK_COMPARED);
     s
 }
+
+/// What each row's time covers: not the same split of the work.
+const WORK_COMPARED: &str = "work timed: quell's study is built once, untimed \
+(Study::from_json: the model and its one all-locations ZOH), and each timed run \
+designs every placement from the columns of that ZOH; the Python rows do a c2d \
+(ZOH) per placement inside the timed run.\n";
 
 /// |a − b| / max(|a|, |b|), 0 when both are 0.
 pub(super) fn relative(a: f64, b: f64) -> f64 {
