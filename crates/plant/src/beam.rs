@@ -28,6 +28,9 @@ use std::str::FromStr;
 use faer::Mat;
 
 use crate::modal::check_modes;
+use crate::model::{
+    check_mode_count, project, static_solve, BeamLayout, BuiltModel, Model, ModelKind, PointLoad,
+};
 use crate::{reduce, refine, ModalDamping, ModalModel, PlantError, Result};
 
 /// Most elements a beam may have: the dense eigensolver on 2(E+1) DOFs stays
@@ -398,5 +401,67 @@ impl Beam {
             damping,
         )?;
         Ok((fe, model))
+    }
+}
+
+impl Beam {
+    /// The beam's modal [`Model`] (kind `beam`, outputs `w(node …)` at the
+    /// nodes no support holds, with its [`BeamLayout`]) from [`Beam::modal`];
+    /// with a `load` at a node (0 … E) also the static deflection K⁻¹f
+    /// projected on the kept modes, η = ΦᵀM w.
+    ///
+    /// Errors name the field: `modes` (1 … [`MAX_DOF`](crate::MAX_DOF), at
+    /// most the free DOFs), the beam's, `damping_ratio`, `static_load.node`
+    /// (outside 0 … E, or held by a support), `static_load` (a beam not held).
+    pub fn model(
+        &self,
+        modes: usize,
+        damping: &ModalDamping,
+        load: Option<PointLoad>,
+    ) -> Result<BuiltModel> {
+        check_mode_count(modes, None)?;
+        let (fe, modal) = self.modal(modes, damping)?;
+        let static_state = match load {
+            None => None,
+            Some(l) => {
+                let field = "static_load.node";
+                let last = fe.node_positions.len() - 1;
+                if l.at > last {
+                    return Err(PlantError::NotIn {
+                        field,
+                        index: None,
+                        what: "node",
+                        first: 0,
+                        last,
+                        got: l.at,
+                    });
+                }
+                let Some(at) = fe.displacement_nodes.iter().position(|&n| n == l.at) else {
+                    return Err(PlantError::HeldNode { field, node: l.at });
+                };
+                let mut f = Mat::zeros(fe.mass.nrows(), 1);
+                f[(fe.displacement_dofs[at], 0)] = l.force;
+                let w = static_solve(fe.stiffness.as_ref(), f)?;
+                Some(project(&modal.shapes, fe.mass.as_ref(), &w))
+            }
+        };
+        let labels = fe
+            .displacement_nodes
+            .iter()
+            .map(|n| format!("w(node {n})"))
+            .collect();
+        let dofs = fe.mass.nrows();
+        let layout = BeamLayout {
+            length: self.length,
+            node_positions: fe.node_positions,
+            supports: self.supports.to_string(),
+            displacement_nodes: fe.displacement_nodes,
+        };
+        let mut model = Model::reduced(ModelKind::Beam, modal, labels, dofs);
+        model.beam = Some(layout);
+        Ok(BuiltModel {
+            model,
+            static_state,
+        })
     }
 }

@@ -125,6 +125,111 @@ pub enum PlantError {
         /// How many entries it may index.
         count: usize,
     },
+    /// A model with more degrees of freedom in the controller's coordinates
+    /// than are supported.
+    #[error("{field}: {dofs} degrees of freedom; at most {max} are supported")]
+    TooManyDofs {
+        /// Which list or matrix sets the size.
+        field: &'static str,
+        /// Degrees of freedom given.
+        dofs: usize,
+        /// Most supported.
+        max: usize,
+    },
+    /// The number of modes to keep is outside 1 … `max`.
+    #[error(
+        "{field}: must be in 1 … {max}{}, got {got}",
+        .dofs.map_or(String::new(), |n| format!(" (the model has {n} DOFs)"))
+    )]
+    ModeCount {
+        /// Which field (`"modes"`).
+        field: &'static str,
+        /// Most modes allowed.
+        max: usize,
+        /// The model's DOFs, when they bound `max`.
+        dofs: Option<usize>,
+        /// Modes asked for.
+        got: usize,
+    },
+    /// A number (a 1-based DOF or mass, a node) outside its range.
+    #[error(
+        "{field}{}: must be a {what} in {first} … {last}, got {got}",
+        .index.map_or(String::new(), |i| format!("[{i}]"))
+    )]
+    NotIn {
+        /// Which field (e.g. `"displacement_dofs"`, `"static_load.node"`).
+        field: &'static str,
+        /// The entry of a list (0-based), `None` for a scalar.
+        index: Option<usize>,
+        /// What it numbers (`"DOF"`, `"mass"`, `"node"`).
+        what: &'static str,
+        /// Lowest accepted.
+        first: usize,
+        /// Highest accepted.
+        last: usize,
+        /// The number given.
+        got: usize,
+    },
+    /// A list names one thing twice.
+    #[error("{field}[{index}]: {what} {value} is listed twice")]
+    Repeated {
+        /// Which list.
+        field: &'static str,
+        /// The entry that repeats an earlier one (0-based).
+        index: usize,
+        /// What the list holds (`"DOF"`).
+        what: &'static str,
+        /// The repeated value, as given.
+        value: usize,
+    },
+    /// A list that must not be empty is.
+    #[error("{field}: needs at least one {what}")]
+    NoEntries {
+        /// Which list.
+        field: &'static str,
+        /// What it holds (`"DOF"`).
+        what: &'static str,
+    },
+    /// A static load on a node a support holds.
+    #[error("{field}: node {node} is held by a support: a force there does nothing")]
+    HeldNode {
+        /// Which field (`"static_load.node"`).
+        field: &'static str,
+        /// The node.
+        node: usize,
+    },
+    /// A static load on a structure that is not held against rigid motion.
+    #[error(
+        "{field}: the stiffness matrix is not positive definite (the structure can move as a \
+         rigid body), so a static deflection does not exist"
+    )]
+    NotHeld {
+        /// Which field (`"static_load"`).
+        field: &'static str,
+    },
+    /// The sparse static solve K⁻¹f failed.
+    #[error("{field}: the static deflection K⁻¹f: {error}")]
+    StaticDeflection {
+        /// Which field (`"static_load"`).
+        field: &'static str,
+        /// Why.
+        error: quell_linalg::LinalgError,
+    },
+    /// Modal damping ratios for an unreduced model: one, or one per mode.
+    #[error(
+        "{field}: the unreduced model has {modes} modes: give one ratio, or {modes}, got {got}"
+    )]
+    RatioCount {
+        /// Which field (`"damping_ratio"`).
+        field: &'static str,
+        /// Modes (= DOFs) of the model.
+        modes: usize,
+        /// Ratios given.
+        got: usize,
+    },
+    /// The eigenpairs of (K, M) could not be computed.
+    #[error("the modes of (K, M): {0}")]
+    Modes(quell_linalg::LinalgError),
     /// The eigensolver refused the model or did not converge.
     #[error("eigensolver: {0}")]
     Eigensolver(#[from] quell_linalg::LinalgError),

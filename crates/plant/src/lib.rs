@@ -23,13 +23,21 @@
 //! * [`Beam`]: an Euler–Bernoulli beam by Hermite finite elements ([`FeModel`])
 //!   with a piezoelectric patch on any element; [`reduce`] turns any FE model
 //!   into a modal [`SecondOrderSystem`] ([`ModalModel`]).
+//! * [`Model`]: the structure a controller sees, whatever the kind — a
+//!   [`SecondOrderSystem`] in physical or modal coordinates, the displacement
+//!   outputs D, modes, labels — built by [`Model::physical`] (chains,
+//!   second-order plants), [`Beam::model`] and [`fe::FeModelSpec`] (FE
+//!   matrices, e.g. from files: dense or Lanczos reduction, damping ratios or
+//!   ΦᵀCΦ, static deflection).
 //! * [`Plant`]: what one design needs of any of them — the [`StateSpace`]
 //!   (A, B) of a placement and the displacement outputs C.
 
 mod beam;
 mod chain;
 mod error;
+pub mod fe;
 mod modal;
+mod model;
 mod plant;
 mod second_order;
 
@@ -39,6 +47,10 @@ pub use error::{PlantError, Result};
 pub use modal::{
     reduce, refine, ModalDamping, ModalModel, CLUSTER_TOL, SIGN_TIE_TOL, SUBSPACE_STEPS,
     SUBSPACE_TOL,
+};
+pub use model::{
+    check_dofs, check_mode_count, BeamLayout, BuiltModel, Model, ModelKind, ModelSummary,
+    PointLoad, MAX_DOF,
 };
 pub use plant::Plant;
 pub use second_order::{SecondOrderSystem, StateSpace};

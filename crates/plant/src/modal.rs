@@ -432,6 +432,29 @@ fn significant(x: f64, digits: i32) -> String {
     format!("{x:.decimals$}")
 }
 
+/// Checks damping ratios (field `damping_ratio`): each finite, ≥ 0 and < 1;
+/// a single one is named without an index.
+pub(crate) fn check_ratios(zeta: &[f64]) -> Result<()> {
+    const RULE: &str = "must be finite, ≥ 0 and < 1 (an overdamped mode is refused)";
+    let ok = |z: f64| z.is_finite() && (0.0..1.0).contains(&z);
+    match zeta {
+        [z] if !ok(*z) => Err(PlantError::Value {
+            field: "damping_ratio",
+            rule: RULE,
+            value: *z,
+        }),
+        _ => match zeta.iter().enumerate().find(|(_, &z)| !ok(z)) {
+            Some((index, &value)) => Err(PlantError::Parameter {
+                field: "damping_ratio",
+                index,
+                rule: RULE,
+                value,
+            }),
+            None => Ok(()),
+        },
+    }
+}
+
 /// The kept×kept modal damping matrix; `modes` is the count asked for (the
 /// size a per-mode list or matrix must have when no cluster widened it).
 fn damping_matrix(damping: &ModalDamping, omega: &[f64], modes: usize) -> Result<Mat<f64>> {
@@ -444,27 +467,9 @@ fn damping_matrix(damping: &ModalDamping, omega: &[f64], modes: usize) -> Result
     };
     match damping {
         ModalDamping::Ratios(zeta) => {
-            const RULE: &str = "must be finite, ≥ 0 and < 1 (an overdamped mode is refused)";
-            let ok = |z: f64| z.is_finite() && (0.0..1.0).contains(&z);
             match zeta.len() {
-                1 if !ok(zeta[0]) => {
-                    return Err(PlantError::Value {
-                        field: "damping_ratio",
-                        rule: RULE,
-                        value: zeta[0],
-                    })
-                }
-                1 => {}
-                len if len == kept => {
-                    if let Some((index, &value)) = zeta.iter().enumerate().find(|(_, &z)| !ok(z)) {
-                        return Err(PlantError::Parameter {
-                            field: "damping_ratio",
-                            index,
-                            rule: RULE,
-                            value,
-                        });
-                    }
-                }
+                1 => check_ratios(zeta)?,
+                len if len == kept => check_ratios(zeta)?,
                 len if len == modes => return Err(split("damping_ratio")),
                 got => {
                     return Err(PlantError::Length {

@@ -8,7 +8,8 @@
 //! * [`schema`]: the types of every field.
 //! * `parse`: JSON text to [`Config`], with paths.
 //! * `validate`: the rules the types cannot say, to [`Validated`].
-//! * `plant`: each plant kind to its [`Model`](crate::model::Model).
+//! * `plant`: each plant kind to its builder in quell-plant and its
+//!   [`Model`](crate::model::Model), errors under their JSON paths.
 
 mod parse;
 mod plant;
