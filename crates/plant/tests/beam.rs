@@ -18,7 +18,8 @@ use std::f64::consts::PI;
 use faer::Mat;
 use quell_linalg::Eigenpairs;
 use quell_plant::{
-    reduce, Beam, FeModel, ModalDamping, ModalModel, Patch, PlantError, Support, Supports,
+    reduce, Beam, FeModel, ModalDamping, ModalModel, ModelKind, Patch, PlantError, PointLoad,
+    Support, Supports,
 };
 
 /// An aluminium strip with a PZT-5A patch (d31 = −171 pm/V).
@@ -513,6 +514,65 @@ fn modes_and_damping_are_checked() {
 }
 
 /// Eigenpairs with M = I: unit vectors, the given eigenvalues.
+#[test]
+fn beam_model_has_the_modal_reduction_its_layout_and_the_static_deflection() {
+    use faer::linalg::solvers::Solve;
+    let b = beam("clamped-free", 10);
+    let zeta = ModalDamping::Ratios(vec![0.01]);
+    let load = PointLoad {
+        at: 10,
+        force: 0.05,
+    };
+    let built = b.model(3, &zeta, Some(load)).unwrap();
+    let model = &built.model;
+    let (fe, modal) = b.modal(3, &zeta).unwrap();
+    assert_eq!(model.kind, ModelKind::Beam);
+    assert!(model.modal);
+    assert_eq!(model.dofs, 20);
+    assert_eq!(model.system, modal.system);
+    assert_eq!(model.displacement, modal.displacement);
+    let hz: Vec<f64> = modal.omega.iter().map(|w| w / (2.0 * PI)).collect();
+    assert_eq!(model.natural_frequencies_hz, hz);
+    let labels: Vec<String> = (1..=10).map(|n| format!("w(node {n})")).collect();
+    assert_eq!(model.displacement_labels, labels);
+    let layout = model.beam.as_ref().unwrap();
+    assert_eq!(layout.supports, "clamped-free");
+    assert_eq!(layout.length, 0.5);
+    assert_eq!(layout.node_positions, fe.node_positions);
+    assert_eq!(layout.displacement_nodes, (1..=10).collect::<Vec<_>>());
+    // η = Φᵀ M K⁻¹ f, f the force on the tip's w.
+    let mut f = Mat::zeros(20, 1);
+    f[(fe.displacement_dofs[9], 0)] = 0.05;
+    let w = fe.stiffness.llt(faer::Side::Lower).unwrap().solve(&f);
+    let eta = modal.shapes.transpose() * (&fe.mass * &w);
+    let got = built.static_state.unwrap();
+    for (i, g) in got.iter().enumerate() {
+        assert!(
+            (g - eta[(i, 0)]).abs() <= 1e-12 * eta[(0, 0)].abs(),
+            "η[{i}]"
+        );
+    }
+
+    let refused = |modes, at| {
+        let load = Some(PointLoad { at, force: 1.0 });
+        b.model(modes, &zeta, load).unwrap_err().to_string()
+    };
+    assert_eq!(
+        refused(3, 11),
+        "static_load.node: must be a node in 0 … 10, got 11"
+    );
+    assert_eq!(
+        refused(3, 0),
+        "static_load.node: node 0 is held by a support: a force there does nothing"
+    );
+    assert_eq!(refused(0, 5), "modes: must be in 1 … 1000, got 0");
+    assert_eq!(refused(1001, 5), "modes: must be in 1 … 1000, got 1001");
+    assert_eq!(
+        refused(21, 5),
+        "modes: 21 requested, but there are only 20 free DOFs"
+    );
+}
+
 fn unit_pairs(values: &[f64], n: usize) -> Eigenpairs {
     Eigenpairs {
         values: values.to_vec(),
