@@ -843,6 +843,54 @@ fn wrong_initial_states_name_their_path() {
     );
 }
 
+/// The size limit and a structure free to move are refused under the path
+/// of the field at fault, with the plant's rule.
+#[test]
+fn too_many_dofs_and_an_unheld_structure_name_their_path() {
+    let mut v = paper();
+    v["plant"]["chain"]["masses"] = json!(vec![1.0; 1001]);
+    assert_refused(
+        "1001 masses",
+        &v.to_string(),
+        Path::new("."),
+        "plant.chain.masses",
+        "1001 degrees of freedom; at most 1000 are supported",
+    );
+
+    let n = 1001;
+    let dir = folder(&[
+        ("M.mtx", symmetric_mtx(n, &diagonal(&vec![FE_M; n]))),
+        ("K.mtx", symmetric_mtx(n, &chain_stiffness(n, FE_K))),
+        ("F.mtx", array_mtx(&vec![vec![1.0]; n])),
+    ]);
+    let mut v = fe_study();
+    v["plant"]["fe_model"]
+        .as_object_mut()
+        .unwrap()
+        .remove("modes");
+    v["actuators"]["candidates"] = json!([1]);
+    assert_refused(
+        "an unreduced FE model of 1001 DOFs",
+        &v.to_string(),
+        dir.path(),
+        "plant.fe_model.mass",
+        "1001 degrees of freedom; at most 1000 are supported",
+    );
+
+    // No wall springs: the chain can move as a rigid body.
+    let mut v = paper();
+    v["plant"]["chain"]["stiffness"] = json!([0.0, 500.0, 0.0]);
+    v["simulation"]["initial_state"] = json!({"static_load": {"node": 1, "force": 1.0}});
+    assert_refused(
+        "a free chain under a static load",
+        &v.to_string(),
+        Path::new("."),
+        "simulation.initial_state.static_load",
+        "the stiffness matrix is not positive definite (the structure can move as a rigid \
+         body), so a static deflection does not exist",
+    );
+}
+
 // ------------------------------------------------------ (b) bad .mtx files
 
 #[test]
