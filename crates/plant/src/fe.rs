@@ -6,9 +6,9 @@
 //!   damping ratios become the physical C = MΦ(2ZΩ)ΦᵀM.
 //! * Reduced to `modes`: the lowest `modes` + 2 eigenpairs (the two extra
 //!   show a degenerate cluster at the truncation) by the dense eigensolver
-//!   and [`refine`](crate::refine) up to [`DENSE_EIGEN_LIMIT`] DOFs, by
+//!   and [`refine`] up to [`DENSE_EIGEN_LIMIT`] DOFs, by
 //!   shift-invert Lanczos on the sparse matrices above; damping by ratios or
-//!   ΦᵀCΦ; [`reduce`](crate::reduce) signs and truncates the modes.
+//!   ΦᵀCΦ; [`reduce`] signs and truncates the modes.
 //!
 //! A static load's deflection K⁻¹f is solved on the physical K (dense or
 //! sparse alike) and, for a reduced model, projected on the kept modes, ΦᵀMw.
