@@ -8,6 +8,8 @@ use quell_search::{
     SearchReport, SearchSpace, Strategy,
 };
 use std::collections::HashSet;
+use std::sync::Mutex;
+use std::time::Duration;
 
 /// A deterministic pseudo-random landscape over placements.
 fn landscape(seed: u64) -> impl Fn(&Placement) -> Cost + Sync {
@@ -142,24 +144,44 @@ fn random_is_uniform_over_placements() {
 fn ga_is_deterministic_across_thread_counts() {
     let space = SearchSpace::new(16, 3).unwrap();
     let f = landscape(4);
+    // The landscape alone is so cheap that the executor would evaluate every
+    // batch on the calling thread whatever the pool. A cost of 1 ms (5× the
+    // executor's 200 µs serial budget) sends every batch of two or more fresh
+    // placements to the pool; the threads that evaluated are recorded to
+    // show that it did.
+    let threads = Mutex::new(HashSet::new());
+    let slow = |p: &Placement| {
+        std::thread::sleep(Duration::from_millis(1));
+        threads.lock().unwrap().insert(std::thread::current().id());
+        f(p)
+    };
     let params = GaParams {
         seed: 11,
         population: 20,
         generations: 30,
         ..GaParams::default()
     };
-    let on = |threads| {
+    let on = |n| {
+        threads.lock().unwrap().clear();
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
+            .num_threads(n)
             .build()
             .unwrap();
-        pool.install(|| run(&space, &f, Ga::new(params).unwrap()))
+        let report = pool.install(|| run(&space, &slow, Ga::new(params).unwrap()));
+        (report, threads.lock().unwrap().len())
     };
-    let one = on(1);
-    let two = on(2);
+    let (one, serial) = on(1);
+    let (two, parallel) = on(2);
+    assert_eq!(serial, 1);
+    assert_eq!(
+        parallel, 2,
+        "both of the pool's threads evaluated placements"
+    );
     check_valid(&space, &one);
     assert_eq!(one, two);
     assert!(!one.history.is_empty());
+    // And the same as the plain landscape's run (the sleep changes no cost).
+    assert_eq!(one, run(&space, &f, Ga::new(params).unwrap()));
 }
 
 #[test]
