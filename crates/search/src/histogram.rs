@@ -52,17 +52,40 @@ impl Histogram {
         Self::default()
     }
 
+    /// The bin of a finite value; `None` for a non-finite one (it is no cost).
+    fn key(x: f64) -> Option<(i8, i32)> {
+        if !x.is_finite() {
+            None
+        } else if x == 0.0 {
+            Some((0, 0))
+        } else {
+            Some((if x > 0.0 { 1 } else { -1 }, exponent(x.abs())))
+        }
+    }
+
     /// Counts a finite value; a non-finite one is ignored (it is no cost).
     pub fn add(&mut self, x: f64) {
-        if !x.is_finite() {
-            return;
+        if let Some(key) = Self::key(x) {
+            *self.counts.entry(key).or_default() += 1;
         }
-        let key = if x == 0.0 {
-            (0, 0)
-        } else {
-            (if x > 0.0 { 1 } else { -1 }, exponent(x.abs()))
+    }
+
+    /// Takes back one count of `x` (e.g. a placement that two merged runs
+    /// both counted); `false`, and nothing changes, if `x`'s bin is empty.
+    pub fn remove(&mut self, x: f64) -> bool {
+        let Some(key) = Self::key(x) else {
+            return false;
         };
-        *self.counts.entry(key).or_default() += 1;
+        match self.counts.get_mut(&key) {
+            None => false,
+            Some(c) => {
+                *c -= 1;
+                if *c == 0 {
+                    self.counts.remove(&key);
+                }
+                true
+            }
+        }
     }
 
     /// Adds another histogram's counts (bins are the same for every histogram).
@@ -185,6 +208,23 @@ mod tests {
         let neg = one.negated().bins();
         assert_eq!(neg.len(), one.bins().len());
         assert_eq!(neg[0].upper, -one.bins().last().unwrap().lower);
+    }
+
+    #[test]
+    fn remove_takes_back_what_add_counted() {
+        let mut h = Histogram::new();
+        h.add(2.7);
+        h.add(2.6);
+        h.add(-0.01);
+        let before = h.clone();
+        h.add(2.65);
+        assert!(h.remove(2.65));
+        assert_eq!(h, before);
+        assert!(h.remove(-0.01));
+        assert_eq!(h.bins().len(), 1, "an emptied bin is gone");
+        assert!(!h.remove(-0.01), "nothing left in that bin");
+        assert!(!h.remove(f64::NAN));
+        assert_eq!(h.total(), 2);
     }
 
     #[test]

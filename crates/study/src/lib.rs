@@ -5,8 +5,8 @@
 //!
 //! * [`config`]: the config schema and its validation, with JSON paths in errors.
 //! * [`pipeline`]: [`Study`], one placement → gain and cost, and the search over them.
-//! * [`results`]: the results.json schema; `assemble` fills it from a search
-//!   (and merges shards' parts, [`Study::merge`]).
+//! * [`results`]: the results.json schema; `assemble` fills it from a search,
+//!   `merge` from shards' parts ([`Study::merge`]).
 //! * [`table`]: the paper's Table 1 for any study, as Markdown, text and HTML.
 //! * [`model`]: the structure every plant kind becomes (system, displacement outputs, modes).
 //! * [`output`]: writing an output folder atomically.
@@ -14,6 +14,7 @@
 mod assemble;
 pub mod config;
 mod error;
+mod merge;
 pub mod model;
 pub mod output;
 pub mod pipeline;
