@@ -10,8 +10,9 @@
 #   (results.json, table.md, figures, trajectories, report.html) end up in OUT
 #   beside parts/ and logs/.
 #
-# Both jobs run in CONFIG's folder (so an fe_model's file names, relative to
-# the config, resolve for the merge too) and log to OUT/logs/. CONFIG, OUT and
+# Both jobs run in CONFIG's folder and log to OUT/logs/ (an fe_model's file
+# names are relative to CONFIG's folder wherever they run: the parts record it
+# for the merge). CONFIG, OUT and
 # the quell binary ($QUELL, else `quell` on PATH) are made absolute here, so
 # they must be on a filesystem the compute nodes share. Extra arguments
 # (--partition, --time, --cpus-per-task, --account, …) go to both sbatch calls.

@@ -1,10 +1,14 @@
 //! `quell merge --out DIR PART...`: the full outputs of a sharded study.
 //!
 //! Every part is read and checked before anything is written: each must be a
-//! shard part (results.json with `shard`) whose digest is its own config's
-//! (a part edited or truncated by hand is damaged), all of one config, and
-//! together exactly shards 0 … N−1 once each. Any refusal is exit status 2,
-//! naming the part.
+//! shard part (results.json with `shard`) of a shard that exists (index < N)
+//! whose digests are its own (`config_digest` of its config and input files,
+//! `results_digest` of its entries: a part edited or truncated by hand is
+//! damaged), all of one config and inputs, and together exactly shards 0 … N−1
+//! once each; the files the config reads (an `fe_model`'s matrices) must
+//! still be as the shards read them, in the folder shard 0 resolved them
+//! against (`shard.folder`), whatever folder the merge runs in. Any refusal
+//! is exit status 2, naming the part.
 //!
 //! Exhaustive and random: the parts' evaluations concatenated in shard order
 //! are one run's (same order, same best — the first of least cost — same
@@ -16,7 +20,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use quell_study::results::StudyResults;
-use quell_study::shard::config_digest;
+use quell_study::shard::check_part;
 use quell_study::Study;
 
 /// Arguments of `quell merge`.
@@ -48,8 +52,8 @@ pub fn run(args: &Args) -> ExitCode {
     crate::study::finish(outcome)
 }
 
-/// Reads and checks the parts; the study (file names in its config relative
-/// to the current folder) and the merged results.
+/// Reads and checks the parts; the study (file names in its config resolved
+/// against the folder shard 0 resolved them against) and the merged results.
 pub fn load(parts: &[PathBuf]) -> Result<(Study, StudyResults), String> {
     let mut read: Vec<(usize, &Path, StudyResults)> = Vec::with_capacity(parts.len());
     for part in parts {
@@ -57,7 +61,7 @@ pub fn load(parts: &[PathBuf]) -> Result<(Study, StudyResults), String> {
         let damaged = |why: String| format!("part {}: damaged: {why}", part.display());
         let text = std::fs::read_to_string(&file)
             .map_err(|e| damaged(format!("cannot read {}: {e}", file.display())))?;
-        let results: StudyResults = serde_json::from_str(&text).map_err(|e| {
+        let mut results: StudyResults = serde_json::from_str(&text).map_err(|e| {
             damaged(format!(
                 "{} is not a study's results.json: {e}",
                 file.display()
@@ -69,13 +73,7 @@ pub fn load(parts: &[PathBuf]) -> Result<(Study, StudyResults), String> {
                 part.display()
             ));
         };
-        let own = config_digest(&results.config).map_err(|e| damaged(e.to_string()))?;
-        if own != info.config_digest {
-            return Err(damaged(format!(
-                "its config's digest is {own}, its shard.config_digest {}",
-                info.config_digest
-            )));
-        }
+        check_part(&mut results).map_err(damaged)?;
         if let Some((_, first_part, first)) = read.first() {
             let expected = first
                 .shard
@@ -83,7 +81,7 @@ pub fn load(parts: &[PathBuf]) -> Result<(Study, StudyResults), String> {
                 .map(|s| (s.config_digest.clone(), s.count));
             if expected.as_ref().map(|e| &e.0) != Some(&info.config_digest) {
                 return Err(format!(
-                    "part {}: a different config from part {} (digest {} vs {})",
+                    "part {}: a different config or different input files from part {} (digest {} vs {})",
                     part.display(),
                     first_part.display(),
                     info.config_digest,
@@ -124,12 +122,20 @@ pub fn load(parts: &[PathBuf]) -> Result<(Study, StudyResults), String> {
         return Err(format!("missing shard part(s) {}", missing.join(", ")));
     }
     read.sort_by_key(|r| r.0);
-    let parts: Vec<StudyResults> = read.into_iter().map(|r| r.2).collect();
-    let first = parts
+    let (_, first_part, first) = read
         .first()
         .ok_or_else(|| "no parts to merge".to_string())?;
-    let study = Study::new(first.config.clone())
+    let info = first
+        .shard
+        .as_ref()
+        .ok_or_else(|| "no parts to merge".to_string())?;
+    // The parts agree on the inputs' digests (their config_digest); the files
+    // must still be those.
+    info.check_inputs(&first.config)
+        .map_err(|e| format!("part {}: {e}", first_part.display()))?;
+    let study = Study::in_folder(first.config.clone(), &info.folder)
         .map_err(|e| format!("the parts' config is invalid here: {e}"))?;
+    let parts: Vec<StudyResults> = read.into_iter().map(|r| r.2).collect();
     let merged = study
         .merge(parts)
         .ok_or_else(|| "no parts to merge".to_string())?;

@@ -197,3 +197,166 @@ fn shard_auto_needs_the_environment() {
     assert!(stderr.contains("SLURM_ARRAY_TASK_ID"), "{stderr}");
     assert!(!out.exists());
 }
+
+/// Copies docs/examples/membrane-fe-model.json and its matrices into `dir`; returns the config.
+fn membrane_in(dir: &Path) -> PathBuf {
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/examples");
+    std::fs::create_dir_all(dir.join("membrane")).unwrap();
+    for m in ["M.mtx", "K.mtx", "F.mtx"] {
+        std::fs::copy(
+            examples.join("membrane").join(m),
+            dir.join("membrane").join(m),
+        )
+        .unwrap();
+    }
+    let config = dir.join("membrane-fe-model.json");
+    std::fs::copy(examples.join("membrane-fe-model.json"), &config).unwrap();
+    config
+}
+
+/// Asserts that merging `set` from `cwd` is refused (status 2, nothing
+/// written) with a message containing every one of `named`.
+fn assert_refused(cwd: &Path, set: &[PathBuf], case: &str, named: &[&str]) {
+    let out = cwd.join("refused");
+    let output = merge(cwd, &out, set);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{case}: {stderr}");
+    for n in named {
+        assert!(stderr.contains(n), "{case}: names {n}: {stderr}");
+    }
+    assert!(!out.exists(), "{case}: nothing written");
+}
+
+#[test]
+fn fe_model_shards_merge_from_any_folder_and_not_once_its_matrices_change() {
+    let root = tempfile::tempdir().unwrap();
+    let root = root.path();
+    let config = membrane_in(&root.join("cfg"));
+    for d in ["a", "b", "c"] {
+        std::fs::create_dir(root.join(d)).unwrap();
+    }
+    // Shard 0 from a/ by absolute path, shard 1 from b/ by a relative one;
+    // the matrix names (membrane/M.mtx, …) are relative to cfg/.
+    let parts = [root.join("p0"), root.join("p1")];
+    study(
+        &root.join("a"),
+        config.to_str().unwrap(),
+        &parts[0],
+        &["--shard", "0/2"],
+    );
+    study(
+        &root.join("b"),
+        "../cfg/membrane-fe-model.json",
+        &parts[1],
+        &["--shard", "1/2"],
+    );
+    let one = root.join("one");
+    study(&root.join("a"), config.to_str().unwrap(), &one, &[]);
+    // The merge runs in c/, where membrane/M.mtx does not exist.
+    let out = root.join("merged");
+    let output = merge(&root.join("c"), &out, &parts);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(
+        read_json(&out.join("results.json")),
+        read_json(&one.join("results.json"))
+    );
+    assert!(out.join("report.html").is_file());
+
+    // F changed behind the same name after the shards ran: refused.
+    let f = root.join("cfg/membrane/F.mtx");
+    let original = std::fs::read_to_string(&f).unwrap();
+    let header = "%%MatrixMarket matrix array real general\n% unit point forces, written by docs/examples/membrane/generate.py\n625 8\n0\n";
+    assert!(original.starts_with(header), "F.mtx's first entry");
+    let changed = original.replacen(header, &header.replace("8\n0\n", "8\n0.001\n"), 1);
+    std::fs::write(&f, &changed).unwrap();
+    let f_name = f.canonicalize().unwrap().display().to_string();
+    assert_refused(
+        &root.join("c"),
+        &parts,
+        "F.mtx changed",
+        &["plant.fe_model.influence", &f_name, "changed"],
+    );
+    // A shard run on the changed F does not merge with one run on the old F.
+    let p1_changed = root.join("p1-changed");
+    study(
+        &root.join("b"),
+        "../cfg/membrane-fe-model.json",
+        &p1_changed,
+        &["--shard", "1/2"],
+    );
+    std::fs::write(&f, &original).unwrap();
+    assert_refused(
+        &root.join("c"),
+        &[parts[0].clone(), p1_changed.clone()],
+        "shards of two Fs",
+        &[&p1_changed.display().to_string(), "input files"],
+    );
+    // F as it was: the parts merge again.
+    assert!(merge(&root.join("c"), &root.join("again"), &parts)
+        .status
+        .success());
+}
+
+/// A change made by hand to a part's results.json.
+type Edit = fn(&mut Value);
+
+/// Rewrites a part's results.json through `edit` (on its JSON).
+fn edit_part(part: &Path, to: &Path, edit: Edit) {
+    let mut doc = read_json(&part.join("results.json"));
+    edit(&mut doc);
+    std::fs::create_dir_all(to).unwrap();
+    std::fs::write(
+        to.join("results.json"),
+        serde_json::to_string_pretty(&doc).unwrap(),
+    )
+    .unwrap();
+}
+
+#[test]
+fn parts_edited_by_hand_are_refused() {
+    let root = tempfile::tempdir().unwrap();
+    let root = root.path();
+    let (parts, _) = parts(root, json!({"strategy": "exhaustive"}), 3);
+    let with_last = |edited: &Path| vec![parts[0].clone(), parts[1].clone(), edited.to_path_buf()];
+    // Written again unchanged (keys reordered, whitespace changed): still merges.
+    let rewritten = root.join("rewritten");
+    edit_part(&parts[2], &rewritten, |_| {});
+    let output = merge(root, &root.join("merged"), &with_last(&rewritten));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let cases: [(&str, Edit, &str); 4] = [
+        (
+            "config edited",
+            |d| d["config"]["control"]["dt"] = json!(0.004),
+            "config_digest",
+        ),
+        (
+            "entry edited",
+            |d| d["evaluated"][0]["cost"] = json!(1e-9),
+            "results_digest",
+        ),
+        (
+            "count edited",
+            |d| d["search"]["unique_evaluations"] = json!(1),
+            "results_digest",
+        ),
+        (
+            "shard index ≥ N",
+            |d| d["shard"]["index"] = json!(3),
+            "shard 3 of 3 does not exist",
+        ),
+    ];
+    for (case, edit, named) in cases {
+        let edited = root.join(case.replace(' ', "-"));
+        edit_part(&parts[2], &edited, edit);
+        let path = edited.display().to_string();
+        assert_refused(root, &with_last(&edited), case, &[&path, "damaged", named]);
+    }
+}

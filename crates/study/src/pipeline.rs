@@ -39,6 +39,8 @@ pub struct Study {
     options: DareOptions,
     /// The placements: `actuators.count` of `actuators.candidates`.
     space: SearchSpace,
+    /// The folder file names in the config are relative to.
+    base: PathBuf,
 }
 
 /// Everything computed for one placement.
@@ -95,6 +97,7 @@ impl Study {
             continuous,
             discrete,
             options: DareOptions::default(),
+            base: base.to_path_buf(),
         })
     }
 
@@ -112,6 +115,12 @@ impl Study {
             .parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
         Self::in_folder(config::parse(&text)?, &base)
+    }
+
+    /// The folder file names in the config (an `fe_model`'s matrices) are
+    /// resolved against, as given to [`Study::in_folder`].
+    pub fn base(&self) -> &Path {
+        &self.base
     }
 
     /// The config.

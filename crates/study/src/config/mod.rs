@@ -9,12 +9,15 @@
 //! * `parse`: JSON text to [`Config`], with paths.
 //! * `validate`: the rules the types cannot say, to [`Validated`].
 //! * `plant`: each plant kind to its [`Model`](crate::model::Model).
+//! * `inputs`: the files a config reads ([`Config::input_files`]).
 
+mod inputs;
 mod parse;
 mod plant;
 pub mod schema;
 mod validate;
 
+pub use inputs::InputFile;
 pub use parse::parse;
 pub use plant::{Exported, DENSE_EIGEN_LIMIT, MAX_DOF, MAX_FE_DOF};
 pub use schema::*;
