@@ -5,15 +5,17 @@
 //! `--out`, which is moved into place only when complete.
 //!
 //! Exit status: 0 when at least one placement is feasible; 1 when none is or
-//! the outputs cannot be written; 2 when the config is invalid (nothing is
-//! written then — the config is validated before any folder is created).
+//! the outputs cannot be written; 2 when the config is invalid or cannot be
+//! sharded as asked (nothing is written then — the config is validated before
+//! any folder is created).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use quell_search::SearchError;
 use quell_study::output::Staging;
 use quell_study::results::placement_label;
-use quell_study::{Study, StudyResults, PAPER_CONFIG};
+use quell_study::{Study, StudyError, StudyResults, PAPER_CONFIG};
 
 use crate::progress::SearchProgress;
 
@@ -85,13 +87,24 @@ pub fn run(args: &Args, default_out: &Path) -> ExitCode {
 
 /// One shard: its part folder holds results.json (with `shard`) and no report.
 /// Exit status 0 even when none of the shard's placements is feasible: only
-/// the merge can tell whether the study has a feasible placement.
+/// the merge can tell whether the study has a feasible placement; 2 when the
+/// config cannot be sharded (greedy search) or its shard cannot be sliced.
 fn run_part(study: &Study, shard: quell_search::Shard, out: &Path, quiet: bool) -> ExitCode {
+    let mut progress = SearchProgress::new(study, !quiet);
+    let results = study.run_shard(shard, Some(&mut progress));
+    progress.finish();
+    let results = match results {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            let invalid = matches!(
+                e,
+                StudyError::Config(_) | StudyError::Search(SearchError::Parameter { .. })
+            );
+            return ExitCode::from(if invalid { 2 } else { 1 });
+        }
+    };
     let outcome = (|| -> Result<PathBuf, Box<dyn std::error::Error>> {
-        let mut progress = SearchProgress::new(study, !quiet);
-        let results = study.run_shard(shard, Some(&mut progress));
-        progress.finish();
-        let results = results?;
         let staging = Staging::replacing(out, &["results.json"], "a previous shard part")?;
         staging.write("results.json", serde_json::to_string_pretty(&results)?)?;
         Ok(staging.commit()?)

@@ -360,3 +360,29 @@ fn parts_edited_by_hand_are_refused() {
         assert_refused(root, &with_last(&edited), case, &[&path, "damaged", named]);
     }
 }
+
+#[test]
+fn greedy_cannot_be_sharded() {
+    let root = tempfile::tempdir().unwrap();
+    let config = root.path().join("chain.json");
+    std::fs::write(&config, chain_2_of_8(json!({"strategy": "greedy"}))).unwrap();
+    let out = root.path().join("part");
+    let output = quell_in(
+        root.path(),
+        &[
+            "study",
+            "--quiet",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--shard",
+            "0/2",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("shard: "), "{stderr}");
+    assert!(stderr.contains("greedy"), "{stderr}");
+    assert!(!out.exists());
+}
