@@ -10,12 +10,15 @@
 //! * `validate`: the rules the types cannot say, to [`Validated`].
 //! * `plant`: each plant kind to its builder in quell-plant and its
 //!   [`Model`](crate::model::Model), errors under their JSON paths.
+//! * `inputs`: the files a config reads ([`Config::input_files`]).
 
+mod inputs;
 mod parse;
 mod plant;
 pub mod schema;
 mod validate;
 
+pub use inputs::InputFile;
 pub use parse::parse;
 pub use plant::{Exported, DENSE_EIGEN_LIMIT, MAX_DOF, MAX_FE_DOF};
 pub use schema::*;
