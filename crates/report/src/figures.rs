@@ -24,6 +24,8 @@ use quell_study::output::Staging;
 use quell_study::results::{placement_label, sig3, GenerationSummary};
 use quell_study::StudyResults;
 
+pub use crate::svg::Figure;
+use crate::svg::{axis_text, draw_svg, escape, hex, plot_err, FONT};
 use crate::{output_at, ReportError, Response, Result, Simulation, CHART_PLACEMENTS};
 
 /// "mass M1" → "Mass M1".
@@ -39,26 +41,10 @@ pub const MAX_POINTS: usize = 2000;
 /// Width and height of the response and convergence figures (px).
 const SIZE: (u32, u32) = (800, 450);
 
-/// The font family of every figure's text (generic: no font files needed).
-pub(crate) const FONT: &str = "sans-serif";
-
 /// Uncontrolled line: a muted blue.
 const OPEN: RGBColor = RGBColor(90, 120, 200);
 /// Controlled line and best bar: a red.
 const CONTROLLED: RGBColor = RGBColor(200, 30, 30);
-
-/// One figure: where it goes, what it shows, and the SVG text.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Figure {
-    /// Path inside the output folder, e.g. `figures/response-3-m1.svg`.
-    pub file: String,
-    /// The title drawn on the figure.
-    pub title: String,
-    /// A one-sentence caption for the report.
-    pub caption: String,
-    /// The SVG document (no XML prolog, so it can be inlined in HTML).
-    pub svg: String,
-}
 
 /// The samples a line keeps: every s-th of `len`, s = ⌈len / (max − 1)⌉,
 /// plus the last one; all of them when `len` ≤ `max`. At most `max` indices.
@@ -149,29 +135,6 @@ fn maximised(criterion: &str) -> bool {
     quell_criterion::by_name(criterion).is_ok_and(|c| c.sense() == quell_criterion::Sense::Maximise)
 }
 
-/// `#rrggbb`, for SVG written by hand beside plotters' output.
-pub(crate) fn hex(c: RGBColor) -> String {
-    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
-}
-
-/// Draws one figure as SVG of that size: a white page handed to `draw`,
-/// then presented; plotters' errors name `file`. The frame every figure shares.
-pub(crate) fn draw_svg(
-    file: &str,
-    size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<()>,
-) -> Result<String> {
-    let err = plot_err(file.to_owned());
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(&err)?;
-        draw(&root)?;
-        root.present().map_err(&err)?;
-    }
-    Ok(svg)
-}
-
 /// A chart builder on `root` with the title above and the line and bar
 /// charts' margins and axis-label areas.
 fn captioned<'a, 'b, DB: DrawingBackend>(
@@ -185,13 +148,6 @@ fn captioned<'a, 'b, DB: DrawingBackend>(
         .x_label_area_size(48)
         .y_label_area_size(72);
     builder
-}
-
-/// The axis text of every chart: descriptions at 16 px, tick labels at 13 px.
-pub(crate) fn axis_text<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
-    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
-) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
-    mesh.axis_desc_style((FONT, 16)).label_style((FONT, 13))
 }
 
 /// [`axis_text`] and the faint grid of the line and bar charts.
@@ -212,14 +168,6 @@ fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .border_style(BLACK)
         .label_font((FONT, 14))
         .draw()
-}
-
-/// Maps a plotters error to [`ReportError::Plot`] naming the figure's file.
-pub(crate) fn plot_err<E: std::fmt::Display>(file: String) -> impl Fn(E) -> ReportError {
-    move |e| ReportError::Plot {
-        figure: file.clone(),
-        message: e.to_string(),
-    }
 }
 
 fn actuators_phrase(locations: &[usize]) -> String {
@@ -543,15 +491,15 @@ pub fn pareto_figure(results: &StudyResults, name: &str) -> Result<Option<Figure
         };
         marks.push_str(&format!(
             "<circle class=\"{class}\" data-placement=\"{}\" cx=\"{x}\" cy=\"{y}\" {style}><title>{}</title></circle>\n",
-            crate::html::escape(&p.0),
-            crate::html::escape(&tip)
+            escape(&p.0),
+            escape(&tip)
         ));
         if p.3 {
             marks.push_str(&format!(
                 "<text class=\"front-label\" x=\"{}\" y=\"{}\" font-family=\"{FONT}\" font-size=\"13\" fill=\"#000\">{}</text>\n",
                 x + 7,
                 y - 7,
-                crate::html::escape(&p.0)
+                escape(&p.0)
             ));
         }
     }

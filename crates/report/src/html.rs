@@ -14,8 +14,7 @@ use crate::figures::{response_file, Figure};
 use crate::structure;
 use crate::{csv, Simulation, CHART_PLACEMENTS};
 
-/// Escapes text for HTML content and attribute values.
-pub use quell_study::table::escape_html as escape;
+pub use crate::svg::escape;
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}\
 table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #ccc;padding:0.25em 0.6em;text-align:left;vertical-align:top}\

@@ -11,6 +11,8 @@
 //!   `figures/structure.svg` (a beam, its supports and J per patch site) and
 //!   `figures/modal-input.svg` (|φᵢᵀ f| of modal models).
 //! * [`html`] builds `report.html`, with the config, the table and every figure inline.
+//! * `svg.rs` (private) holds what every figure shares: [`figures::Figure`],
+//!   the page frame, the font, the axis text and the error mapping.
 //!
 //! Every writer takes the [`Study`](quell_study::Study) and its
 //! [`StudyResults`](quell_study::StudyResults) (or what was computed from
@@ -23,6 +25,7 @@ pub mod figures;
 pub mod html;
 mod simulate;
 pub mod structure;
+mod svg;
 
 pub use simulate::{output_at, shown_placements, simulate, Response, Simulation, SHOWN_OUTPUTS};
 
