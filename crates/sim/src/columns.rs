@@ -5,7 +5,7 @@ use quell_linalg::dense::{gemm, has_fma, Op};
 
 use crate::compiled::{at_size, pad, Kernel};
 use crate::double_double::power_dd;
-use crate::fold::{dense, mat_vec};
+use crate::matrix::{dense, mat_vec};
 use faer::MatRef;
 
 /// What the column folds add up per sample: f64, or several statistics

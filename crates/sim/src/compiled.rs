@@ -7,6 +7,9 @@ use faer::MatRef;
 /// n ≤ 32 is padded to the next one, at most (n+4)²/n² more work.
 pub(crate) const SIZES: [usize; 10] = [2, 4, 6, 8, 12, 16, 20, 24, 28, 32];
 
+/// The largest n the row kernels take; larger n take [`crate::fold`].
+pub(crate) const ROW_MAX: usize = SIZES[SIZES.len() - 1];
+
 /// Φ ⊕ 0 and x(0) ⊕ 0 at a compiled size, column-major.
 ///
 /// The zero states stay zero under Φ ⊕ 0 and never feed the real ones, so a

@@ -5,12 +5,10 @@
 use faer::{Mat, MatRef};
 
 use crate::columns::{fold_blocked, Accumulate, BLOCK};
-use crate::compiled::{pad, SIZES};
+use crate::compiled::{pad, ROW_MAX};
+use crate::matrix::{dense, mat_vec};
 use crate::rows::{Map, RowBlock, Rows, MAX_ROW_BLOCK};
 use crate::{Result, SimError};
-
-/// The largest n the row kernels take; larger n take [`fold`].
-pub(crate) const ROW_MAX: usize = SIZES[SIZES.len() - 1];
 
 /// N = round(horizon / dt), the number of samples k = 0 … N−1.
 ///
@@ -268,30 +266,6 @@ pub(crate) fn compressed(c: MatRef<'_, f64>, columns: &[usize], width: usize) ->
         }
     }
     out
-}
-
-/// Column-major copy of Φ.
-pub(crate) fn dense(phi: MatRef<'_, f64>) -> Vec<f64> {
-    let n = phi.nrows();
-    let mut a = Vec::with_capacity(n * n);
-    for j in 0..phi.ncols() {
-        for i in 0..n {
-            a.push(phi[(i, j)]);
-        }
-    }
-    a
-}
-
-/// y = A x for column-major n×n A.
-#[inline]
-pub(crate) fn mat_vec(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
-    y[..n].fill(0.0);
-    // n = 0: nothing to do (and chunks_exact needs a non-zero size).
-    for (col, &xj) in a.chunks_exact(n.max(1)).zip(x) {
-        for (yi, &aij) in y[..n].iter_mut().zip(col) {
-            *yi += aij * xj;
-        }
-    }
 }
 
 #[cfg(test)]

@@ -27,14 +27,16 @@
 //! Inside: `fold.rs` holds the entry points and checks, `columns.rs` the
 //! column-block kernels of [`fold`], `rows.rs` the SIMD row kernel (one, generic over a reducer), `stats.rs`
 //! [`output_stats`],
-//! `double_double.rs` the powers Φᴮ, and `compiled.rs` the compiled state
-//! sizes every fixed-size kernel is padded to.
+//! `double_double.rs` the powers Φᴮ, `compiled.rs` the compiled state
+//! sizes every fixed-size kernel is padded to, and `matrix.rs` the
+//! column-major Φ and y = A x that the reference loop and the kernels share.
 
 mod columns;
 mod compiled;
 mod double_double;
 mod error;
 mod fold;
+mod matrix;
 mod rows;
 mod stats;
 mod trajectory;

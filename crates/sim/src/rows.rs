@@ -20,9 +20,9 @@
 
 use pulp::Simd;
 
-use crate::compiled::{at_size, Kernel};
+use crate::compiled::{at_size, Kernel, ROW_MAX};
 use crate::double_double::power_dd;
-use crate::fold::{mat_vec, ROW_MAX};
+use crate::matrix::mat_vec;
 
 /// The largest block: 8 lanes × 4 chains.
 pub(crate) const MAX_ROW_BLOCK: usize = 32;
@@ -520,8 +520,9 @@ fn mapped<S: Simd>(mut x: S::f64s, h: &impl Fn(f64) -> f64) -> S::f64s {
 pub(crate) mod tests {
     use super::*;
     use crate::compiled::SIZES;
+    use crate::fold::fold_naive;
     use crate::fold::tests::{outputs_naive, rotations, shapes};
-    use crate::fold::{dense, fold_naive};
+    use crate::matrix::dense;
 
     /// `op()` on every instruction set this CPU can run, not only the one
     /// `Arch::new()` picks: the scalar fallback (1 lane), AVX2 (4) and

@@ -5,8 +5,8 @@
 use faer::{Mat, MatRef};
 
 use crate::columns::Accumulate;
-use crate::compiled::pad;
-use crate::fold::{check, compressed, finite, fold_checked, is_leading_selection, ROW_MAX};
+use crate::compiled::{pad, ROW_MAX};
+use crate::fold::{check, compressed, finite, fold_checked, is_leading_selection};
 pub use crate::rows::OutputStats;
 use crate::rows::{RowBlock, Rows, Stats, MAX_BLOCKS, MAX_ROW_BLOCK};
 use crate::{Result, SimError};
