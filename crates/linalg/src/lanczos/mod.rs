@@ -1,0 +1,156 @@
+//! The lowest eigenpairs of large sparse K φ = λ M φ by shift-invert Lanczos.
+//!
+//! * [`SparseSymmetricSolver`]: one sparse factorisation of a symmetric
+//!   matrix A (faer's supernodal or simplicial Cholesky after an AMD
+//!   fill-reducing ordering): LLᵀ when A is positive definite, else LDLᵀ
+//!   (pivots only in the fill-reducing order). It refuses numerically singular
+//!   matrices, and solves A X = B for many right-hand sides. The study uses it
+//!   for static deflections K⁻¹f; [`eigsh_shift_invert`] for K − σM.
+//! * [`eigsh_shift_invert`]: the `count` eigenpairs nearest σ. The operator
+//!   S = (K − σM)⁻¹M is self-adjoint in the M-inner product ⟨x, y⟩ = xᵀMy, and
+//!   its eigenvalues θ = 1/(λ − σ) are largest in modulus for the λ nearest
+//!   σ. A block Krylov basis of S (block size [`BLOCK`], so eigenvalues of
+//!   multiplicity up to [`BLOCK`] are seen from the first cycle, larger ones
+//!   through restarts), M-orthonormal by block classical Gram–Schmidt applied
+//!   twice (a third pass when the second still took more than half of a
+//!   column: Kahan's "twice is enough"), with Z = MV stored so that inner
+//!   products need no product by M, gives by Rayleigh–Ritz the Ritz pairs
+//!   (θ, u). Their residuals follow from the residual block V_r:
+//!   S u − θ u = V_r s gives K u − λ M u = −(1/θ)(K − σM) V_r s, a handful of
+//!   products by K and M per cycle. The basis is thick-restarted (Wu & Simon
+//!   2000) from the Ritz vectors nearest σ until every wanted pair satisfies,
+//!   recomputed at the end *with the real K and M*,
+//!
+//!   ‖Kφ − λMφ‖₂ ≤ tol · (‖K‖₁ + |λ| ‖M‖₁) · ‖φ‖₂
+//!
+//!   (‖·‖₁ the largest absolute column sum, an upper bound of the 2-norm of a
+//!   symmetric matrix). Pairs are returned only when all pass; otherwise
+//!   [`LinalgError::LanczosNoConvergence`] reports the worst residual.
+//!
+//! Inside: `solver.rs` holds [`SparseSymmetricSolver`], `iteration.rs` the
+//! block Lanczos iteration, `restart.rs` the Rayleigh–Ritz step, residual
+//! checks and thick restarts, `sparse.rs` the sparse helpers they share.
+
+mod iteration;
+mod restart;
+mod solver;
+mod sparse;
+
+pub use iteration::BLOCK;
+pub use solver::SparseSymmetricSolver;
+
+use faer::sparse::SparseColMatRef;
+
+use crate::{Eigenpairs, LinalgError, Result};
+use iteration::Lanczos;
+use sparse::{check_finite, norm_1, shifted_lower};
+
+/// Options of [`eigsh_shift_invert`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LanczosOptions {
+    /// Shift σ (same units as λ = ω², rad²/s²): the pairs nearest σ are
+    /// returned. 0 gives the lowest modes of a supported structure; a
+    /// free-free one (singular K) needs σ < 0.
+    pub sigma: f64,
+    /// Relative residual tolerance: every pair returned has
+    /// ‖Kφ − λMφ‖₂ ≤ tol (‖K‖₁ + |λ|‖M‖₁) ‖φ‖₂. Default 1e-10.
+    pub tol: f64,
+    /// Thick restarts allowed before [`LinalgError::LanczosNoConvergence`].
+    /// Default 300.
+    pub max_restarts: usize,
+    /// Size of the Krylov basis (including the residual block); default
+    /// min(n, max(2·count + 20, count + 2·BLOCK + 4)). Must be at least
+    /// count + 2·[`BLOCK`] (or ≥ n, then the whole space is used).
+    pub krylov_dim: Option<usize>,
+}
+
+impl Default for LanczosOptions {
+    fn default() -> Self {
+        Self {
+            sigma: 0.0,
+            tol: 1e-10,
+            max_restarts: 300,
+            krylov_dim: None,
+        }
+    }
+}
+
+/// The `count` eigenpairs of K φ = λ M φ nearest σ = `options.sigma` (the
+/// lowest for σ = 0 and K positive definite), eigenvalues ascending, vectors
+/// mass-normalised (φᵀMφ = I).
+///
+/// K and M are sparse symmetric in full storage (both triangles), M positive
+/// definite. K − σM is factored once ([`SparseSymmetricSolver`]); see the
+/// module docs for the method and the convergence test.
+///
+/// Errors: shapes, non-finite entries or options, `count` not in 1..n,
+/// [`LinalgError::Singular`] when K − σM is singular (σ is an eigenvalue; a
+/// free-free structure with σ = 0), [`LinalgError::LanczosNoConvergence`].
+pub fn eigsh_shift_invert(
+    k: SparseColMatRef<'_, usize, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    count: usize,
+    options: &LanczosOptions,
+) -> Result<Eigenpairs> {
+    let n = crate::generalized_eigen::check_pencil_shape(
+        (k.nrows(), k.ncols()),
+        (m.nrows(), m.ncols()),
+    )?;
+    if count == 0 || count >= n {
+        return Err(LinalgError::InvalidScalar {
+            what: "the number of eigenpairs",
+            rule: "at least 1 and less than the matrix size",
+            value: count as f64,
+        });
+    }
+    check_finite(k, "stiffness")?;
+    check_finite(m, "mass")?;
+    let LanczosOptions {
+        sigma,
+        tol,
+        max_restarts,
+        krylov_dim,
+    } = *options;
+    if !sigma.is_finite() {
+        return Err(LinalgError::InvalidScalar {
+            what: "sigma",
+            rule: "finite",
+            value: sigma,
+        });
+    }
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(LinalgError::InvalidScalar {
+            what: "tol",
+            rule: "finite and positive",
+            value: tol,
+        });
+    }
+    let p_max = match krylov_dim {
+        None => (2 * count + 20).max(count + 2 * BLOCK + 4).min(n),
+        Some(d) if d >= n => n,
+        Some(d) if d >= count + 2 * BLOCK => d,
+        Some(d) => {
+            return Err(LinalgError::InvalidScalar {
+                what: "krylov_dim",
+                rule: "at least count + 2·BLOCK, or at least n",
+                value: d as f64,
+            })
+        }
+    };
+    let shifted;
+    let a = if sigma == 0.0 {
+        k
+    } else {
+        shifted = shifted_lower(k, m, sigma)?;
+        shifted.as_ref()
+    };
+    let solver = SparseSymmetricSolver::with_hint(
+        a,
+        "K − σM",
+        ": σ is (nearly) an eigenvalue; a free-free structure (rigid-body modes, λ = 0) \
+         needs a negative shift, e.g. σ = −1e-3 × the lowest elastic ω²",
+    )?;
+    let norms = (norm_1(k), norm_1(m));
+    let mut lz = Lanczos::new(k, m, &solver, sigma, p_max, norms);
+    lz.run(count, tol, max_restarts)
+}
