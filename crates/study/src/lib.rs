@@ -8,12 +8,14 @@
 //! * [`results`]: the results.json schema; `assemble` fills it from a search
 //!   (and merges shards' parts, [`Study::merge`]).
 //! * [`table`]: the paper's Table 1 for any study, as Markdown, text and HTML.
+//! * [`format`]: how J, gains, placements and the config's numbers are printed.
 //! * [`model`]: the structure every plant kind becomes (system, displacement outputs, modes).
 //! * [`output`]: writing an output folder atomically.
 
 mod assemble;
 pub mod config;
 mod error;
+pub mod format;
 pub mod model;
 pub mod output;
 pub mod pipeline;

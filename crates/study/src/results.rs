@@ -1,5 +1,6 @@
 //! The results of a study: the results.json schema. Filling it from a search
-//! is `assemble`'s job, rendering its table [`crate::table`]'s.
+//! is `assemble`'s job, rendering its table [`crate::table`]'s, and printing
+//! its numbers and placements [`crate::format`]'s.
 //!
 //! The schema is documented in `docs/results.md`; fields are only ever added.
 
@@ -8,6 +9,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
+/// Their home was this module; the paths `results::sig3` etc. stay.
+pub use crate::format::{gain_label, placement_label, sig3};
 use crate::model::ModelSummary;
 use crate::{Result, StudyError};
 
@@ -248,12 +251,6 @@ impl StudyResults {
         }
         rows
     }
-
-    /// The table (table.md, the terminal, report.html) of
-    /// [`StudyResults::table_rows`]`(limit)`.
-    pub fn table(&self, limit: usize) -> crate::table::Table {
-        crate::table::Table::of(self, limit)
-    }
 }
 
 /// Orders placements by J (infeasible last), ties by location.
@@ -263,53 +260,4 @@ pub fn by_cost(a: &EvaluatedPlacement, b: &EvaluatedPlacement) -> std::cmp::Orde
         b.cost.unwrap_or(f64::INFINITY),
     );
     x.total_cmp(&y).then_with(|| a.locations.cmp(&b.locations))
-}
-
-/// "3" or "2+5".
-pub fn placement_label(locations: &[usize]) -> String {
-    locations
-        .iter()
-        .map(usize::to_string)
-        .collect::<Vec<_>>()
-        .join("+")
-}
-
-/// A gain K as the table prints it: rows `[k₁, k₂, …]` with four decimals,
-/// separated by `; `.
-pub fn gain_label(k: &[Vec<f64>]) -> String {
-    k.iter()
-        .map(|row| {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
-            format!("[{}]", cells.join(", "))
-        })
-        .collect::<Vec<_>>()
-        .join("; ")
-}
-
-/// Three significant digits, as the paper prints J (2.24, 4.90, 1.71).
-pub fn sig3(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let mag = x.abs().log10().floor() as i32;
-    if !(-3..5).contains(&mag) {
-        return format!("{x:.2e}");
-    }
-    let decimals = (2 - mag).max(0) as usize;
-    format!("{x:.decimals$}")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn three_significant_digits() {
-        assert_eq!(sig3(2.239152), "2.24");
-        assert_eq!(sig3(4.896266), "4.90");
-        assert_eq!(sig3(1.707476), "1.71");
-        assert_eq!(sig3(12.345), "12.3");
-        assert_eq!(sig3(0.012345), "0.0123");
-        assert_eq!(sig3(123456.0), "1.23e5");
-    }
 }

@@ -8,7 +8,8 @@
 
 use std::fmt::Write as _;
 
-use crate::results::{gain_label, placement_label, sig3, StudyResults};
+use crate::format::{gain_label, placement_label, sig3};
+use crate::results::StudyResults;
 
 /// One row of the table.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -40,6 +41,14 @@ pub struct Table {
 
 /// The gain column's heading.
 const GAIN: &str = "gain K (u = −Kx)";
+
+impl StudyResults {
+    /// The table (table.md, the terminal, report.html) of
+    /// [`StudyResults::table_rows`]`(limit)`.
+    pub fn table(&self, limit: usize) -> Table {
+        Table::of(self, limit)
+    }
+}
 
 impl Table {
     /// The rows of [`StudyResults::table_rows`]`(limit)`.

@@ -7,12 +7,16 @@
 //!
 //! * [`schema`]: the types of every field.
 //! * `parse`: JSON text to [`Config`], with paths.
+//! * `search`: the `search` object (strategy, settings, budget), with paths.
+//! * `path`: the JSON path and message of a serde error, for both readers.
 //! * `validate`: the rules the types cannot say, to [`Validated`].
 //! * `plant`: each plant kind to its [`Model`](crate::model::Model).
 
 mod parse;
+mod path;
 mod plant;
 pub mod schema;
+mod search;
 mod validate;
 
 pub use parse::parse;

@@ -1,13 +1,13 @@
 //! Reading a config from JSON text with the JSON path of every error, e.g.
 //! `plant.chain.masses[1]: a mass must be finite and > 0, got -5`.
 
-use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
+use super::path::{describe, json_path};
 use super::schema::{
-    ActuatorConfig, BudgetConfig, Config, ControlConfig, OutputConfig, PlantConfig, SearchConfig,
-    SearchSection, SimulationConfig, BUDGET_FIELDS,
+    ActuatorConfig, Config, ControlConfig, OutputConfig, PlantConfig, SimulationConfig,
 };
+use super::search::parse_search;
 use crate::ConfigError;
 
 /// [`Config`] with the search settings left as JSON: the first pass of [`parse`].
@@ -101,96 +101,6 @@ fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {
         }
     }
     Ok(())
-}
-
-/// The strategies, as `"strategy"` names them.
-const STRATEGIES: &str = "`exhaustive`, `random`, `ga`, `greedy`";
-
-/// The `search` object: `"strategy"`, the budget, then that strategy's settings.
-pub(super) fn parse_search(value: serde_json::Value) -> Result<SearchSection, ConfigError> {
-    let serde_json::Value::Object(mut map) = value else {
-        return Err(ConfigError::new(
-            "search",
-            format!(
-                "must be an object with a \"strategy\" field (one of {STRATEGIES}), got {value}"
-            ),
-        ));
-    };
-    let strategy = match map.remove("strategy") {
-        None => {
-            return Err(ConfigError::new(
-                "search",
-                format!("missing field `strategy` (one of {STRATEGIES})"),
-            ))
-        }
-        Some(serde_json::Value::String(s)) => s,
-        Some(other) => {
-            return Err(ConfigError::new(
-                "search.strategy",
-                format!("must be a string, one of {STRATEGIES}; got {other}"),
-            ))
-        }
-    };
-    let mut budget = serde_json::Map::new();
-    for field in BUDGET_FIELDS {
-        if let Some(v) = map.remove(field) {
-            budget.insert(field.to_string(), v);
-        }
-    }
-    let budget: BudgetConfig = settings(serde_json::Value::Object(budget))?;
-    let rest = serde_json::Value::Object(map);
-    let strategy = match strategy.as_str() {
-        "exhaustive" => SearchConfig::Exhaustive(settings(rest)?),
-        "random" => SearchConfig::Random(settings(rest)?),
-        "ga" => SearchConfig::Ga(settings(rest)?),
-        "greedy" => SearchConfig::Greedy(settings(rest)?),
-        other => {
-            return Err(ConfigError::new(
-                "search.strategy",
-                format!("unknown strategy `{other}`, expected one of {STRATEGIES}"),
-            ))
-        }
-    };
-    Ok(SearchSection { strategy, budget })
-}
-
-/// One strategy's settings, errors under `search.`.
-fn settings<T: DeserializeOwned>(value: serde_json::Value) -> Result<T, ConfigError> {
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let path = json_path("search", &e.path().to_string());
-        ConfigError::new(path, describe(e.inner()))
-    })
-}
-
-/// `base` joined with serde_path_to_error's path; `.` for the whole document.
-/// A trailing `?` (a map key not yet read, e.g. in a syntax error) is dropped.
-fn json_path(base: &str, path: &str) -> String {
-    let path = path.trim_end_matches('?').trim_end_matches('.');
-    let path = if path == "." { "" } else { path };
-    match (base.is_empty(), path.is_empty()) {
-        (true, true) => ".".to_string(),
-        (true, false) => path.to_string(),
-        (false, true) => base.to_string(),
-        (false, false) => format!("{base}.{path}"),
-    }
-}
-
-/// serde_json's message, with the rule spelled out: syntax errors keep
-/// " at line L column C" (it locates them) and say "malformed JSON"; type
-/// errors, which have a path, drop the position.
-fn describe(e: &serde_json::Error) -> String {
-    let text = e.to_string();
-    if text.starts_with("number out of range") {
-        return format!("a number must be finite, and this one overflows a 64-bit float ({text})");
-    }
-    if e.is_syntax() || e.is_eof() {
-        format!("malformed JSON: {text}")
-    } else {
-        match text.rfind(" at line ") {
-            Some(i) => text[..i].to_string(),
-            None => text,
-        }
-    }
 }
 
 #[cfg(test)]

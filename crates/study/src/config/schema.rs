@@ -1,11 +1,15 @@
 //! The config schema: the serde types of every field, documented in
-//! `docs/config.md`. Reading them with JSON paths is [`super::parse`]'s job,
-//! checking their rules the (private) `validate` module's and building the
-//! plant the `plant` module's.
+//! `docs/config.md` (those of `search` live in the `search` module and are
+//! re-exported here). Reading them with JSON paths is [`super::parse`]'s
+//! job, checking their rules the (private) `validate` module's and building
+//! the plant the `plant` module's.
 
-use quell_search::{GaParams, RandomParams};
 use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
+
+pub use super::search::{
+    BudgetConfig, ExhaustiveConfig, GreedyConfig, SearchConfig, SearchSection, BUDGET_FIELDS,
+};
 
 /// A placement study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -310,81 +314,6 @@ pub struct StaticLoad {
     /// F (N), positive along the displacement.
     pub force: f64,
 }
-
-/// `search`: the strategy with its settings, and the budget every strategy
-/// gets from the executor (`max_evaluations`, `time_limit_s`, `target_cost`).
-///
-/// In JSON it is one object: `{"strategy": "ga", "population": 20,
-/// "max_evaluations": 500}`; [`super::parse`] reads it with JSON paths.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SearchSection {
-    /// The strategy and its own settings.
-    pub strategy: SearchConfig,
-    /// The shared budget.
-    pub budget: BudgetConfig,
-}
-
-/// The budget of a search: each limit, when given, stops any strategy.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BudgetConfig {
-    /// Stop after this many distinct placements (≥ 1).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_evaluations: Option<usize>,
-    /// Stop after the first batch that ends past this wall-clock time (s, > 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub time_limit_s: Option<f64>,
-    /// Stop as soon as the best J is at least as good as this (criterion units).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub target_cost: Option<f64>,
-}
-
-/// The budget's field names, as they appear in `search`.
-pub const BUDGET_FIELDS: [&str; 3] = ["max_evaluations", "time_limit_s", "target_cost"];
-
-impl Serialize for SearchSection {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::Error;
-        let mut v = serde_json::to_value(&self.strategy).map_err(S::Error::custom)?;
-        let budget = serde_json::to_value(self.budget).map_err(S::Error::custom)?;
-        if let (Some(map), serde_json::Value::Object(extra)) = (v.as_object_mut(), budget) {
-            map.extend(extra);
-        }
-        v.serialize(serializer)
-    }
-}
-
-impl<'de> Deserialize<'de> for SearchSection {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        use serde::de::Error;
-        let value = serde_json::Value::deserialize(deserializer)?;
-        super::parse::parse_search(value).map_err(D::Error::custom)
-    }
-}
-
-/// The search strategy, tagged by `"strategy"`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "strategy", rename_all = "snake_case")]
-pub enum SearchConfig {
-    /// Every placement.
-    Exhaustive(ExhaustiveConfig),
-    /// `samples` distinct placements at random.
-    Random(RandomParams),
-    /// The genetic algorithm.
-    Ga(GaParams),
-    /// Greedy forward selection, then 1-swap local search.
-    Greedy(GreedyConfig),
-}
-
-/// Settings of the greedy search (none).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GreedyConfig {}
-
-/// Settings of the exhaustive search (none yet).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ExhaustiveConfig {}
 
 /// Deserialises one of several JSON shapes by hand (not `#[serde(untagged)]`),
 /// so that a wrong type says what is expected and an error inside keeps its
