@@ -140,7 +140,7 @@ fn zoh_once(c: &mut Criterion) {
         .samples(study.samples())
         .build()
         .expect("valid spec");
-    let sites: Vec<usize> = study.config().actuators.candidates.clone();
+    let sites: Vec<usize> = study.validated().candidates.clone();
     let mut g = c.benchmark_group("zoh_once");
     g.bench_function("study_design_20_sites", |b| {
         b.iter(|| {

@@ -5,7 +5,9 @@
 
 use std::fmt::Write as _;
 
-use quell_study::config::{InitialState, PlantConfig, Weight, WeightName};
+use quell_study::config::{
+    CandidateItem, Candidates, InitialState, PlantConfig, Weight, WeightName,
+};
 use quell_study::results::{placement_label, sig3};
 use quell_study::ModelKind;
 use quell_study::{Study, StudyResults};
@@ -141,8 +143,11 @@ pub fn config_summary(study: &Study) -> String {
         }
     }
     let a = &c.actuators;
-    let cands: Vec<String> = a.candidates.iter().map(usize::to_string).collect();
-    row(&mut out, "candidate locations", &escape(&cands.join(", ")));
+    row(
+        &mut out,
+        "candidate locations",
+        &escape(&candidates(&a.candidates, study)),
+    );
     row(&mut out, "actuators", &a.count.to_string());
     row(&mut out, "sample time dt (s)", &c.control.dt.to_string());
     row(&mut out, "state weight Q", &weight(&c.control.q, 2 * n));
@@ -180,6 +185,32 @@ pub fn config_summary(study: &Study) -> String {
     row(&mut out, "search", &escape(&text));
     out.push_str("</table>\n");
     out
+}
+
+/// `actuators.candidates` as written: a list as `1, 2, 3`; a range as
+/// `5 … 9`; `"all"` as `all locations, 1 … L`; with the number of
+/// candidates unless it is a plain list.
+fn candidates(given: &Candidates, study: &Study) -> String {
+    let item = |i: &CandidateItem| match i {
+        CandidateItem::Location(l) => l.to_string(),
+        CandidateItem::Range(r) => format!("{} … {}", r.from, r.to),
+    };
+    let text = match given {
+        Candidates::List(items) => {
+            let text = items.iter().map(item).collect::<Vec<_>>().join(", ");
+            // A list of locations shows its own count.
+            if items
+                .iter()
+                .all(|i| matches!(i, CandidateItem::Location(_)))
+            {
+                return text;
+            }
+            text
+        }
+        Candidates::Range(r) => item(&CandidateItem::Range(*r)),
+        Candidates::All => format!("all locations, 1 … {}", study.model().system.locations()),
+    };
+    format!("{text} ({} candidates)", study.validated().candidates.len())
 }
 
 /// The initial-state row: the configured form, then x(0) as simulated —

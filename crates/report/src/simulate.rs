@@ -132,7 +132,7 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
         shown_outputs,
         samples,
         responses,
-        structure: crate::structure::Structure::of(model),
+        structure: crate::structure::Structure::of(model, &study.validated().candidates),
     })
 }
 

@@ -79,11 +79,13 @@ pub struct Structure {
     /// model's units per unit input; for a beam patch, the modal moment
     /// couple per volt).
     pub modal_input: Option<Mat<f64>>,
+    /// The candidate locations (the resolved `actuators.candidates`), in the config's order.
+    pub candidates: Vec<usize>,
 }
 
 impl Structure {
-    /// Takes what the figures show from the model.
-    pub fn of(model: &Model) -> Self {
+    /// Takes what the figures show from the model and the candidate locations.
+    pub fn of(model: &Model, candidates: &[usize]) -> Self {
         let shapes = &model.mode_displacements;
         let shown = shapes.ncols().min(SHOWN_MODES);
         let modal_input = model.modal.then(|| {
@@ -98,6 +100,7 @@ impl Structure {
             output_labels: model.displacement_labels.clone(),
             beam: model.beam.clone(),
             modal_input,
+            candidates: candidates.to_vec(),
         }
     }
 }
@@ -106,12 +109,10 @@ impl Structure {
 /// criterion's sense) feasible evaluated placement that contains it; `None` if no evaluated
 /// placement containing it is feasible (or none was evaluated). With one
 /// actuator this is the J of the placement at the site itself. In the
-/// order of `actuators.candidates`.
-pub fn site_costs(results: &StudyResults) -> Vec<(usize, Option<f64>)> {
-    results
-        .config
-        .actuators
-        .candidates
+/// order of `candidates`, the study's resolved `actuators.candidates`
+/// ([`Validated::candidates`](quell_study::config::Validated::candidates)).
+pub fn site_costs(results: &StudyResults, candidates: &[usize]) -> Vec<(usize, Option<f64>)> {
+    candidates
         .iter()
         .map(|&site| {
             let best = results
@@ -475,7 +476,7 @@ pub fn modes_figure(s: &Structure) -> Result<Option<Figure>> {
 /// Columns are every location when there are at most
 /// [`HEAT_MAP_LOCATIONS`], else the candidates (at most that many); rows the
 /// lowest [`HEAT_MAP_MODES`] modes, mode 1 on top.
-pub fn modal_input_figure(s: &Structure, results: &StudyResults) -> Result<Option<Figure>> {
+pub fn modal_input_figure(s: &Structure) -> Result<Option<Figure>> {
     let Some(input) = &s.modal_input else {
         return Ok(None);
     };
@@ -484,9 +485,7 @@ pub fn modal_input_figure(s: &Structure, results: &StudyResults) -> Result<Optio
     let mut locations: Vec<usize> = if all <= HEAT_MAP_LOCATIONS {
         (1..=all).collect()
     } else {
-        let mut c: Vec<usize> = results
-            .config
-            .actuators
+        let mut c: Vec<usize> = s
             .candidates
             .iter()
             .copied()
@@ -770,7 +769,7 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
     }
     let file = "figures/structure.svg".to_string();
     let count = results.config.actuators.count;
-    let sites: Vec<(usize, Option<f64>)> = site_costs(results)
+    let sites: Vec<(usize, Option<f64>)> = site_costs(results, &s.candidates)
         .into_iter()
         .filter(|(e, _)| (1..=elements).contains(e))
         .collect();
@@ -1129,7 +1128,7 @@ pub fn figures(s: &Structure, results: &StudyResults) -> Result<Vec<Figure>> {
     let mut out = Vec::new();
     out.extend(structure_figure(s, results)?);
     out.extend(modes_figure(s)?);
-    out.extend(modal_input_figure(s, results)?);
+    out.extend(modal_input_figure(s)?);
     Ok(out)
 }
 

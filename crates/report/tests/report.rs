@@ -287,6 +287,15 @@ fn the_chain_report_shows_its_modes() {
 
 /// The cantilever example with a 0.2 s horizon (the figures do not depend on it).
 fn cantilever(file: &str, search: Option<serde_json::Value>) -> Study {
+    cantilever_edited(file, |v| {
+        if let Some(s) = search {
+            v["search"] = s;
+        }
+    })
+}
+
+/// [`cantilever`] with any edit of its JSON.
+fn cantilever_edited(file: &str, edit: impl FnOnce(&mut serde_json::Value)) -> Study {
     let text = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../docs/examples")
@@ -295,10 +304,57 @@ fn cantilever(file: &str, search: Option<serde_json::Value>) -> Study {
     .unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["simulation"]["horizon"] = serde_json::json!(0.2);
-    if let Some(s) = search {
-        v["search"] = s;
-    }
+    edit(&mut v);
     Study::from_json(&v.to_string()).unwrap()
+}
+
+/// `"all"` and ranges of candidates: the page says the form written and
+/// how many it names, and every figure is the explicit list's.
+#[test]
+fn all_and_ranges_of_candidates_draw_what_the_list_does() {
+    let row = |study: &Study| {
+        html::config_summary(study)
+            .lines()
+            .find(|l| l.contains("<th>candidate locations</th>"))
+            .unwrap()
+            .to_string()
+    };
+    let listed = cantilever("cantilever-one-patch.json", None);
+    let every: Vec<String> = (1..=20).map(|l| l.to_string()).collect();
+    assert!(row(&listed).contains(&format!("<td>{}</td>", every.join(", "))));
+    let (_, _, listed_figs) = run_with_figures(&listed, SHOWN_PLACEMENTS);
+    for (written, text) in [
+        (
+            serde_json::json!("all"),
+            "all locations, 1 … 20 (20 candidates)",
+        ),
+        (
+            // Ascending: the beam drawing draws its sites in the candidates' order.
+            serde_json::json!([1, {"from": 2, "to": 10}, {"from": 11, "to": 20}]),
+            "1, 2 … 10, 11 … 20 (20 candidates)",
+        ),
+    ] {
+        let study = cantilever_edited("cantilever-one-patch.json", |v| {
+            v["actuators"]["candidates"] = written.clone();
+        });
+        assert!(
+            row(&study).contains(&format!("<td>{text}</td>")),
+            "{}",
+            row(&study)
+        );
+        let (_, _, figs) = run_with_figures(&study, SHOWN_PLACEMENTS);
+        assert_eq!(figs.len(), listed_figs.len());
+        assert_eq!(figs, listed_figs, "{written}");
+    }
+    // A range of half the sites draws those ten.
+    let half = cantilever_edited("cantilever-one-patch.json", |v| {
+        v["actuators"]["candidates"] = serde_json::json!({"from": 11, "to": 20});
+    });
+    let (_, _, figs) = run_with_figures(&half, SHOWN_PLACEMENTS);
+    let drawing = &figure(&figs, "figures/structure.svg").svg;
+    assert_eq!(drawing.matches("class=\"site\"").count(), 10);
+    assert!(drawing.contains("class=\"site\" data-element=\"11\""));
+    assert!(!drawing.contains("class=\"site\" data-element=\"10\""));
 }
 
 #[test]
@@ -354,7 +410,7 @@ fn a_beam_report_draws_the_structure() {
                 .unwrap()
         })
         .collect();
-    let sites = quell_report::structure::site_costs(&results);
+    let sites = quell_report::structure::site_costs(&results, &study.validated().candidates);
     assert_eq!(sites.len(), 20);
     let (lo, hi) = costs.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &j| {
         (lo.min(j), hi.max(j))
@@ -447,7 +503,7 @@ fn two_patches_colour_each_site_by_its_best_placement() {
         .contains("the best J among the evaluated placements of 2 patches"));
     let best = results.best.as_ref().unwrap();
     assert_eq!(drawing.svg.matches("class=\"best\"").count(), 2);
-    let sites = quell_report::structure::site_costs(&results);
+    let sites = quell_report::structure::site_costs(&results, &study.validated().candidates);
     for &e in &best.locations {
         assert!(drawing.svg.contains(&format!("best: element {e}")));
         // No placement beats the best, so a site of the best has the best's J.

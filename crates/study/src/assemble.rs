@@ -184,7 +184,7 @@ impl Study {
     /// A placement of results.json as the search saw it: candidate indices
     /// and the minimised cost (−J for a maximised criterion).
     fn as_searched(&self, e: &EvaluatedPlacement) -> Option<(Placement, Cost)> {
-        let cand = &self.config().actuators.candidates;
+        let cand = &self.validated().candidates;
         let indices: Option<Vec<usize>> = e
             .locations
             .iter()

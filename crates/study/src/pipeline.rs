@@ -82,8 +82,7 @@ impl Study {
         let weights = Weights::new(valid.q.as_ref(), valid.r.as_ref())
             .map_err(|e| ConfigError::new("control", e.to_string()))?;
         let (continuous, discrete) = discretise(&valid.model.system, config.control.dt)?;
-        let acts = &config.actuators;
-        let space = SearchSpace::new(acts.candidates.len(), acts.count)
+        let space = SearchSpace::new(valid.candidates.len(), config.actuators.count)
             .map_err(|e| ConfigError::new("actuators.count", e.to_string()))?;
         Ok(Self {
             space,
@@ -229,7 +228,7 @@ impl Study {
 
     /// Locations of a search placement (indices into the candidate list), ascending.
     pub fn locations_of(&self, placement: &Placement) -> Vec<usize> {
-        let cand = &self.config.actuators.candidates;
+        let cand = &self.valid.candidates;
         // The executor only passes placements of the space, whose indices are
         // in range; `get` keeps a foreign placement from panicking.
         let mut locs: Vec<usize> = placement

@@ -58,6 +58,9 @@ const NAMES: &[&str] = &[
     "influence",
     "actuators",
     "candidates",
+    "all",
+    "from",
+    "to",
     "count",
     "control",
     "dt",
@@ -394,12 +397,17 @@ fn check_valid(study: &Study, text: &str) {
         assert!(quell_linalg::asymmetry(m) <= 1e-12, "{text}");
     }
     assert!(sys.mass().llt(Side::Lower).is_ok(), "M not PD: {text}");
-    // Candidates distinct, in range; 1 ≤ count ≤ candidates.
+    // Candidates (resolved from a list, a range or "all") distinct, in
+    // range; 1 ≤ count ≤ candidates.
     let acts = &cfg.actuators;
-    assert!(!acts.candidates.is_empty(), "{text}");
-    for (i, &c) in acts.candidates.iter().enumerate() {
+    let candidates = &v.candidates;
+    assert!(!candidates.is_empty(), "{text}");
+    if acts.candidates == quell_study::config::Candidates::All {
+        assert_eq!(*candidates, (1..=locations).collect::<Vec<_>>(), "{text}");
+    }
+    for (i, &c) in candidates.iter().enumerate() {
         assert!(c >= 1 && c <= locations, "candidate {c}: {text}");
-        assert!(!acts.candidates[..i].contains(&c), "repeated {c}: {text}");
+        assert!(!candidates[..i].contains(&c), "repeated {c}: {text}");
         // Every candidate gives a finite state space.
         let ss = sys.state_space(&[c]).unwrap();
         assert!(
@@ -407,10 +415,7 @@ fn check_valid(study: &Study, text: &str) {
             "non-finite state space at location {c}: {text}"
         );
     }
-    assert!(
-        acts.count >= 1 && acts.count <= acts.candidates.len(),
-        "{text}"
-    );
+    assert!(acts.count >= 1 && acts.count <= candidates.len(), "{text}");
     // Q symmetric PSD (2n × 2n), R symmetric PD (count × count), finite.
     let (q, r) = (v.q.as_ref(), v.r.as_ref());
     assert_eq!((q.nrows(), q.ncols()), (states, states), "{text}");
@@ -629,6 +634,24 @@ fn edge_cases_never_panic() {
         ("/actuators/count", serde_json::json!(u64::MAX)),
         ("/actuators/candidates", serde_json::json!([u64::MAX])),
         ("/actuators/candidates", serde_json::json!([0])),
+        ("/actuators/candidates", serde_json::json!("all")),
+        ("/actuators/candidates", serde_json::json!("al")),
+        (
+            "/actuators/candidates",
+            serde_json::json!({"from": 1, "to": u64::MAX}),
+        ),
+        (
+            "/actuators/candidates",
+            serde_json::json!({"from": u64::MAX, "to": 1}),
+        ),
+        (
+            "/actuators/candidates",
+            serde_json::json!([1, {"from": 1, "to": 2}]),
+        ),
+        (
+            "/actuators/candidates",
+            serde_json::json!([{"from": 2, "to": 3}, 1]),
+        ),
         (
             "/search",
             serde_json::json!({"strategy": "ga", "population": u64::MAX}),

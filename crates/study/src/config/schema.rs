@@ -231,10 +231,54 @@ pub enum DampingRatio {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorConfig {
-    /// Distinct locations to choose from.
-    pub candidates: Vec<usize>,
+    /// Distinct locations to choose from, as written; the list they name is
+    /// [`Validated::candidates`](super::Validated::candidates).
+    pub candidates: Candidates,
     /// Actuators to place (1 ≤ count ≤ candidates).
     pub count: usize,
+}
+
+/// `actuators.candidates`, kept in the form written (results.json echoes it
+/// so, and a study of every location does not list them all).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Candidates {
+    /// `"all"`: every location of the plant, 1 … L.
+    All,
+    /// `{"from": a, "to": b}`: a … b, inclusive.
+    Range(LocationRange),
+    /// `[3, 7, {"from": 10, "to": 20}]`: locations and ranges, in this
+    /// order, no location twice.
+    List(Vec<CandidateItem>),
+}
+
+/// One item of a [`Candidates::List`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(untagged)]
+pub enum CandidateItem {
+    /// A location.
+    Location(usize),
+    /// A range of locations.
+    Range(LocationRange),
+}
+
+/// Locations `from` … `to`, inclusive, 1-based.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocationRange {
+    /// The first location.
+    pub from: usize,
+    /// The last location (≥ `from`).
+    pub to: usize,
+}
+
+impl Serialize for Candidates {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::All => serializer.serialize_str("all"),
+            Self::Range(r) => r.serialize(serializer),
+            Self::List(items) => items.serialize(serializer),
+        }
+    }
 }
 
 /// A weight matrix: a full matrix (list of rows), a number s meaning s·I,
@@ -403,6 +447,42 @@ shaped!(KeepEvaluated, "a number of placements N ≥ 1 or \"all\"", {
         }
     }
 });
+
+shaped!(
+    Candidates,
+    "\"all\", a range {\"from\": a, \"to\": b} or a list of locations and ranges",
+    {
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Candidates, E> {
+            match v {
+                "all" => Ok(Candidates::All),
+                other => Err(E::invalid_value(serde::de::Unexpected::Str(other), &self)),
+            }
+        }
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Candidates, A::Error> {
+            LocationRange::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                .map(Candidates::Range)
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Candidates, A::Error> {
+            list(seq).map(Candidates::List)
+        }
+    }
+);
+
+shaped!(
+    CandidateItem,
+    "a location (1-based) or a range {\"from\": a, \"to\": b}",
+    {
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<CandidateItem, E> {
+            usize::try_from(v)
+                .map(CandidateItem::Location)
+                .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(v), &self))
+        }
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<CandidateItem, A::Error> {
+            LocationRange::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                .map(CandidateItem::Range)
+        }
+    }
+);
 
 /// The object forms of `initial_state`, read with unknown fields refused.
 #[derive(Deserialize)]

@@ -6,7 +6,10 @@ use std::path::Path;
 use faer::Mat;
 
 use super::plant::{matrix, Built};
-use super::schema::{Config, InitialState, SearchConfig, Weight, WeightName};
+use super::schema::{
+    CandidateItem, Candidates, Config, InitialState, LocationRange, SearchConfig, Weight,
+    WeightName,
+};
 use crate::model::Model;
 use crate::ConfigError;
 
@@ -28,6 +31,9 @@ pub struct Validated {
     pub r: Mat<f64>,
     /// N samples.
     pub samples: usize,
+    /// The locations `actuators.candidates` names, in its order, distinct:
+    /// index i of a search placement is location `candidates[i]`.
+    pub candidates: Vec<usize>,
 }
 
 impl Config {
@@ -45,33 +51,13 @@ impl Config {
         let system = &model.system;
         let n_loc = system.locations();
         let acts = &self.actuators;
-        if acts.candidates.is_empty() {
-            return Err(ConfigError::new(
-                "actuators.candidates",
-                "needs at least one location",
-            ));
-        }
-        for (i, &c) in acts.candidates.iter().enumerate() {
-            let path = format!("actuators.candidates[{i}]");
-            if c == 0 || c > n_loc {
-                return Err(ConfigError::new(
-                    path,
-                    format!("a location must be in 1 … {n_loc} for this plant, got {c}"),
-                ));
-            }
-            if acts.candidates[..i].contains(&c) {
-                return Err(ConfigError::new(
-                    path,
-                    format!("location {c} is listed twice"),
-                ));
-            }
-        }
-        if acts.count == 0 || acts.count > acts.candidates.len() {
+        let candidates = candidates(&acts.candidates, n_loc)?;
+        if acts.count == 0 || acts.count > candidates.len() {
             return Err(ConfigError::new(
                 "actuators.count",
                 format!(
                     "must be in 1 … {} (the number of candidates), got {}",
-                    acts.candidates.len(),
+                    candidates.len(),
                     acts.count
                 ),
             ));
@@ -164,8 +150,85 @@ impl Config {
             q,
             r,
             samples,
+            candidates,
         })
     }
+}
+
+/// The locations `actuators.candidates` names, in its order, for a plant
+/// of `n_loc` locations: each in 1 … n_loc, none twice.
+fn candidates(given: &Candidates, n_loc: usize) -> Result<Vec<usize>, ConfigError> {
+    const PATH: &str = "actuators.candidates";
+    let items: Vec<(String, CandidateItem)> = match given {
+        // Nothing to check: every location, once.
+        Candidates::All => return non_empty((1..=n_loc).collect()),
+        Candidates::Range(r) => vec![(PATH.to_string(), CandidateItem::Range(*r))],
+        Candidates::List(list) => list
+            .iter()
+            .enumerate()
+            .map(|(i, item)| (format!("{PATH}[{i}]"), *item))
+            .collect(),
+    };
+    // first[ℓ]: the item that named location ℓ first, to name it on a repeat.
+    let mut first: Vec<Option<usize>> = vec![None; n_loc + 1];
+    let mut out = Vec::new();
+    for (i, (path, item)) in items.iter().enumerate() {
+        let range = match *item {
+            CandidateItem::Location(c) => {
+                in_plant(path, c, n_loc)?;
+                c..=c
+            }
+            CandidateItem::Range(LocationRange { from, to }) => {
+                if from == 0 {
+                    return Err(ConfigError::new(
+                        format!("{path}.from"),
+                        "locations are numbered from 1, got 0",
+                    ));
+                }
+                if to < from {
+                    return Err(ConfigError::new(
+                        format!("{path}.to"),
+                        format!("must be ≥ from ({from}), got {to}"),
+                    ));
+                }
+                in_plant(&format!("{path}.to"), to, n_loc)?;
+                from..=to
+            }
+        };
+        for c in range {
+            // A range names distinct locations, so j is an earlier item.
+            if let Some(j) = first[c] {
+                return Err(ConfigError::new(
+                    path,
+                    format!("location {c} is listed twice (also in {})", items[j].0),
+                ));
+            }
+            first[c] = Some(i);
+            out.push(c);
+        }
+    }
+    non_empty(out)
+}
+
+fn non_empty(candidates: Vec<usize>) -> Result<Vec<usize>, ConfigError> {
+    if candidates.is_empty() {
+        return Err(ConfigError::new(
+            "actuators.candidates",
+            "needs at least one location",
+        ));
+    }
+    Ok(candidates)
+}
+
+/// A location of the plant: 1 … n_loc.
+fn in_plant(path: &str, c: usize, n_loc: usize) -> Result<(), ConfigError> {
+    if c == 0 || c > n_loc {
+        return Err(ConfigError::new(
+            path,
+            format!("a location must be in 1 … {n_loc} for this plant, got {c}"),
+        ));
+    }
+    Ok(())
 }
 
 fn search_error(e: quell_search::SearchError) -> ConfigError {
