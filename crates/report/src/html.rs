@@ -8,6 +8,7 @@ use std::fmt::Write as _;
 use quell_study::config::{
     CandidateItem, Candidates, InitialState, PlantConfig, Weight, WeightName,
 };
+use quell_study::format::config_number;
 use quell_study::results::{placement_label, sig3};
 use quell_study::ModelKind;
 use quell_study::{Study, StudyResults};
@@ -25,10 +26,11 @@ th{background:#f3f3f3}td.num{text-align:right;font-variant-numeric:tabular-nums}
 pre{background:#f7f7f7;padding:0.5em;overflow-x:auto}figure{margin:1em 0}figure svg{max-width:100%;height:auto}\
 figcaption{font-size:0.9em;color:#555}.figs{display:flex;flex-wrap:wrap;gap:1em}.figs figure{flex:1 1 30em}";
 
+/// Numbers of the config (and x(0) beside them), as [`config_number`] prints them.
 fn list(values: &[f64]) -> String {
     values
         .iter()
-        .map(|v| v.to_string())
+        .map(|&v| config_number(v))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -40,11 +42,22 @@ fn matrix(rows: &[Vec<f64>]) -> String {
 
 fn weight(w: &Weight, size: usize) -> String {
     match w {
-        Weight::Scalar(s) => format!("{s}·I ({size}×{size})"),
+        Weight::Scalar(s) => format!("{}·I ({size}×{size})", config_number(*s)),
         Weight::Matrix(rows) => matrix(rows),
         Weight::Named(WeightName::Energy) => {
             format!("energy: blkdiag(K, M) ({size}×{size}), xᵀQx = twice the mechanical energy")
         }
+    }
+}
+
+/// A search setting: a count or seed as the integer it is, a real number
+/// as [`config_number`] prints it, anything else as JSON.
+fn setting(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Number(n) if !(n.is_u64() || n.is_i64()) => {
+            n.as_f64().map_or_else(|| n.to_string(), config_number)
+        }
+        other => other.to_string(),
     }
 }
 
@@ -100,7 +113,11 @@ pub fn config_summary(study: &Study) -> String {
                 "beam",
                 &escape(&format!(
                     "L = {} m, b = {} m, t = {} m, E = {} Pa, ρ = {} kg/m³",
-                    b.length, b.width, b.thickness, b.youngs_modulus, b.density
+                    config_number(b.length),
+                    config_number(b.width),
+                    config_number(b.thickness),
+                    config_number(b.youngs_modulus),
+                    config_number(b.density)
                 )),
             );
             row(
@@ -108,10 +125,10 @@ pub fn config_summary(study: &Study) -> String {
                 "patch",
                 &escape(&format!(
                     "E_p = {} Pa, d₃₁ = {} m/V, t_p = {} m, b_p = {} m (pin-force model; patch mass and stiffness neglected)",
-                    b.patch.youngs_modulus,
-                    b.patch.d31,
-                    b.patch.thickness,
-                    b.patch.width.unwrap_or(b.width)
+                    config_number(b.patch.youngs_modulus),
+                    config_number(b.patch.d31),
+                    config_number(b.patch.thickness),
+                    config_number(b.patch.width.unwrap_or(b.width))
                 )),
             );
         }
@@ -149,7 +166,7 @@ pub fn config_summary(study: &Study) -> String {
         &escape(&candidates(&a.candidates, study)),
     );
     row(&mut out, "actuators", &a.count.to_string());
-    row(&mut out, "sample time dt (s)", &c.control.dt.to_string());
+    row(&mut out, "sample time dt (s)", &config_number(c.control.dt));
     row(&mut out, "state weight Q", &weight(&c.control.q, 2 * n));
     row(&mut out, "input weight R", &weight(&c.control.r, a.count));
     row(
@@ -157,7 +174,7 @@ pub fn config_summary(study: &Study) -> String {
         "horizon (s)",
         &format!(
             "{} (N = {} samples, k = 0 … N−1)",
-            c.simulation.horizon,
+            config_number(c.simulation.horizon),
             study.samples()
         ),
     );
@@ -169,7 +186,7 @@ pub fn config_summary(study: &Study) -> String {
         .map(|m| {
             m.iter()
                 .filter(|(k, _)| k.as_str() != "strategy")
-                .map(|(k, v)| format!("{k} = {v}"))
+                .map(|(k, v)| format!("{k} = {}", setting(v)))
                 .collect()
         })
         .unwrap_or_default();
@@ -230,15 +247,17 @@ pub fn initial_state(study: &Study) -> String {
             mode,
             peak_displacement,
         } => format!(
-            "mode {mode}{} alone, scaled to a peak displacement of {peak_displacement} m, at rest",
+            "mode {mode}{} alone, scaled to a peak displacement of {} m, at rest",
             model
                 .natural_frequencies_hz
                 .get(mode.saturating_sub(1))
-                .map_or(String::new(), |f| format!(" ({} Hz)", sig3(*f)))
+                .map_or(String::new(), |f| format!(" ({} Hz)", sig3(*f))),
+            config_number(*peak_displacement)
         ),
         InitialState::StaticLoad { static_load } => format!(
             "the static deflection under F = {} N at {at} {}, at rest",
-            static_load.force, static_load.node
+            config_number(static_load.force),
+            static_load.node
         ),
     };
     let x0 = study.initial_state();

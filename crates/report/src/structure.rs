@@ -18,6 +18,7 @@ use std::fmt::Write as _;
 
 use faer::Mat;
 use plotters::prelude::*;
+use quell_study::format::config_number;
 use quell_study::model::BeamLayout;
 use quell_study::results::{placement_label, sig3};
 use quell_study::{Model, ModelKind, StudyResults};
@@ -808,7 +809,7 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
     };
     let caption = format!(
         "The beam from x = 0 to L = {} m ({left_support} at x = 0, {right_support} at x = L) with its {} candidate patch sites, each coloured by {per_site} (yellow = the best, {best_word} J; grey: infeasible or not evaluated); the best placement ({}) outlined and labelled. Below: the same J as bars at the sites' positions.",
-        beam.length,
+        config_number(beam.length),
         sites.len(),
         if best.is_empty() {
             "none".to_string()

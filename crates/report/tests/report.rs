@@ -308,6 +308,36 @@ fn cantilever_edited(file: &str, edit: impl FnOnce(&mut serde_json::Value)) -> S
     Study::from_json(&v.to_string()).unwrap()
 }
 
+/// The configuration table prints the config's numbers as an engineer
+/// writes them (`quell_study::format::config_number`), not as 70000000000.
+#[test]
+fn the_configuration_prints_engineering_numbers() {
+    let config = html::config_summary(&cantilever("cantilever-one-patch.json", None));
+    for row in [
+        "<tr><th>beam</th><td>L = 0.5 m, b = 0.02 m, t = 0.002 m, E = 7e10 Pa, ρ = 2700 kg/m³</td></tr>",
+        "<td>E_p = 6.3e10 Pa, d₃₁ = -1.71e-10 m/V, t_p = 5e-4 m, b_p = 0.02 m (",
+        "<tr><th>sample time dt (s)</th><td>2e-4</td></tr>",
+        "<tr><th>input weight R</th><td>1e-8·I (1×1)</td></tr>",
+        "<tr><th>horizon (s)</th><td>0.2 (N = 1000 samples",
+        "the static deflection under F = 0.05 N at node 20, at rest: η(0) = [2.517494970552861e-4, ",
+    ] {
+        assert!(config.contains(row), "{row}\n{config}");
+    }
+    // Search settings: counts and seeds as integers, reals by the same rule.
+    let ga = html::config_summary(&cantilever("cantilever-two-patches-ga.json", None));
+    for setting in [
+        "crossover_fraction = 0.8,",
+        "fitness_limit = null,",
+        "function_tolerance = 1e-6,",
+        "mutation_factor = 4,",
+        "mutation_initial_scale = 1,",
+        "population = 20,",
+        "seed = 3,",
+    ] {
+        assert!(ga.contains(setting), "{setting}\n{ga}");
+    }
+}
+
 /// `"all"` and ranges of candidates: the page says the form written and
 /// how many it names, and every figure is the explicit list's.
 #[test]

@@ -1,5 +1,7 @@
 //! How a study prints its numbers and placements: J to three significant
-//! digits (as the paper does), gains to four decimals, placements as `2+5`.
+//! digits (as the paper does), gains to four decimals, placements as `2+5`,
+//! and the config's own numbers (a Young's modulus, a d₃₁, a time step) as
+//! an engineer writes them, [`config_number`].
 
 /// "3" or "2+5".
 pub fn placement_label(locations: &[usize]) -> String {
@@ -35,6 +37,27 @@ pub fn sig3(x: f64) -> String {
     format!("{x:.decimals$}")
 }
 
+/// A number of the config as the report prints it: the shortest decimal
+/// that reads back as the same f64, plain when 10⁻³ ≤ |x| < 10⁶ (`0.001`,
+/// `2700`, `333.3333333333333`), else as mantissa and exponent with the
+/// shortest mantissa that does (`7e10`, `-1.71e-10`, `1e6`); 0 is `0`.
+///
+/// Nothing is rounded, so the printed value is the configured one, and the
+/// sign is ASCII `-` so that it can be pasted back into a config.
+pub fn config_number(x: f64) -> String {
+    if x == 0.0 {
+        // −0 too: the sign of a zero means nothing to the reader.
+        return "0".to_string();
+    }
+    // Rust's `{}` and `{:e}` print the shortest round-trip digits; JSON has
+    // no NaN or infinity, which would print as `NaN` / `inf`.
+    if !x.is_finite() || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -47,5 +70,38 @@ mod tests {
         assert_eq!(sig3(12.345), "12.3");
         assert_eq!(sig3(0.012345), "0.0123");
         assert_eq!(sig3(123456.0), "1.23e5");
+    }
+
+    #[test]
+    fn config_numbers_as_an_engineer_writes_them() {
+        let cases: [(f64, &str); 18] = [
+            (0.0, "0"),
+            (-0.0, "0"),
+            (70e9, "7e10"),
+            (70_000_000_000.0, "7e10"),
+            (-1.71e-10, "-1.71e-10"),
+            (1e-3, "0.001"),
+            (-1e-3, "-0.001"),
+            (0.000_999_9, "9.999e-4"),
+            (999_999.0, "999999"),
+            (999_999.5, "999999.5"),
+            (1e6, "1e6"),
+            (-1e6, "-1e6"),
+            (1_234_567.0, "1.234567e6"),
+            (2700.0, "2700"),
+            (0.02, "0.02"),
+            (333.333_333_333_333_3, "333.3333333333333"),
+            (1e-4, "1e-4"),
+            (5e-324, "5e-324"),
+        ];
+        for (x, text) in cases {
+            assert_eq!(config_number(x), text, "{x:?}");
+        }
+        // Every printed number reads back as the configured one (−0 as 0).
+        for (x, _) in cases {
+            let back: f64 = config_number(x).parse().unwrap();
+            assert_eq!(back, x, "{x:?}");
+        }
+        assert_eq!(config_number(f64::MAX), "1.7976931348623157e308");
     }
 }
