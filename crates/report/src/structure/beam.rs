@@ -4,6 +4,7 @@
 
 use std::fmt::Write as _;
 
+use quell_study::format::config_number;
 use quell_study::model::BeamLayout;
 use quell_study::results::{placement_label, sig3};
 use quell_study::StudyResults;
@@ -20,12 +21,10 @@ const GREY: &str = "#bdbdbd";
 /// criterion's sense) feasible evaluated placement that contains it; `None` if no evaluated
 /// placement containing it is feasible (or none was evaluated). With one
 /// actuator this is the J of the placement at the site itself. In the
-/// order of `actuators.candidates`.
-pub fn site_costs(results: &StudyResults) -> Vec<(usize, Option<f64>)> {
-    results
-        .config
-        .actuators
-        .candidates
+/// order of `candidates`, the study's resolved `actuators.candidates`
+/// ([`Validated::candidates`](quell_study::config::Validated::candidates)).
+pub fn site_costs(results: &StudyResults, candidates: &[usize]) -> Vec<(usize, Option<f64>)> {
+    candidates
         .iter()
         .map(|&site| {
             let best = results
@@ -156,7 +155,7 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
     if elements == 0 || beam.length.is_nan() || beam.length <= 0.0 {
         return Ok(None);
     }
-    let sites: Vec<(usize, Option<f64>)> = site_costs(results)
+    let sites: Vec<(usize, Option<f64>)> = site_costs(results, &s.candidates)
         .into_iter()
         .filter(|(e, _)| (1..=elements).contains(e))
         .collect();
@@ -292,7 +291,7 @@ impl Drawing<'_> {
         };
         format!(
             "The beam from x = 0 to L = {} m ({left} at x = 0, {right} at x = L) with its {} candidate patch sites, each coloured by {per_site} (yellow = the best, {} J; grey: infeasible or not evaluated); the best placement ({}) outlined and labelled. Below: the same J as bars at the sites' positions.",
-            self.beam.length,
+            config_number(self.beam.length),
             self.sites.len(),
             self.best_word(),
             if best.is_empty() {

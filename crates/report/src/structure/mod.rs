@@ -41,7 +41,7 @@ pub fn figures(s: &Structure, results: &StudyResults) -> Result<Vec<Figure>> {
     let mut out = Vec::new();
     out.extend(structure_figure(s, results)?);
     out.extend(modes_figure(s)?);
-    out.extend(modal_input_figure(s, results)?);
+    out.extend(modal_input_figure(s)?);
     Ok(out)
 }
 

@@ -1,7 +1,7 @@
 //! `figures/modal-input.svg`: |φᵢᵀ f_ℓ| per mode and location, as a heat map.
 
 use plotters::prelude::*;
-use quell_study::{ModelKind, StudyResults};
+use quell_study::ModelKind;
 
 use super::model::Structure;
 use super::scale::{hz, viridis, Scale, LOG_DECADES};
@@ -19,7 +19,7 @@ pub const HEAT_MAP_LOCATIONS: usize = 200;
 /// Columns are every location when there are at most
 /// [`HEAT_MAP_LOCATIONS`], else the candidates (at most that many); rows the
 /// lowest [`HEAT_MAP_MODES`] modes, mode 1 on top.
-pub fn modal_input_figure(s: &Structure, results: &StudyResults) -> Result<Option<Figure>> {
+pub fn modal_input_figure(s: &Structure) -> Result<Option<Figure>> {
     let Some(input) = &s.modal_input else {
         return Ok(None);
     };
@@ -28,9 +28,7 @@ pub fn modal_input_figure(s: &Structure, results: &StudyResults) -> Result<Optio
     let mut locations: Vec<usize> = if all <= HEAT_MAP_LOCATIONS {
         (1..=all).collect()
     } else {
-        let mut c: Vec<usize> = results
-            .config
-            .actuators
+        let mut c: Vec<usize> = s
             .candidates
             .iter()
             .copied()

@@ -28,11 +28,13 @@ pub struct Structure {
     /// model's units per unit input; for a beam patch, the modal moment
     /// couple per volt).
     pub modal_input: Option<Mat<f64>>,
+    /// The candidate locations (the resolved `actuators.candidates`), in the config's order.
+    pub candidates: Vec<usize>,
 }
 
 impl Structure {
-    /// Takes what the figures show from the model.
-    pub fn of(model: &Model) -> Self {
+    /// Takes what the figures show from the model and the candidate locations.
+    pub fn of(model: &Model, candidates: &[usize]) -> Self {
         let shapes = &model.mode_displacements;
         let shown = shapes.ncols().min(SHOWN_MODES);
         let modal_input = model.modal.then(|| {
@@ -47,6 +49,7 @@ impl Structure {
             output_labels: model.displacement_labels.clone(),
             beam: model.beam.clone(),
             modal_input,
+            candidates: candidates.to_vec(),
         }
     }
 }

@@ -1,11 +1,15 @@
 //! The config schema: the serde types of every field, documented in
-//! `docs/config.md`. Reading them with JSON paths is [`super::parse`]'s job,
-//! checking their rules the (private) `validate` module's and building the
-//! plant the `plant` module's.
+//! `docs/config.md` (those of `search` live in the `search` module and are
+//! re-exported here). Reading them with JSON paths is [`super::parse`]'s
+//! job, checking their rules the (private) `validate` module's and building
+//! the plant the `plant` module's.
 
-use quell_search::{GaParams, RandomParams};
 use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
+
+pub use super::search::{
+    BudgetConfig, ExhaustiveConfig, GreedyConfig, SearchConfig, SearchSection, BUDGET_FIELDS,
+};
 
 /// A placement study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -227,10 +231,54 @@ pub enum DampingRatio {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorConfig {
-    /// Distinct locations to choose from.
-    pub candidates: Vec<usize>,
+    /// Distinct locations to choose from, as written; the list they name is
+    /// [`Validated::candidates`](super::Validated::candidates).
+    pub candidates: Candidates,
     /// Actuators to place (1 ≤ count ≤ candidates).
     pub count: usize,
+}
+
+/// `actuators.candidates`, kept in the form written (results.json echoes it
+/// so, and a study of every location does not list them all).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Candidates {
+    /// `"all"`: every location of the plant, 1 … L.
+    All,
+    /// `{"from": a, "to": b}`: a … b, inclusive.
+    Range(LocationRange),
+    /// `[3, 7, {"from": 10, "to": 20}]`: locations and ranges, in this
+    /// order, no location twice.
+    List(Vec<CandidateItem>),
+}
+
+/// One item of a [`Candidates::List`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(untagged)]
+pub enum CandidateItem {
+    /// A location.
+    Location(usize),
+    /// A range of locations.
+    Range(LocationRange),
+}
+
+/// Locations `from` … `to`, inclusive, 1-based.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocationRange {
+    /// The first location.
+    pub from: usize,
+    /// The last location (≥ `from`).
+    pub to: usize,
+}
+
+impl Serialize for Candidates {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::All => serializer.serialize_str("all"),
+            Self::Range(r) => r.serialize(serializer),
+            Self::List(items) => items.serialize(serializer),
+        }
+    }
 }
 
 /// A weight matrix: a full matrix (list of rows), a number s meaning s·I,
@@ -310,81 +358,6 @@ pub struct StaticLoad {
     /// F (N), positive along the displacement.
     pub force: f64,
 }
-
-/// `search`: the strategy with its settings, and the budget every strategy
-/// gets from the executor (`max_evaluations`, `time_limit_s`, `target_cost`).
-///
-/// In JSON it is one object: `{"strategy": "ga", "population": 20,
-/// "max_evaluations": 500}`; [`super::parse`] reads it with JSON paths.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SearchSection {
-    /// The strategy and its own settings.
-    pub strategy: SearchConfig,
-    /// The shared budget.
-    pub budget: BudgetConfig,
-}
-
-/// The budget of a search: each limit, when given, stops any strategy.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BudgetConfig {
-    /// Stop after this many distinct placements (≥ 1).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_evaluations: Option<usize>,
-    /// Stop after the first batch that ends past this wall-clock time (s, > 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub time_limit_s: Option<f64>,
-    /// Stop as soon as the best J is at least as good as this (criterion units).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub target_cost: Option<f64>,
-}
-
-/// The budget's field names, as they appear in `search`.
-pub const BUDGET_FIELDS: [&str; 3] = ["max_evaluations", "time_limit_s", "target_cost"];
-
-impl Serialize for SearchSection {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::Error;
-        let mut v = serde_json::to_value(&self.strategy).map_err(S::Error::custom)?;
-        let budget = serde_json::to_value(self.budget).map_err(S::Error::custom)?;
-        if let (Some(map), serde_json::Value::Object(extra)) = (v.as_object_mut(), budget) {
-            map.extend(extra);
-        }
-        v.serialize(serializer)
-    }
-}
-
-impl<'de> Deserialize<'de> for SearchSection {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        use serde::de::Error;
-        let value = serde_json::Value::deserialize(deserializer)?;
-        super::parse::parse_search(value).map_err(D::Error::custom)
-    }
-}
-
-/// The search strategy, tagged by `"strategy"`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "strategy", rename_all = "snake_case")]
-pub enum SearchConfig {
-    /// Every placement.
-    Exhaustive(ExhaustiveConfig),
-    /// `samples` distinct placements at random.
-    Random(RandomParams),
-    /// The genetic algorithm.
-    Ga(GaParams),
-    /// Greedy forward selection, then 1-swap local search.
-    Greedy(GreedyConfig),
-}
-
-/// Settings of the greedy search (none).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GreedyConfig {}
-
-/// Settings of the exhaustive search (none yet).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ExhaustiveConfig {}
 
 /// Deserialises one of several JSON shapes by hand (not `#[serde(untagged)]`),
 /// so that a wrong type says what is expected and an error inside keeps its
@@ -474,6 +447,42 @@ shaped!(KeepEvaluated, "a number of placements N ≥ 1 or \"all\"", {
         }
     }
 });
+
+shaped!(
+    Candidates,
+    "\"all\", a range {\"from\": a, \"to\": b} or a list of locations and ranges",
+    {
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Candidates, E> {
+            match v {
+                "all" => Ok(Candidates::All),
+                other => Err(E::invalid_value(serde::de::Unexpected::Str(other), &self)),
+            }
+        }
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Candidates, A::Error> {
+            LocationRange::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                .map(Candidates::Range)
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Candidates, A::Error> {
+            list(seq).map(Candidates::List)
+        }
+    }
+);
+
+shaped!(
+    CandidateItem,
+    "a location (1-based) or a range {\"from\": a, \"to\": b}",
+    {
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<CandidateItem, E> {
+            usize::try_from(v)
+                .map(CandidateItem::Location)
+                .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(v), &self))
+        }
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<CandidateItem, A::Error> {
+            LocationRange::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                .map(CandidateItem::Range)
+        }
+    }
+);
 
 /// The object forms of `initial_state`, read with unknown fields refused.
 #[derive(Deserialize)]
