@@ -8,7 +8,7 @@
 //! * [`results`]: the results.json schema; `assemble` fills it from a search
 //!   (and merges shards' parts, [`Study::merge`]).
 //! * [`table`]: the paper's Table 1 for any study, as Markdown, text and HTML.
-//! * [`format`]: how J, gains, placements and the config's numbers are printed.
+//! * [`format`](mod@format): how J, gains, placements and the config's numbers are printed.
 //! * [`model`]: the structure every plant kind becomes (system, displacement outputs, modes).
 //! * [`output`]: writing an output folder atomically.
 

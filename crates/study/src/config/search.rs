@@ -15,7 +15,7 @@ use crate::ConfigError;
 /// gets from the executor (`max_evaluations`, `time_limit_s`, `target_cost`).
 ///
 /// In JSON it is one object: `{"strategy": "ga", "population": 20,
-/// "max_evaluations": 500}`; [`parse_search`] reads it with JSON paths.
+/// "max_evaluations": 500}`; `parse_search` reads it with JSON paths.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchSection {
     /// The strategy and its own settings.
