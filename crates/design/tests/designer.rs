@@ -8,22 +8,12 @@ use faer::{mat, Mat};
 use quell_criterion::{
     by_name, ControlEffort, Criterion, HacLiu, PeakInput, QuadraticCost, SumAbsDisplacement,
 };
-use quell_design::{DesignError, DesignSpec, DesignSpecBuilder, Designer};
+use quell_design::{DesignError, Designer};
 use quell_linalg::StateSpace;
 use quell_plant::Chain;
 
-/// The paper's spec (Q = I, R = 0.01, x(0) = (1 mm, 0, 0, 0), 10 s at 1 ms).
-fn paper() -> DesignSpecBuilder {
-    DesignSpec::builder()
-        .dt(1e-3)
-        .weights(
-            Mat::<f64>::identity(4, 4).as_ref(),
-            Mat::from_fn(1, 1, |_, _| 0.01).as_ref(),
-        )
-        .criterion(Box::new(SumAbsDisplacement))
-        .initial_state(&[1e-3, 0.0, 0.0, 0.0])
-        .horizon(10.0)
-}
+mod common;
+use common::paper;
 
 fn paper_plant() -> quell_plant::SecondOrderSystem {
     Chain::paper().build().unwrap()

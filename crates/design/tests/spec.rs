@@ -5,22 +5,12 @@
 
 use faer::{mat, Mat};
 use quell_criterion::{QuadraticCost, SumAbsDisplacement};
-use quell_design::{design, DesignError, DesignSpec, DesignSpecBuilder};
+use quell_design::{design, DesignError, DesignSpec};
 use quell_lqr::DareOptions;
 use quell_plant::{Chain, PlantError};
 
-/// The paper's spec, every field set.
-fn paper() -> DesignSpecBuilder {
-    DesignSpec::builder()
-        .dt(1e-3)
-        .weights(
-            Mat::<f64>::identity(4, 4).as_ref(),
-            Mat::from_fn(1, 1, |_, _| 0.01).as_ref(),
-        )
-        .criterion(Box::new(SumAbsDisplacement))
-        .initial_state(&[1e-3, 0.0, 0.0, 0.0])
-        .horizon(10.0)
-}
+mod common;
+use common::paper;
 
 fn field_of(e: DesignError) -> &'static str {
     match e {
