@@ -129,6 +129,7 @@ fn every_placement_of_every_chain_matches_scipy() {
                     initial_state: &chain.x0,
                     samples,
                     displacements: leading_displacements(n, 2 * n).as_ref(),
+                    noise: None,
                 })
                 .unwrap();
             ours_j.push(j);

@@ -63,6 +63,7 @@ fn every_criterion_matches_scipy() {
             initial_state: &case.x0,
             samples: case.samples,
             displacements: c.as_ref(),
+            noise: None,
         };
         let w = controllability_gramian(g.as_ref(), h.as_ref()).unwrap();
         let err = rel_err_fro(w.as_ref(), to_mat(&case.gramian).as_ref());

@@ -15,6 +15,7 @@
 //! | `peak_input` | maxₖ maxⱼ \|uⱼ(k)\| (N or V) | minimise |
 //! | `hac_liu` | tr(W)·(∏ᵢ λᵢ(W))^{1/2n}, A_c W + W A_cᵀ + B_c B_cᵀ = 0 (Hac & Liu 1993) | maximise |
 //! | `open_loop_h2` | ‖C (sI − A_c)⁻¹ B_c‖₂² = tr(C W Cᵀ) | maximise |
+//! | `lqg_cost` | E[xᵀQx + uᵀRu] per step in steady state under the design's [`Noise`] | minimise |
 //!
 //! qᵢ are the displacements y = C x ([`Design::displacements`]): the first n
 //! of the 2n states x = [q; q̇] for a chain, the transverse deflections of a
@@ -87,6 +88,22 @@ pub enum CriterionError {
         /// Size given.
         got: String,
     },
+    /// The criterion needs the design's noise ([`Design::noise`]), which it has not.
+    #[error("criterion {name} needs process and measurement noise (an `estimator`), and the design has none")]
+    NoNoise {
+        /// Which criterion.
+        name: String,
+    },
+    /// The closed loop has no steady-state covariance (ρ ≥ 1, or the
+    /// doubling did not settle).
+    #[error("criterion {name}: no steady-state covariance: {source}")]
+    NoCovariance {
+        /// Which criterion.
+        name: String,
+        /// The discrete Lyapunov solver's error.
+        #[source]
+        source: quell_linalg::LinalgError,
+    },
     /// The continuous open loop (A_c, B_c) has no controllability gramian: A_c is
     /// not asymptotically stable (an undamped or unstable mode), or its
     /// Lyapunov equation could not be solved.
@@ -157,6 +174,23 @@ pub struct Design<'a> {
     /// criteria sum, e.g. [I 0] for a chain (x = [q; q̇]) or [Φ_w 0] for a
     /// modal beam model (the transverse w at every free node).
     pub displacements: MatRef<'a, f64>,
+    /// The noise the loop runs under, when the design has an estimator
+    /// (what `lqg_cost` reads); `None` for a noise-free design.
+    pub noise: Option<Noise<'a>>,
+}
+
+/// The noise of a design's loop x̃(k+1) = Φ x̃(k) + ξ(k), whose leading
+/// states are the plant's true state x (the rest, if any, the estimate x̂),
+/// u = −G x̃ with G = [`Design::gain`].
+#[derive(Debug, Clone, Copy)]
+pub struct Noise<'a> {
+    /// Ξ = E[ξ ξᵀ] per step (loop states × loop states): blkdiag(W, L V Lᵀ)
+    /// for the LQG loop [x; x̂].
+    pub covariance: MatRef<'a, f64>,
+    /// Q over the true state x (its n × n block; the loop's leading n states).
+    pub state_weight: MatRef<'a, f64>,
+    /// R (inputs × inputs).
+    pub input_weight: MatRef<'a, f64>,
 }
 
 /// C = [I 0] (dof × states): the displacements are the first `dof` states,
@@ -501,8 +535,58 @@ impl Criterion for OpenLoopH2 {
     }
 }
 
+/// J = E[x(k)ᵀQx(k) + u(k)ᵀRu(k)] in steady state under the design's
+/// [`Noise`]: Σ = Φ Σ Φᵀ + Ξ (a discrete Lyapunov solve, no simulation),
+/// J = tr(Q Σ_xx) + tr(R G Σ Gᵀ), Σ_xx the true state's block. Minimise.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LqgCost;
+
+impl Criterion for LqgCost {
+    fn name(&self) -> &str {
+        "lqg_cost"
+    }
+    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
+        let name = || self.name().to_owned();
+        let noise = d.noise.ok_or_else(|| CriterionError::NoNoise { name: name() })?;
+        let (phi, g) = (d.closed_loop, d.gain);
+        let (q, r) = (noise.state_weight, noise.input_weight);
+        let states = phi.nrows();
+        let dimension = |what, expected: String, m: MatRef<'_, f64>| CriterionError::Dimension {
+            what,
+            expected,
+            got: format!("{}×{}", m.nrows(), m.ncols()),
+        };
+        if g.ncols() != states {
+            return Err(dimension("gain", format!("{states} columns"), g));
+        }
+        if q.nrows() != q.ncols() || q.nrows() > states {
+            return Err(dimension("state weight Q", format!("square, ≤ {states}"), q));
+        }
+        if r.nrows() != g.nrows() || r.ncols() != g.nrows() {
+            return Err(dimension("input weight R", format!("{0}×{0}", g.nrows()), r));
+        }
+        let sigma = quell_linalg::lyapunov_discrete(phi, noise.covariance).map_err(|source| {
+            CriterionError::NoCovariance {
+                name: name(),
+                source,
+            }
+        })?;
+        let n = q.nrows();
+        let state: f64 = (0..n)
+            .map(|i| (0..n).map(|j| q[(i, j)] * sigma[(j, i)]).sum::<f64>())
+            .sum();
+        let gs = g * &sigma;
+        let ggt = &gs * g.transpose();
+        let m = r.nrows();
+        let input: f64 = (0..m)
+            .map(|i| (0..m).map(|j| r[(i, j)] * ggt[(j, i)]).sum::<f64>())
+            .sum();
+        finite(self.name(), state + input)
+    }
+}
+
 /// The names of the built-in criteria.
-pub const BUILT_IN: [&str; 8] = [
+pub const BUILT_IN: [&str; 9] = [
     "sum_abs_displacement",
     "sum_squared_displacement",
     "quadratic_cost",
@@ -511,6 +595,7 @@ pub const BUILT_IN: [&str; 8] = [
     "peak_input",
     "hac_liu",
     "open_loop_h2",
+    "lqg_cost",
 ];
 
 /// The built-in criterion of that name.
@@ -524,6 +609,7 @@ pub fn by_name(name: &str) -> Result<Box<dyn Criterion>> {
         "peak_input" => Box::new(PeakInput),
         "hac_liu" => Box::new(HacLiu),
         "open_loop_h2" => Box::new(OpenLoopH2),
+        "lqg_cost" => Box::new(LqgCost),
         _ => {
             return Err(CriterionError::Unknown {
                 name: name.to_owned(),
@@ -556,6 +642,7 @@ mod tests {
             initial_state: &[1.0, -1.0],
             samples: 3,
             displacements: c.as_ref(),
+            noise: None,
         };
         assert_eq!(SumAbsDisplacement.evaluate(&d).unwrap(), 1.75);
         assert_eq!(
@@ -612,6 +699,7 @@ mod tests {
             initial_state: &[0.0, 0.0],
             samples: 1,
             displacements: c.as_ref(),
+            noise: None,
         };
         let v = b * b / (4.0 * zeta * omega);
         let hac = v * (1.0 + 1.0 / (omega * omega)) * v / omega;
@@ -661,6 +749,7 @@ mod tests {
             initial_state: &[0.0; 4],
             samples: 1,
             displacements: c.as_ref(),
+            noise: None,
         };
         assert_eq!(HacLiu.evaluate(&d).unwrap(), 0.0);
         // W₁₁ = 1/(4ζω³) with 2ζω = 0.1, ω = 2.
@@ -704,6 +793,7 @@ mod tests {
             }
         });
         let lead = leading_displacements(3, n);
+        let (eye, r2) = (Mat::<f64>::identity(n, n), Mat::<f64>::identity(2, 2));
         for c in [&lead, &modal] {
             for samples in [10, 5000] {
                 let d = Design {
@@ -715,6 +805,11 @@ mod tests {
                     initial_state: &x0,
                     samples,
                     displacements: c.as_ref(),
+                    noise: Some(Noise {
+                        covariance: eye.as_ref(),
+                        state_weight: eye.as_ref(),
+                        input_weight: r2.as_ref(),
+                    }),
                 };
                 let all: Vec<Box<dyn Criterion>> =
                     BUILT_IN.iter().map(|n| by_name(n).unwrap()).collect();

@@ -34,6 +34,7 @@ fn inconsistent_designs_are_errors() {
     let c_wide = lead(2, 5);
     let d = Design {
         displacements: c_wide.as_ref(),
+        noise: None,
         ..base
     };
     for (name, ok) in evaluate_all(&d) {
@@ -120,6 +121,7 @@ impl Fixture {
             initial_state,
             samples,
             displacements: self.c.as_ref(),
+            noise: None,
         }
     }
 }

@@ -3,11 +3,13 @@
 //! (one simulation of the transient) → the input limit.
 
 use faer::Mat;
-use quell_criterion::{evaluate_all, Criterion, Design, PeakInput};
-use quell_linalg::{zoh, DiscreteStateSpace, StateSpace};
+use quell_criterion::{evaluate_all, Criterion, Design, Noise, PeakInput};
+use quell_linalg::{lyapunov_discrete, zoh, DiscreteStateSpace, StateSpace};
 use quell_lqr::{dlqr_with, Dlqr, Weights};
 use quell_plant::{check_placement, Plant};
 
+use crate::estimator::{Estimator, LqgLoop, Prepared};
+use crate::validation::{self, Validated, Validation};
 use crate::{DesignError, DesignSpec, Result};
 
 /// The input unit of a user's own state space, whose units quell cannot know.
@@ -39,6 +41,13 @@ pub struct Designer {
     weights: Vec<Weights>,
     /// The plant's input unit, for the input limit's message.
     unit: &'static str,
+    /// Γ = ∫₀^dt e^{A_c s} ds of the one ZOH (B = Γ B_c), for the process
+    /// noise's input; absent when built from a discrete model.
+    gamma: Option<Mat<f64>>,
+    /// The estimator of an output-feedback (LQG) design; `None`: full state.
+    estimator: Option<Prepared>,
+    /// The spillover validation model, discretised once.
+    validation: Option<validation::Prepared>,
 }
 
 /// One placement's design.
@@ -57,6 +66,13 @@ pub struct PlacementDesign {
     /// The other criteria of the spec, in its order: name and J, `None`
     /// where one could not be evaluated (e.g. no gramian of an undamped plant).
     pub criteria: Vec<(String, Option<f64>)>,
+    /// With an estimator: the Kalman filter and the LQG loop the criteria scored.
+    pub lqg: Option<LqgLoop>,
+    /// The ranked criterion's J on the design model (`cost` unless a
+    /// validation ranks).
+    pub nominal_cost: f64,
+    /// The spillover validation, when the designer has one.
+    pub validation: Option<Validated>,
 }
 
 /// A placement's design without its model: what a search keeps
@@ -71,6 +87,12 @@ pub struct Evaluation {
     pub cost: f64,
     /// The other criteria, as in [`PlacementDesign::criteria`].
     pub criteria: Vec<(String, Option<f64>)>,
+    /// As in [`PlacementDesign::lqg`].
+    pub lqg: Option<LqgLoop>,
+    /// As in [`PlacementDesign::nominal_cost`].
+    pub nominal_cost: f64,
+    /// As in [`PlacementDesign::validation`].
+    pub validation: Option<Validated>,
 }
 
 impl Designer {
@@ -133,7 +155,9 @@ impl Designer {
             c: continuous.c.clone(),
             dt: spec.dt(),
         };
-        Self::with_model(Some(continuous), discrete, spec, unit)
+        let mut d = Self::with_model(Some(continuous), discrete, spec, unit)?;
+        d.gamma = Some(gamma);
+        Ok(d)
     }
 
     fn with_model(
@@ -154,7 +178,69 @@ impl Designer {
             spec,
             weights,
             unit,
+            gamma: None,
+            estimator: None,
+            validation: None,
         })
+    }
+
+    /// The designer that also runs every placement's controller on a
+    /// validation model with more modes ([`crate::validation`]); with
+    /// `rank` the cost is the validation loop's J and an unstable
+    /// validation loop makes the placement infeasible. Errors name
+    /// `validation`.
+    pub fn with_validation(mut self, validation: Validation) -> Result<Self> {
+        let prepared = validation.prepare(
+            self.discrete.states(),
+            self.locations(),
+            self.discrete.c.nrows(),
+            self.spec.criterion(),
+            self.spec.dt(),
+        )?;
+        if self.estimator.is_some() && !prepared.has_sensors() {
+            return Err(DesignError::Invalid {
+                field: "validation",
+                rule: "an LQG design's validation needs the sensors on the validation model".into(),
+            });
+        }
+        self.validation = Some(prepared);
+        Ok(self)
+    }
+
+    /// The designer of output-feedback (LQG) designs: every placement then
+    /// gets the steady-state Kalman filter of its sensors (certified like
+    /// the gain; sensors that do not detect the model make it infeasible)
+    /// and its criteria score the loop on [x; x̂] ([`crate::estimator`]):
+    /// the true state's displacements, the applied u = −K x̂, x̂(0) = 0.
+    /// Errors name `estimator.<field>`.
+    pub fn with_estimator(mut self, estimator: Estimator) -> Result<Self> {
+        let gamma_d = match &self.gamma {
+            Some(g) if g.ncols() == estimator.process_noise.nrows() => g * &estimator.process_noise,
+            Some(_) => {
+                return Err(DesignError::Invalid {
+                    field: "estimator.process_noise",
+                    rule: format!(
+                        "must have {} rows (one per state), got {}",
+                        self.discrete.states(),
+                        estimator.process_noise.nrows()
+                    ),
+                })
+            }
+            None => estimator.process_noise.clone(),
+        };
+        let prepared = estimator.prepare(
+            self.discrete.states(),
+            self.locations(),
+            self.weights.len(),
+            gamma_d,
+        )?;
+        self.estimator = Some(prepared);
+        Ok(self)
+    }
+
+    /// Whether placements get a Kalman filter (an LQG design).
+    pub fn has_estimator(&self) -> bool {
+        self.estimator.is_some()
     }
 
     /// The spec.
@@ -231,6 +317,9 @@ impl Designer {
             lqr: e.lqr,
             cost: e.cost,
             criteria: e.criteria,
+            lqg: e.lqg,
+            nominal_cost: e.nominal_cost,
+            validation: e.validation,
         })
     }
 
@@ -290,19 +379,59 @@ impl Designer {
         if limit.is_some() {
             all.push(&peak);
         }
-        let values = evaluate_all(
-            &all,
-            &Design {
-                closed_loop: lqr.closed_loop.as_ref(),
-                gain: lqr.k.as_ref(),
-                riccati: lqr.p.as_ref(),
-                continuous_a: a_c,
-                continuous_b: b_c.as_ref(),
-                initial_state: self.spec.initial_state(),
-                samples: self.spec.samples(),
-                displacements: self.discrete.c.as_ref(),
-            },
-        );
+        let lqg = match &self.estimator {
+            Some(e) => Some(e.close(
+                self.discrete.a.as_ref(),
+                b.as_ref(),
+                lqr.k.as_ref(),
+                locations,
+                self.spec.options(),
+            )?),
+            None => None,
+        };
+        let values = match &lqg {
+            None => evaluate_all(
+                &all,
+                &Design {
+                    closed_loop: lqr.closed_loop.as_ref(),
+                    gain: lqr.k.as_ref(),
+                    riccati: lqr.p.as_ref(),
+                    continuous_a: a_c,
+                    continuous_b: b_c.as_ref(),
+                    initial_state: self.spec.initial_state(),
+                    samples: self.spec.samples(),
+                    displacements: self.discrete.c.as_ref(),
+                    noise: None,
+                },
+            ),
+            Some(l) => {
+                let n = self.discrete.states();
+                let c = &self.discrete.c;
+                let displacements =
+                    Mat::from_fn(c.nrows(), 2 * n, |i, j| if j < n { c[(i, j)] } else { 0.0 });
+                let mut x0 = self.spec.initial_state().to_vec();
+                x0.resize(2 * n, 0.0);
+                let riccati = self.loop_cost_to_go(l, weights)?;
+                evaluate_all(
+                    &all,
+                    &Design {
+                        closed_loop: l.closed_loop.as_ref(),
+                        gain: l.gain.as_ref(),
+                        riccati: riccati.as_ref(),
+                        continuous_a: a_c,
+                        continuous_b: b_c.as_ref(),
+                        initial_state: &x0,
+                        samples: self.spec.samples(),
+                        displacements: displacements.as_ref(),
+                        noise: Some(Noise {
+                            covariance: l.noise_covariance.as_ref(),
+                            state_weight: weights.q(),
+                            input_weight: weights.r(),
+                        }),
+                    },
+                )
+            }
+        };
         let mut values = values.into_iter();
         let cost = values.next().unwrap_or(Ok(f64::NAN))?;
         let criteria: Vec<(String, Option<f64>)> = self
@@ -323,12 +452,63 @@ impl Designer {
                 });
             }
         }
+        let nominal_cost = cost;
+        let mut cost = cost;
+        let validation = match &self.validation {
+            None => None,
+            Some(v) => {
+                let r = v.validate(
+                    self.spec.criterion(),
+                    lqr.k.as_ref(),
+                    locations,
+                    lqg.as_ref(),
+                    self.spec.samples(),
+                )?;
+                if v.rank {
+                    match r.cost {
+                        Some(j) => cost = j,
+                        None => {
+                            return Err(DesignError::ValidationUnstable {
+                                spectral_radius: r.spectral_radius,
+                            })
+                        }
+                    }
+                }
+                Some(r)
+            }
+        };
         Ok(Evaluation {
             locations: locations.to_vec(),
             lqr,
             cost,
             criteria,
+            lqg,
+            nominal_cost,
+            validation,
         })
+    }
+
+    /// The LQG loop's cost-to-go over the true state, what `riccati` is to
+    /// the quadratic criteria there: X = Φᵀ X Φ + blkdiag(Q, 0) + [0 K]ᵀ R [0 K]
+    /// on z = [x; x̂], returned as blkdiag(X_xx, 0) so that with x̂(0) = 0
+    /// x(0)ᵀ X_xx x(0) is the loop's Σ xᵀQx + uᵀRu and tr X_xx its mean for
+    /// x(0) ~ (0, I).
+    fn loop_cost_to_go(&self, l: &LqgLoop, weights: &Weights) -> Result<Mat<f64>> {
+        let n = self.discrete.states();
+        let (q, r) = (weights.q(), weights.r());
+        let grg = &(l.gain.transpose() * r) * &l.gain;
+        let stage = Mat::from_fn(2 * n, 2 * n, |i, j| {
+            grg[(i, j)] + if i < n && j < n { q[(i, j)] } else { 0.0 }
+        });
+        let x = lyapunov_discrete(l.closed_loop.transpose(), stage.as_ref())
+            .map_err(DesignError::Loop)?;
+        Ok(Mat::from_fn(2 * n, 2 * n, |i, j| {
+            if i < n && j < n {
+                x[(i, j)]
+            } else {
+                0.0
+            }
+        }))
     }
 }
 

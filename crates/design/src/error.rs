@@ -40,6 +40,16 @@ pub enum DesignError {
         /// The plant's input unit, `N` or `V` ([`quell_plant::Plant::input_unit`]).
         unit: &'static str,
     },
+    /// The LQG loop's cost-to-go could not be solved (its discrete Lyapunov equation).
+    #[error("the LQG loop's cost-to-go: {0}")]
+    Loop(#[source] quell_linalg::LinalgError),
+    /// The controller, run on the validation model (the truncated modes put
+    /// back), does not stabilise it: spillover.
+    #[error("spillover: the validation loop (the controller on the structure with the truncated modes put back) is unstable, ρ = {spectral_radius}")]
+    ValidationUnstable {
+        /// ρ of the validation loop (≥ 1).
+        spectral_radius: f64,
+    },
     /// The criterion could not be evaluated.
     #[error("criterion: {0}")]
     Criterion(#[from] quell_criterion::CriterionError),

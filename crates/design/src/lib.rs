@@ -27,8 +27,12 @@
 
 mod designer;
 mod error;
+pub mod estimator;
 mod spec;
+pub mod validation;
 
 pub use designer::{design, Designer, Evaluation, PlacementDesign};
 pub use error::{DesignError, Result};
+pub use estimator::{Estimator, LqgLoop, Sensors};
+pub use validation::{Validated, Validation};
 pub use spec::{DesignSpec, DesignSpecBuilder};

@@ -32,6 +32,7 @@ pub mod generalized_eigen;
 pub mod lanczos;
 pub mod lyapunov;
 pub mod norm;
+mod stein;
 mod state_space;
 pub mod zoh;
 
@@ -41,6 +42,7 @@ pub use faer::{Mat, MatMut, MatRef};
 pub use generalized_eigen::{eigh_generalized, Eigenpairs};
 pub use lanczos::{eigsh_shift_invert, LanczosOptions, SparseSymmetricSolver};
 pub use lyapunov::{lyapunov_continuous, lyapunov_residual};
+pub use stein::{lyapunov_discrete, stein_residual, stein_transposed_slice};
 pub use norm::{
     asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
 };

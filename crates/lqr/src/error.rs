@@ -92,6 +92,10 @@ pub enum LqrError {
         /// The value given.
         value: f64,
     },
+    /// The Kalman filter's dual Riccati equation failed: the sensors do not
+    /// detect every mode (or the filter could not be certified).
+    #[error("Kalman filter (the dual Riccati equation): {0}; the sensors do not detect every kept mode (not detectable) or the filter could not be certified")]
+    Filter(Box<LqrError>),
     /// An eigenvalue computation failed.
     #[error(transparent)]
     Linalg(#[from] quell_linalg::LinalgError),

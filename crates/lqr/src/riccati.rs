@@ -21,12 +21,14 @@ use std::sync::Arc;
 
 use faer::{Mat, MatRef, Side};
 use quell_linalg::dense::{
-    cholesky_in_place, from_col_major, gemm, norm_1_slice, norm_fro_slice, solve_in_place,
+    cholesky_in_place, from_col_major, gemm, norm_fro_slice, solve_in_place,
     symmetrise_slice, to_col_major, Op,
 };
 
 use crate::doubling::doubling;
-use quell_linalg::{asymmetry, norm_fro, spectral_radius, DiscreteStateSpace};
+use quell_linalg::{
+    asymmetry, norm_fro, spectral_radius, stein_transposed_slice, DiscreteStateSpace,
+};
 
 use crate::{LqrError, Result};
 
@@ -359,7 +361,7 @@ fn refine(sys: &Columns, p: Vec<f64>) -> (Vec<f64>, f64, Vec<f64>) {
             break;
         }
         let phi = closed_loop(&sys.a, &sys.b, &k, n, sys.m);
-        let Some(delta) = stein(phi, res, n) else {
+        let Some(delta) = stein_transposed_slice(phi, res, n) else {
             break;
         };
         let candidate: Vec<f64> = p.iter().zip(&delta).map(|(a, b)| a + b).collect();
@@ -380,32 +382,6 @@ fn closed_loop(a: &[f64], b: &[f64], k: &[f64], n: usize, m: usize) -> Vec<f64> 
     let neg_b: Vec<f64> = b.iter().map(|v| -v).collect();
     gemm(&mut phi, true, &neg_b, Op::N, k, Op::N, (n, m, n));
     phi
-}
-
-/// X = Φᵀ X Φ + W by Smith's doubling (needs ρ(Φ) < 1); `None` if it diverges.
-fn stein(mut phi: Vec<f64>, w: Vec<f64>, n: usize) -> Option<Vec<f64>> {
-    let dims = (n, n, n);
-    let mut x = w;
-    let mut t = vec![0.0; n * n];
-    let mut term = vec![0.0; n * n];
-    for _ in 0..64 {
-        // X ← X + Φᵀ X Φ, Φ ← Φ².
-        gemm(&mut t, false, &x, Op::N, &phi, Op::N, dims);
-        gemm(&mut term, false, &phi, Op::T, &t, Op::N, dims);
-        let add = norm_1_slice(&term, n);
-        for (xi, ti) in x.iter_mut().zip(&term) {
-            *xi += ti;
-        }
-        if !add.is_finite() {
-            return None;
-        }
-        if add <= f64::EPSILON * norm_1_slice(&x, n) {
-            return Some(x);
-        }
-        gemm(&mut t, false, &phi, Op::N, &phi, Op::N, dims);
-        std::mem::swap(&mut phi, &mut t);
-    }
-    None
 }
 
 /// The relative residual ‖AᵀPA − P − AᵀPB(R+BᵀPB)⁻¹BᵀPA + Q‖_F / ‖P‖_F of

@@ -41,6 +41,7 @@ mod modal;
 mod model;
 mod plant;
 mod second_order;
+mod sensing;
 
 pub use beam::{Beam, FeModel, Patch, Support, Supports, MAX_ELEMENTS};
 pub use chain::Chain;
@@ -56,3 +57,4 @@ pub use model::{
 pub use plant::{check_placement, Plant};
 pub use quell_linalg::StateSpace;
 pub use second_order::SecondOrderSystem;
+pub use sensing::SensorKind;

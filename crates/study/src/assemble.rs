@@ -53,6 +53,8 @@ impl Study {
                     spectral_radius: d.map(|d| d.spectral_radius),
                     riccati_residual: d.map(|d| d.residual),
                     criteria: d.map(|d| d.criteria.clone()).unwrap_or_default(),
+                    filter_gain: d.and_then(|d| d.filter_gain.clone()),
+                    estimator_spectral_radius: d.and_then(|d| d.estimator_spectral_radius),
                     pareto: false,
                     locations,
                 }
@@ -164,7 +166,7 @@ fn redesign(study: &Study, placements: &[&Vec<usize>]) -> Vec<(Vec<usize>, Desig
                 .designer()
                 .evaluate(l)
                 .ok()
-                .map(|d| (l.to_vec(), DesignSummary::of(&d.lqr, &d.criteria)))
+                .map(|d| (l.to_vec(), DesignSummary::of(&d.lqr, &d.criteria, d.lqg.as_ref())))
         })
         .collect()
 }

@@ -65,7 +65,14 @@ impl Study {
         let designer = spec
             .build()
             .and_then(|spec| Designer::new(&valid.model, spec))
+            .and_then(|d| match valid.estimator.clone() {
+                Some(e) => d.with_estimator(e),
+                None => Ok(d),
+            })
             .map_err(|e| match e {
+                DesignError::Invalid { field, rule } if field.starts_with("estimator") => {
+                    ConfigError::new(field, rule)
+                }
                 DesignError::Discretisation(e) => {
                     ConfigError::new("control.dt", format!("the zero-order hold: {e}"))
                 }
@@ -248,7 +255,7 @@ impl Study {
                     // A poisoned lock means another evaluation panicked; keep its data.
                     let mut cache = designs.lock().unwrap_or_else(|e| e.into_inner());
                     if cache.len() < cache_limit {
-                        cache.insert(locs, DesignSummary::of(&d.lqr, &d.criteria));
+                        cache.insert(locs, DesignSummary::of(&d.lqr, &d.criteria, d.lqg.as_ref()));
                     }
                     Ok(cost)
                 }

@@ -65,6 +65,13 @@ pub struct EvaluatedPlacement {
     pub spectral_radius: Option<f64>,
     /// Relative Riccati residual; `null` if infeasible.
     pub riccati_residual: Option<f64>,
+    /// The Kalman filter gain L (states × sensors, list of rows) of an LQG
+    /// design (`estimator` given); absent otherwise or when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filter_gain: Option<Vec<Vec<f64>>>,
+    /// ρ(A − LC) of an LQG design; absent otherwise or when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator_spectral_radius: Option<f64>,
     /// The config's extra `criteria` (name → value; `null` where one could
     /// not be evaluated); absent without extra criteria or when infeasible.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]

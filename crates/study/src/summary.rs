@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 
 use faer::Mat;
+use quell_design::LqgLoop;
 use quell_lqr::Dlqr;
 
 /// Designs kept while the search runs, at most this many; a kept placement
@@ -18,16 +19,22 @@ pub(crate) struct DesignSummary {
     pub(crate) spectral_radius: f64,
     pub(crate) residual: f64,
     pub(crate) criteria: BTreeMap<String, Option<f64>>,
+    /// L (states × sensors) of an LQG design.
+    pub(crate) filter_gain: Option<Vec<Vec<f64>>>,
+    /// ρ(A − LC) of an LQG design.
+    pub(crate) estimator_spectral_radius: Option<f64>,
 }
 
 impl DesignSummary {
     /// The summary of a design's LQR solution and its other criteria.
-    pub(crate) fn of(lqr: &Dlqr, criteria: &[(String, Option<f64>)]) -> Self {
+    pub(crate) fn of(lqr: &Dlqr, criteria: &[(String, Option<f64>)], lqg: Option<&LqgLoop>) -> Self {
         Self {
             gain: rows(&lqr.k),
             spectral_radius: lqr.spectral_radius,
             residual: lqr.residual,
             criteria: criteria.iter().cloned().collect(),
+            filter_gain: lqg.map(|l| rows(&l.kalman.l)),
+            estimator_spectral_radius: lqg.map(|l| l.kalman.spectral_radius),
         }
     }
 }

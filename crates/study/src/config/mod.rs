@@ -12,9 +12,12 @@
 //! * `validate`: the rules the types cannot say, to [`Validated`].
 //! * `plant`: each plant kind to its builder in quell-plant and its
 //!   [`Model`](crate::model::Model), errors under their JSON paths.
+//! * `lqg`: `sensors` and `estimator` (their schema) to the design's
+//!   estimator, the matrices from the plant crate.
 //! * `inputs`: the files a config reads ([`Config::input_files`]).
 
 mod inputs;
+mod lqg;
 mod parse;
 mod path;
 mod plant;
@@ -25,5 +28,6 @@ mod validate;
 pub use inputs::InputFile;
 pub use parse::parse;
 pub use plant::{Exported, DENSE_EIGEN_LIMIT, MAX_DOF, MAX_FE_DOF};
+pub use lqg::{EstimatorConfig, NoiseAt, ProcessNoiseConfig, SensorKindConfig, SensorsConfig};
 pub use schema::*;
 pub use validate::{Validated, MAX_SAMPLES};

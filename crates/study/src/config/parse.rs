@@ -5,7 +5,8 @@ use serde::Deserialize;
 
 use super::path::{describe, json_path};
 use super::schema::{
-    ActuatorConfig, Config, ControlConfig, OutputConfig, PlantConfig, SimulationConfig,
+    ActuatorConfig, Config, ControlConfig, EstimatorConfig, OutputConfig, PlantConfig,
+    SensorsConfig, SimulationConfig,
 };
 use super::search::parse_search;
 use crate::ConfigError;
@@ -26,6 +27,10 @@ struct RawConfig {
     #[serde(default)]
     criteria: Vec<String>,
     search: serde_json::Value,
+    #[serde(default)]
+    sensors: Option<SensorsConfig>,
+    #[serde(default)]
+    estimator: Option<EstimatorConfig>,
     #[serde(default)]
     output: OutputConfig,
 }
@@ -53,6 +58,8 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
         criterion: raw.criterion,
         criteria: raw.criteria,
         search: parse_search(raw.search)?,
+        sensors: raw.sensors,
+        estimator: raw.estimator,
         output: raw.output,
     })
 }
@@ -61,7 +68,7 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
 /// from an array of its fields in order (`"actuators": [[1, 2, 3], 1]`),
 /// which would make configs depend on field order; they are refused here.
 /// (`search` is checked by `parse_search`, with its own message.)
-const OBJECTS: [&str; 12] = [
+const OBJECTS: [&str; 15] = [
     "",
     "/plant",
     "/plant/chain",
@@ -74,6 +81,9 @@ const OBJECTS: [&str; 12] = [
     "/control",
     "/simulation",
     "/output",
+    "/sensors",
+    "/estimator",
+    "/estimator/process_noise",
 ];
 
 fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {

@@ -280,7 +280,7 @@ fn fe_model(
 
 /// The field a plant error names (with its index for an entry of a list), as
 /// its message begins; `None` for errors of the plant as a whole.
-fn plant_field(e: &PlantError) -> Option<String> {
+pub(super) fn plant_field(e: &PlantError) -> Option<String> {
     match e {
         PlantError::Parameter { field, index, .. }
         | PlantError::NotIn {

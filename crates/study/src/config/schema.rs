@@ -7,6 +7,7 @@
 use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
+pub use super::lqg::{EstimatorConfig, SensorsConfig};
 pub use super::search::{
     BudgetConfig, ExhaustiveConfig, GreedyConfig, SearchConfig, SearchSection, BUDGET_FIELDS,
 };
@@ -32,6 +33,12 @@ pub struct Config {
     pub criteria: Vec<String>,
     /// The search strategy, its settings and the shared budget.
     pub search: SearchSection,
+    /// Sensors of an output-feedback (LQG) design (optional; with `estimator`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<SensorsConfig>,
+    /// The steady-state Kalman filter's noise (optional; with `sensors`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<EstimatorConfig>,
     /// What the study keeps and writes (optional).
     #[serde(default, skip_serializing_if = "OutputConfig::is_default")]
     pub output: OutputConfig,

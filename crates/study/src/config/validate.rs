@@ -34,6 +34,8 @@ pub struct Validated {
     /// The locations `actuators.candidates` names, in its order, distinct:
     /// index i of a search placement is location `candidates[i]`.
     pub candidates: Vec<usize>,
+    /// `sensors` and `estimator` as the designer's estimator (LQG), if given.
+    pub estimator: Option<quell_design::Estimator>,
 }
 
 impl Config {
@@ -142,6 +144,8 @@ impl Config {
                 ));
             }
         }
+        let estimator =
+            super::lqg::estimator(self.sensors.as_ref(), self.estimator.as_ref(), &model)?;
         let output = model.output();
         Ok(Validated {
             model,
@@ -151,6 +155,7 @@ impl Config {
             r,
             samples,
             candidates,
+            estimator,
         })
     }
 }
