@@ -25,6 +25,7 @@ mod common;
 use std::collections::BTreeMap;
 
 use common::{load, rel_err_fro, rel_err_scalar, to_mat, Rows};
+use quell::linalg::eigen::eigenvalues_small;
 use quell::linalg::Mat;
 use quell::lqr::{kalman, DareOptions};
 use quell::study::Study;
@@ -119,9 +120,9 @@ fn separation_principle() {
         for p in &case.placements {
             let d = study.design(&p.locations).unwrap();
             let lqg = d.lqg.as_ref().unwrap();
-            let eig = |m: &Mat<f64>| -> Vec<(f64, f64)> {
-                m.eigenvalues().unwrap().into_iter().map(|z| (z.re, z.im)).collect()
-            };
+            // Balanced Francis QR (quell-linalg's, as LAPACK's dgeev): the
+            // loop's blocks differ in scale by orders of magnitude (BK, LC).
+            let eig = |m: &Mat<f64>| eigenvalues_small(m.as_ref()).unwrap();
             let mut want = eig(&d.lqr.closed_loop);
             want.extend(eig(&lqg.kalman.estimator));
             let mut got = eig(&lqg.closed_loop);
@@ -137,21 +138,23 @@ fn separation_principle() {
                 worst = worst.max(dist);
                 got.swap_remove(i);
             }
+            println!("{} {:?}: {worst:e}", case.name, p.locations);
             assert!(worst <= 1e-10, "{} {:?}: {worst:e}", case.name, p.locations);
         }
     }
 }
 
-/// A pinned-pinned beam without damping, measured at midspan only: the
-/// antisymmetric modes have a node there, so no filter converges on them
-/// (not detectable) and every placement is infeasible with that reason.
+/// A pinned-pinned beam whose second (antisymmetric) mode has no damping,
+/// measured at midspan only, a node of that mode: no filter converges on
+/// it (not detectable), so every placement is infeasible with that reason
+/// (the patches at elements 2 and 3 do reach it: the LQR gain exists).
 #[test]
 fn undetectable_sensors_make_a_placement_infeasible() {
     let config = serde_json::json!({
         "plant": {"beam": {
             "length": 0.6, "width": 0.025, "thickness": 0.003, "youngs_modulus": 70e9,
             "density": 2700, "supports": "pinned-pinned", "elements": 10, "modes": 4,
-            "damping_ratio": 0.0,
+            "damping_ratio": [0.01, 0.0, 0.01, 0.01],
             "patch": {"youngs_modulus": 63e9, "d31": -1.71e-10, "thickness": 0.0005, "width": 0.02}
         }},
         "actuators": {"candidates": [2, 3], "count": 1},

@@ -21,7 +21,8 @@ independent beam model of beams.py (and a chain written here):
 * The LQG loop z = [x; x̂], Φ = [[A, −BK], [LC, A − BK − LC]], z(0) = [x₀; 0]:
   J = Σ_k Σ_i |(C_w x(k))_i| over N samples (a plain loop); lqg_cost =
   tr(Q Σ_xx) + tr(R K Σ_x̂x̂ Kᵀ), Σ = solve_discrete_lyapunov(Φ, blkdiag(W, L V Lᵀ));
-  quadratic_cost = z₀ᵀ X z₀, X = solve_discrete_lyapunov(Φᵀ, blkdiag(Q, KᵀRK)).
+  quadratic_cost = z₀ᵀ X z₀, X = solve_discrete_lyapunov(Φᵀ, blkdiag(Q, KᵀRK));
+  both Lyapunov solves refined by correction steps with an mpmath residual.
 
 Run: python scripts/reference/lqg.py (numpy, scipy, mpmath; scripts/reference/run.sh runs it).
 """
@@ -89,6 +90,19 @@ def zoh_input(g, h, dt):
     return beams.zoh(g, h, dt)
 
 
+def refined_lyapunov(a, q):
+    """X = A X Aᵀ + Q: SciPy's solve_discrete_lyapunov (its bilinear
+    method above 10 states loses digits when ρ(A) is near 1), refined by
+    correction steps X += dlyap(A, Res) with Res = A X Aᵀ + Q − X in mpmath."""
+    x = sl.solve_discrete_lyapunov(a, q)
+    A, Q = mpm(a), mpm(q)
+    for _ in range(3):
+        res = tonp(A * mpm(x) * A.T + Q - mpm(x))
+        x = x + sl.solve_discrete_lyapunov(a, res)
+        x = (x + x.T) / 2
+    return x
+
+
 def lqg(a, b, k, c_s, ell, w, v, q, r, c_w, x0, samples):
     n = a.shape[0]
     phi = np.block([[a, -b @ k], [ell @ c_s, a - b @ k - ell @ c_s]])
@@ -98,10 +112,10 @@ def lqg(a, b, k, c_s, ell, w, v, q, r, c_w, x0, samples):
         s_abs += float(np.abs(c_w @ z[:n]).sum())
         z = phi @ z
     xi = sl.block_diag(w, ell @ v @ ell.T)
-    sigma = sl.solve_discrete_lyapunov(phi, xi)
+    sigma = refined_lyapunov(phi, xi)
     lqg_cost = float(np.trace(q @ sigma[:n, :n]) + np.trace(r @ k @ sigma[n:, n:] @ k.T))
     stage = sl.block_diag(q, k.T @ r @ k)
-    x = sl.solve_discrete_lyapunov(phi.T, stage)
+    x = refined_lyapunov(phi.T, stage)
     z0 = np.concatenate([x0, np.zeros(n)])
     return {
         "sum_abs_displacement": s_abs,
@@ -204,7 +218,7 @@ def chain_case():
         "plant": {"chain": {"masses": [10, 5], "stiffness": [1000, 500, 1000 / 3],
                             "damping": [0.3, 0.25, 0.2]}},
         "actuators": {"candidates": [1, 2, 3], "count": 1},
-        "control": {"dt": dt, "q": "identity", "r": 0.01},
+        "control": {"dt": dt, "q": 1, "r": 0.01},
         "simulation": {"horizon": 10.0, "initial_state": [0.001, 0, 0, 0]},
         "criterion": "sum_abs_displacement",
         "criteria": ["lqg_cost", "quadratic_cost"],
