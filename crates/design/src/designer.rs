@@ -470,6 +470,7 @@ impl Designer {
                         None => {
                             return Err(DesignError::ValidationUnstable {
                                 spectral_radius: r.spectral_radius,
+                                nominal_cost,
                             })
                         }
                     }

@@ -45,10 +45,12 @@ pub enum DesignError {
     Loop(#[source] quell_linalg::LinalgError),
     /// The controller, run on the validation model (the truncated modes put
     /// back), does not stabilise it: spillover.
-    #[error("spillover: the validation loop (the controller on the structure with the truncated modes put back) is unstable, ρ = {spectral_radius}")]
+    #[error("spillover: the validation loop (the controller on the structure with the truncated modes put back) is unstable, ρ = {spectral_radius} (nominal J = {nominal_cost})")]
     ValidationUnstable {
         /// ρ of the validation loop (≥ 1).
         spectral_radius: f64,
+        /// The ranked criterion's J on the design model.
+        nominal_cost: f64,
     },
     /// The criterion could not be evaluated.
     #[error("criterion: {0}")]

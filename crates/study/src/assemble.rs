@@ -55,6 +55,8 @@ impl Study {
                     criteria: d.map(|d| d.criteria.clone()).unwrap_or_default(),
                     filter_gain: d.and_then(|d| d.filter_gain.clone()),
                     estimator_spectral_radius: d.and_then(|d| d.estimator_spectral_radius),
+                    nominal_cost: d.and_then(|d| d.nominal_cost),
+                    validation: d.and_then(|d| d.validation),
                     pareto: false,
                     locations,
                 }
@@ -166,7 +168,7 @@ fn redesign(study: &Study, placements: &[&Vec<usize>]) -> Vec<(Vec<usize>, Desig
                 .designer()
                 .evaluate(l)
                 .ok()
-                .map(|d| (l.to_vec(), DesignSummary::of(&d.lqr, &d.criteria, d.lqg.as_ref())))
+                .map(|d| (l.to_vec(), DesignSummary::of(&d)))
         })
         .collect()
 }

@@ -69,8 +69,14 @@ impl Study {
                 Some(e) => d.with_estimator(e),
                 None => Ok(d),
             })
+            .and_then(|d| match valid.validation.clone() {
+                Some(v) => d.with_validation(v),
+                None => Ok(d),
+            })
             .map_err(|e| match e {
-                DesignError::Invalid { field, rule } if field.starts_with("estimator") => {
+                DesignError::Invalid { field, rule }
+                    if field.starts_with("estimator") || field == "validation" =>
+                {
                     ConfigError::new(field, rule)
                 }
                 DesignError::Discretisation(e) => {
@@ -255,7 +261,7 @@ impl Study {
                     // A poisoned lock means another evaluation panicked; keep its data.
                     let mut cache = designs.lock().unwrap_or_else(|e| e.into_inner());
                     if cache.len() < cache_limit {
-                        cache.insert(locs, DesignSummary::of(&d.lqr, &d.criteria, d.lqg.as_ref()));
+                        cache.insert(locs, DesignSummary::of(&d));
                     }
                     Ok(cost)
                 }

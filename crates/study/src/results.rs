@@ -72,6 +72,14 @@ pub struct EvaluatedPlacement {
     /// ρ(A − LC) of an LQG design; absent otherwise or when infeasible.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub estimator_spectral_radius: Option<f64>,
+    /// J on the design model when the search ranks something else (the
+    /// validated J); absent otherwise or when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_cost: Option<f64>,
+    /// The spillover validation (with `validation`); absent otherwise or
+    /// when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<ValidationSummary>,
     /// The config's extra `criteria` (name → value; `null` where one could
     /// not be evaluated); absent without extra criteria or when infeasible.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
@@ -81,6 +89,20 @@ pub struct EvaluatedPlacement {
     /// better on one; absent (false) otherwise and without extra criteria.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub pareto: bool,
+}
+
+/// `evaluated[].validation`: the controller on the validation model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ValidationSummary {
+    /// Whether the validation loop is stable (ρ < 1).
+    pub stable: bool,
+    /// ρ of the validation loop.
+    pub spectral_radius: f64,
+    /// The ranked criterion on the validation model; `null` when unstable.
+    pub cost: Option<f64>,
+    /// Σ|w_added| / (Σ|w_kept| + Σ|w_added|): the part of Σ|w| the added
+    /// modes carry; `null` when unstable.
+    pub residual_share: Option<f64>,
 }
 
 fn is_zero(n: &usize) -> bool {

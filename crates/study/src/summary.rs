@@ -4,8 +4,9 @@
 use std::collections::BTreeMap;
 
 use faer::Mat;
-use quell_design::LqgLoop;
-use quell_lqr::Dlqr;
+use quell_design::Evaluation;
+
+use crate::results::ValidationSummary;
 
 /// Designs kept while the search runs, at most this many; a kept placement
 /// beyond them is designed again for the results (a design is a pure
@@ -23,18 +24,38 @@ pub(crate) struct DesignSummary {
     pub(crate) filter_gain: Option<Vec<Vec<f64>>>,
     /// ρ(A − LC) of an LQG design.
     pub(crate) estimator_spectral_radius: Option<f64>,
+    /// J on the design model, when something else ranks (validation).
+    pub(crate) nominal_cost: Option<f64>,
+    /// The spillover validation.
+    pub(crate) validation: Option<ValidationSummary>,
 }
 
 impl DesignSummary {
     /// The summary of a design's LQR solution and its other criteria.
-    pub(crate) fn of(lqr: &Dlqr, criteria: &[(String, Option<f64>)], lqg: Option<&LqgLoop>) -> Self {
+    pub(crate) fn of(d: &Evaluation) -> Self {
+        let Evaluation {
+            lqr,
+            criteria,
+            lqg,
+            nominal_cost,
+            validation,
+            ..
+        } = d;
+        let (nominal_cost, validation) = (*nominal_cost, *validation);
         Self {
             gain: rows(&lqr.k),
             spectral_radius: lqr.spectral_radius,
             residual: lqr.residual,
             criteria: criteria.iter().cloned().collect(),
-            filter_gain: lqg.map(|l| rows(&l.kalman.l)),
-            estimator_spectral_radius: lqg.map(|l| l.kalman.spectral_radius),
+            filter_gain: lqg.as_ref().map(|l| rows(&l.kalman.l)),
+            estimator_spectral_radius: lqg.as_ref().map(|l| l.kalman.spectral_radius),
+            nominal_cost: validation.map(|_| nominal_cost),
+            validation: validation.map(|v| ValidationSummary {
+                stable: v.stable,
+                spectral_radius: v.spectral_radius,
+                cost: v.cost,
+                residual_share: v.residual_share,
+            }),
         }
     }
 }

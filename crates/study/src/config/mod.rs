@@ -14,6 +14,7 @@
 //!   [`Model`](crate::model::Model), errors under their JSON paths.
 //! * `lqg`: `sensors` and `estimator` (their schema) to the design's
 //!   estimator, the matrices from the plant crate.
+//! * `validation`: `validation` and `rank_by`, the validation model's plant config.
 //! * `inputs`: the files a config reads ([`Config::input_files`]).
 
 mod inputs;
@@ -24,6 +25,7 @@ mod plant;
 pub mod schema;
 mod search;
 mod validate;
+mod validation;
 
 pub use inputs::InputFile;
 pub use parse::parse;

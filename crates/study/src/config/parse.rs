@@ -5,8 +5,8 @@ use serde::Deserialize;
 
 use super::path::{describe, json_path};
 use super::schema::{
-    ActuatorConfig, Config, ControlConfig, EstimatorConfig, OutputConfig, PlantConfig,
-    SensorsConfig, SimulationConfig,
+    ActuatorConfig, Config, ControlConfig, EstimatorConfig, OutputConfig, PlantConfig, RankBy,
+    SensorsConfig, SimulationConfig, ValidationConfig,
 };
 use super::search::parse_search;
 use crate::ConfigError;
@@ -31,6 +31,10 @@ struct RawConfig {
     sensors: Option<SensorsConfig>,
     #[serde(default)]
     estimator: Option<EstimatorConfig>,
+    #[serde(default)]
+    validation: Option<ValidationConfig>,
+    #[serde(default)]
+    rank_by: Option<RankBy>,
     #[serde(default)]
     output: OutputConfig,
 }
@@ -60,6 +64,8 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
         search: parse_search(raw.search)?,
         sensors: raw.sensors,
         estimator: raw.estimator,
+        validation: raw.validation,
+        rank_by: raw.rank_by,
         output: raw.output,
     })
 }
@@ -68,7 +74,7 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
 /// from an array of its fields in order (`"actuators": [[1, 2, 3], 1]`),
 /// which would make configs depend on field order; they are refused here.
 /// (`search` is checked by `parse_search`, with its own message.)
-const OBJECTS: [&str; 15] = [
+const OBJECTS: [&str; 16] = [
     "",
     "/plant",
     "/plant/chain",
@@ -84,6 +90,7 @@ const OBJECTS: [&str; 15] = [
     "/sensors",
     "/estimator",
     "/estimator/process_noise",
+    "/validation",
 ];
 
 fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {

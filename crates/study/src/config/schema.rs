@@ -8,6 +8,7 @@ use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
 pub use super::lqg::{EstimatorConfig, SensorsConfig};
+pub use super::validation::{RankBy, ValidationConfig, ValidationModes};
 pub use super::search::{
     BudgetConfig, ExhaustiveConfig, GreedyConfig, SearchConfig, SearchSection, BUDGET_FIELDS,
 };
@@ -39,6 +40,13 @@ pub struct Config {
     /// The steady-state Kalman filter's noise (optional; with `sensors`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub estimator: Option<EstimatorConfig>,
+    /// Spillover validation: the controller run on more modes (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<ValidationConfig>,
+    /// What the search ranks: `"nominal"` or `"validation"` (the default
+    /// with `validation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rank_by: Option<RankBy>,
     /// What the study keeps and writes (optional).
     #[serde(default, skip_serializing_if = "OutputConfig::is_default")]
     pub output: OutputConfig,

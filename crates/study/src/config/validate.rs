@@ -7,9 +7,10 @@ use faer::Mat;
 
 use super::plant::{matrix, Built};
 use super::schema::{
-    CandidateItem, Candidates, Config, InitialState, LocationRange, SearchConfig, Weight,
-    WeightName,
+    CandidateItem, Candidates, Config, InitialState, LocationRange, RankBy, SearchConfig,
+    StaticLoad, Weight, WeightName,
 };
+use super::validation::validation_plant;
 use crate::model::Model;
 use crate::ConfigError;
 
@@ -36,6 +37,8 @@ pub struct Validated {
     pub candidates: Vec<usize>,
     /// `sensors` and `estimator` as the designer's estimator (LQG), if given.
     pub estimator: Option<quell_design::Estimator>,
+    /// `validation`: the validation model, x(0) on it, its sensors.
+    pub validation: Option<quell_design::Validation>,
 }
 
 impl Config {
@@ -146,6 +149,7 @@ impl Config {
         }
         let estimator =
             super::lqg::estimator(self.sensors.as_ref(), self.estimator.as_ref(), &model)?;
+        let validation = self.validation_model(base, load, &model)?;
         let output = model.output();
         Ok(Validated {
             model,
@@ -156,7 +160,79 @@ impl Config {
             samples,
             candidates,
             estimator,
+            validation,
         })
+    }
+
+    /// `validation` on `model`: the same structure with more modes, x(0)
+    /// and the sensors on it; `rank_by` checked.
+    fn validation_model(
+        &self,
+        base: &Path,
+        load: Option<&StaticLoad>,
+        model: &Model,
+    ) -> Result<Option<quell_design::Validation>, ConfigError> {
+        let Some(v) = &self.validation else {
+            if self.rank_by == Some(RankBy::Validation) {
+                return Err(ConfigError::new(
+                    "rank_by",
+                    "\"validation\" needs a `validation` section",
+                ));
+            }
+            return Ok(None);
+        };
+        let plant = validation_plant(&self.plant, v, model.dofs)?;
+        let at_modes = |e: ConfigError| {
+            ConfigError::new("validation.modes", format!("the validation model: {e}"))
+        };
+        let Built {
+            model: big,
+            static_state,
+        } = plant.build_with(base, load).map_err(at_modes)?;
+        // The kept modes must be the validation model's first ones, signs
+        // and all (the same eigenproblem, more pairs).
+        let (r, outputs) = (model.coordinates(), model.mode_displacements.nrows());
+        for i in 0..r {
+            let scale = (0..outputs)
+                .map(|o| model.mode_displacements[(o, i)].abs())
+                .fold(0.0, f64::max);
+            let diff = (0..outputs)
+                .map(|o| (model.mode_displacements[(o, i)] - big.mode_displacements[(o, i)]).abs())
+                .fold(0.0, f64::max);
+            if diff > 1e-6 * scale {
+                return Err(ConfigError::new(
+                    "validation.modes",
+                    format!(
+                        "mode {} of the validation model differs from the design model's \
+                         (relative {:.1e}): a degenerate pair split differently?",
+                        i + 1,
+                        diff / scale
+                    ),
+                ));
+            }
+        }
+        let initial_state = match &self.simulation.initial_state {
+            // Modal coordinates of the kept modes; the added ones start at rest.
+            InitialState::State(x) => {
+                let n = big.coordinates();
+                let mut out = vec![0.0; 2 * n];
+                out[..r].copy_from_slice(&x[..r]);
+                out[n..n + r].copy_from_slice(&x[r..]);
+                out
+            }
+            other => initial_state(other, &big, static_state)?,
+        };
+        let sensors = super::lqg::estimator(self.sensors.as_ref(), self.estimator.as_ref(), &big)?
+            .map(|e| e.sensors);
+        let all: Vec<usize> = (1..=big.system.locations()).collect();
+        let state_space = quell_plant::Plant::state_space(&big, &all)
+            .map_err(|e| ConfigError::new("validation", e.to_string()))?;
+        Ok(Some(quell_design::Validation {
+            model: state_space,
+            initial_state,
+            sensors,
+            rank: self.rank_by != Some(RankBy::Nominal),
+        }))
     }
 }
 
