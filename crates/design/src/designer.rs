@@ -9,6 +9,7 @@ use quell_lqr::{dlqr_with, Dlqr, Weights};
 use quell_plant::{check_placement, Plant};
 
 use crate::estimator::{Estimator, LqgLoop, Prepared};
+use crate::robust::{self, RobustStats, Uncertainty};
 use crate::validation::{self, Validated, Validation};
 use crate::{DesignError, DesignSpec, Result};
 
@@ -48,6 +49,8 @@ pub struct Designer {
     estimator: Option<Prepared>,
     /// The spillover validation model, discretised once.
     validation: Option<validation::Prepared>,
+    /// The sampled plants of a robust evaluation, discretised once.
+    robust: Option<robust::Prepared>,
 }
 
 /// One placement's design.
@@ -73,6 +76,8 @@ pub struct PlacementDesign {
     pub nominal_cost: f64,
     /// The spillover validation, when the designer has one.
     pub validation: Option<Validated>,
+    /// J over the sampled plants, when the designer has them.
+    pub robust: Option<RobustStats>,
 }
 
 /// A placement's design without its model: what a search keeps
@@ -93,6 +98,8 @@ pub struct Evaluation {
     pub nominal_cost: f64,
     /// As in [`PlacementDesign::validation`].
     pub validation: Option<Validated>,
+    /// As in [`PlacementDesign::robust`].
+    pub robust: Option<RobustStats>,
 }
 
 impl Designer {
@@ -181,7 +188,24 @@ impl Designer {
             gamma: None,
             estimator: None,
             validation: None,
+            robust: None,
         })
+    }
+
+    /// The designer that also runs every placement's nominal controller on
+    /// sampled plants ([`crate::robust`]), the same samples for every
+    /// placement; with a ranked statistic the cost is that statistic, and
+    /// a placement without it (an unstable sample under `Worst`) is
+    /// infeasible. Errors name `uncertainty` or `robust`.
+    pub fn with_uncertainty(mut self, uncertainty: Uncertainty) -> Result<Self> {
+        let prepared = uncertainty.prepare(
+            self.discrete.states(),
+            self.locations(),
+            self.spec.criterion(),
+            self.spec.dt(),
+        )?;
+        self.robust = Some(prepared);
+        Ok(self)
     }
 
     /// The designer that also runs every placement's controller on a
@@ -320,6 +344,7 @@ impl Designer {
             lqg: e.lqg,
             nominal_cost: e.nominal_cost,
             validation: e.validation,
+            robust: e.robust,
         })
     }
 
@@ -478,6 +503,28 @@ impl Designer {
                 Some(r)
             }
         };
+        let robust = match &self.robust {
+            None => None,
+            Some(r) => {
+                let stats = r.evaluate(
+                    self.spec.criterion(),
+                    lqr.k.as_ref(),
+                    locations,
+                    lqg.as_ref(),
+                    nominal_cost,
+                    self.discrete.c.as_ref(),
+                    self.spec.initial_state(),
+                    self.spec.samples(),
+                )?;
+                if let Some(statistic) = r.rank {
+                    cost = stats.ranked(statistic).ok_or(DesignError::NotRobust {
+                        stable_fraction: stats.stable_fraction,
+                        nominal_cost,
+                    })?;
+                }
+                Some(stats)
+            }
+        };
         Ok(Evaluation {
             locations: locations.to_vec(),
             lqr,
@@ -486,6 +533,7 @@ impl Designer {
             lqg,
             nominal_cost,
             validation,
+            robust,
         })
     }
 

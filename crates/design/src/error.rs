@@ -52,6 +52,15 @@ pub enum DesignError {
         /// The ranked criterion's J on the design model.
         nominal_cost: f64,
     },
+    /// The ranked robust statistic does not exist: a sampled plant's loop
+    /// is unstable (under `worst`) or none is stable.
+    #[error("robust: the nominal controller does not stabilise every sampled plant (stable fraction {stable_fraction}; nominal J = {nominal_cost})")]
+    NotRobust {
+        /// The stable samples' share.
+        stable_fraction: f64,
+        /// The ranked criterion's J on the nominal model.
+        nominal_cost: f64,
+    },
     /// The criterion could not be evaluated.
     #[error("criterion: {0}")]
     Criterion(#[from] quell_criterion::CriterionError),

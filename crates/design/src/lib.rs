@@ -28,11 +28,13 @@
 mod designer;
 mod error;
 pub mod estimator;
+pub mod robust;
 mod spec;
 pub mod validation;
 
 pub use designer::{design, Designer, Evaluation, PlacementDesign};
 pub use error::{DesignError, Result};
 pub use estimator::{Estimator, LqgLoop, Sensors};
+pub use robust::{RobustStatistic, RobustStats, Uncertainty};
 pub use validation::{Validated, Validation};
 pub use spec::{DesignSpec, DesignSpecBuilder};

@@ -39,6 +39,7 @@ mod error;
 pub mod fe;
 mod modal;
 mod model;
+mod perturb;
 mod plant;
 mod second_order;
 mod sensing;

@@ -57,6 +57,7 @@ impl Study {
                     estimator_spectral_radius: d.and_then(|d| d.estimator_spectral_radius),
                     nominal_cost: d.and_then(|d| d.nominal_cost),
                     validation: d.and_then(|d| d.validation),
+                    robust: d.and_then(|d| d.robust),
                     pareto: false,
                     locations,
                 }
@@ -103,6 +104,13 @@ impl Study {
             },
             config: self.config().clone(),
             shard: None,
+            uncertainty: self
+                .validated()
+                .uncertainty
+                .as_ref()
+                .map(|(drawn, _)| crate::results::UncertaintyResults {
+                    drawn: drawn.clone(),
+                }),
         }
     }
 

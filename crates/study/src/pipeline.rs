@@ -73,9 +73,16 @@ impl Study {
                 Some(v) => d.with_validation(v),
                 None => Ok(d),
             })
+            .and_then(|d| match valid.uncertainty.as_ref() {
+                Some((_, u)) => d.with_uncertainty(u.clone()),
+                None => Ok(d),
+            })
             .map_err(|e| match e {
                 DesignError::Invalid { field, rule }
-                    if field.starts_with("estimator") || field == "validation" =>
+                    if field.starts_with("estimator")
+                        || field.starts_with("uncertainty")
+                        || field.starts_with("robust")
+                        || field == "validation" =>
                 {
                     ConfigError::new(field, rule)
                 }

@@ -48,6 +48,9 @@ pub struct StudyResults {
     /// A shard's part (`quell study --shard I/N`): which shard, of which config; absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<crate::shard::ShardInfo>,
+    /// The samples of a robust study (with `uncertainty`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<UncertaintyResults>,
 }
 
 /// One evaluated placement.
@@ -80,6 +83,10 @@ pub struct EvaluatedPlacement {
     /// when infeasible.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub validation: Option<ValidationSummary>,
+    /// J over the sampled plants (with `uncertainty`); absent otherwise or
+    /// when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustSummary>,
     /// The config's extra `criteria` (name → value; `null` where one could
     /// not be evaluated); absent without extra criteria or when infeasible.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
@@ -103,6 +110,28 @@ pub struct ValidationSummary {
     /// Σ|w_added| / (Σ|w_kept| + Σ|w_added|): the part of Σ|w| the added
     /// modes carry; `null` when unstable.
     pub residual_share: Option<f64>,
+}
+
+/// `evaluated[].robust`: J of the nominal controller over the samples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RobustSummary {
+    /// J on the nominal model.
+    pub nominal: f64,
+    /// The mean over the stable samples; `null` if none is.
+    pub mean: Option<f64>,
+    /// The worst J; `null` when a sample's loop is unstable.
+    pub worst: Option<f64>,
+    /// The 90 % quantile over the stable samples (linear interpolation, NumPy's default).
+    pub quantile_90: Option<f64>,
+    /// The stable samples' share.
+    pub stable_fraction: f64,
+}
+
+/// `uncertainty`: every sample drawn, so that anyone can recompute the study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UncertaintyResults {
+    /// One object per sample.
+    pub drawn: Vec<crate::config::Drawn>,
 }
 
 fn is_zero(n: &usize) -> bool {

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use faer::Mat;
 use quell_design::Evaluation;
 
-use crate::results::ValidationSummary;
+use crate::results::{RobustSummary, ValidationSummary};
 
 /// Designs kept while the search runs, at most this many; a kept placement
 /// beyond them is designed again for the results (a design is a pure
@@ -28,6 +28,8 @@ pub(crate) struct DesignSummary {
     pub(crate) nominal_cost: Option<f64>,
     /// The spillover validation.
     pub(crate) validation: Option<ValidationSummary>,
+    /// J over the sampled plants.
+    pub(crate) robust: Option<RobustSummary>,
 }
 
 impl DesignSummary {
@@ -39,6 +41,7 @@ impl DesignSummary {
             lqg,
             nominal_cost,
             validation,
+            robust,
             ..
         } = d;
         let (nominal_cost, validation) = (*nominal_cost, *validation);
@@ -49,7 +52,14 @@ impl DesignSummary {
             criteria: criteria.iter().cloned().collect(),
             filter_gain: lqg.as_ref().map(|l| rows(&l.kalman.l)),
             estimator_spectral_radius: lqg.as_ref().map(|l| l.kalman.spectral_radius),
-            nominal_cost: validation.map(|_| nominal_cost),
+            nominal_cost: (validation.is_some() || robust.is_some()).then_some(nominal_cost),
+            robust: robust.as_ref().map(|r| RobustSummary {
+                nominal: r.nominal,
+                mean: r.mean,
+                worst: r.worst,
+                quantile_90: r.quantile_90,
+                stable_fraction: r.stable_fraction,
+            }),
             validation: validation.map(|v| ValidationSummary {
                 stable: v.stable,
                 spectral_radius: v.spectral_radius,

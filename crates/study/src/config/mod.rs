@@ -15,6 +15,7 @@
 //! * `lqg`: `sensors` and `estimator` (their schema) to the design's
 //!   estimator, the matrices from the plant crate.
 //! * `validation`: `validation` and `rank_by`, the validation model's plant config.
+//! * `uncertainty`: `uncertainty` and `robust`, the seeded draws and the sampled plants.
 //! * `inputs`: the files a config reads ([`Config::input_files`]).
 
 mod inputs;
@@ -24,6 +25,7 @@ mod path;
 mod plant;
 pub mod schema;
 mod search;
+mod uncertainty;
 mod validate;
 mod validation;
 

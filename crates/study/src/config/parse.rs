@@ -6,7 +6,7 @@ use serde::Deserialize;
 use super::path::{describe, json_path};
 use super::schema::{
     ActuatorConfig, Config, ControlConfig, EstimatorConfig, OutputConfig, PlantConfig, RankBy,
-    SensorsConfig, SimulationConfig, ValidationConfig,
+    RobustConfig, SensorsConfig, SimulationConfig, UncertaintyConfig, ValidationConfig,
 };
 use super::search::parse_search;
 use crate::ConfigError;
@@ -35,6 +35,10 @@ struct RawConfig {
     validation: Option<ValidationConfig>,
     #[serde(default)]
     rank_by: Option<RankBy>,
+    #[serde(default)]
+    uncertainty: Option<UncertaintyConfig>,
+    #[serde(default)]
+    robust: Option<RobustConfig>,
     #[serde(default)]
     output: OutputConfig,
 }
@@ -66,6 +70,8 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
         estimator: raw.estimator,
         validation: raw.validation,
         rank_by: raw.rank_by,
+        uncertainty: raw.uncertainty,
+        robust: raw.robust,
         output: raw.output,
     })
 }
@@ -74,7 +80,7 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
 /// from an array of its fields in order (`"actuators": [[1, 2, 3], 1]`),
 /// which would make configs depend on field order; they are refused here.
 /// (`search` is checked by `parse_search`, with its own message.)
-const OBJECTS: [&str; 16] = [
+const OBJECTS: [&str; 17] = [
     "",
     "/plant",
     "/plant/chain",
@@ -91,6 +97,7 @@ const OBJECTS: [&str; 16] = [
     "/estimator",
     "/estimator/process_noise",
     "/validation",
+    "/uncertainty",
 ];
 
 fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {

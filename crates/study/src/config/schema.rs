@@ -8,6 +8,7 @@ use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
 pub use super::lqg::{EstimatorConfig, SensorsConfig};
+pub use super::uncertainty::{Drawn, RobustConfig, UncertaintyConfig};
 pub use super::validation::{RankBy, ValidationConfig, ValidationModes};
 pub use super::search::{
     BudgetConfig, ExhaustiveConfig, GreedyConfig, SearchConfig, SearchSection, BUDGET_FIELDS,
@@ -47,6 +48,13 @@ pub struct Config {
     /// with `validation`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rank_by: Option<RankBy>,
+    /// Sampled plants for robust evaluation (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<UncertaintyConfig>,
+    /// The robust statistic the search ranks: `"mean"`, `"worst"` or
+    /// `{"quantile": q}` (optional; needs `uncertainty`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustConfig>,
     /// What the study keeps and writes (optional).
     #[serde(default, skip_serializing_if = "OutputConfig::is_default")]
     pub output: OutputConfig,

@@ -7,8 +7,8 @@ use faer::Mat;
 
 use super::plant::{matrix, Built};
 use super::schema::{
-    CandidateItem, Candidates, Config, InitialState, LocationRange, RankBy, SearchConfig,
-    StaticLoad, Weight, WeightName,
+    CandidateItem, Candidates, Config, Drawn, InitialState, LocationRange, RankBy, RobustConfig,
+    SearchConfig, StaticLoad, Weight, WeightName,
 };
 use super::validation::validation_plant;
 use crate::model::Model;
@@ -39,6 +39,8 @@ pub struct Validated {
     pub estimator: Option<quell_design::Estimator>,
     /// `validation`: the validation model, x(0) on it, its sensors.
     pub validation: Option<quell_design::Validation>,
+    /// `uncertainty`: the draws (for results.json) and the sampled plants.
+    pub uncertainty: Option<(Vec<Drawn>, quell_design::Uncertainty)>,
 }
 
 impl Config {
@@ -150,6 +152,39 @@ impl Config {
         let estimator =
             super::lqg::estimator(self.sensors.as_ref(), self.estimator.as_ref(), &model)?;
         let validation = self.validation_model(base, load, &model)?;
+        let uncertainty = match (&self.uncertainty, self.robust) {
+            (None, None) => None,
+            (None, Some(_)) => {
+                return Err(ConfigError::new(
+                    "robust",
+                    "needs an `uncertainty` section (the samples it ranks over)",
+                ))
+            }
+            (Some(u), robust) => {
+                if robust.is_some() && self.rank_by.is_some() {
+                    return Err(ConfigError::new(
+                        "rank_by",
+                        "give either `rank_by` or `robust` (which ranks by its statistic), not both",
+                    ));
+                }
+                if let Some(RobustConfig::Quantile(q)) = robust {
+                    if !(q.is_finite() && (0.0..=1.0).contains(&q)) {
+                        return Err(ConfigError::new(
+                            "robust.quantile",
+                            format!("must be in [0, 1], got {q}"),
+                        ));
+                    }
+                }
+                let s = super::uncertainty::sample(u, &self.plant, &model)?;
+                Some((
+                    s.drawn,
+                    quell_design::Uncertainty {
+                        plants: s.plants,
+                        rank: robust.map(Into::into),
+                    },
+                ))
+            }
+        };
         let output = model.output();
         Ok(Validated {
             model,
@@ -161,6 +196,7 @@ impl Config {
             candidates,
             estimator,
             validation,
+            uncertainty,
         })
     }
 
@@ -231,7 +267,7 @@ impl Config {
             model: state_space,
             initial_state,
             sensors,
-            rank: self.rank_by != Some(RankBy::Nominal),
+            rank: self.rank_by != Some(RankBy::Nominal) && self.robust.is_none(),
         }))
     }
 }
