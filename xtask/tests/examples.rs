@@ -105,7 +105,29 @@ fn every_example_runs_and_is_sane() {
             "{name}"
         );
         let html = quell_report::html::report(&study, &results, &sim, &figures);
-        assert_eq!(html.matches("<svg").count(), figures.len(), "{name}");
+        // Figures, plus the robustness table's inline spread bars.
+        let bars = html.matches("<svg width=\"200\" height=\"14\"").count();
+        assert_eq!(html.matches("<svg").count(), figures.len() + bars, "{name}");
+        if results.config.validation.is_some() {
+            assert!(html.contains("Spillover"), "{name}");
+            for e in results.evaluated.iter().filter(|e| e.cost.is_some()) {
+                let v = e.validation.unwrap();
+                assert!(v.stable && e.cost == v.cost, "{name}: {:?}", e.locations);
+                assert!(e.filter_gain.is_some() == results.config.estimator.is_some());
+            }
+        }
+        if results.config.robust.is_some() {
+            // The example is chosen so: the nominally best is not the robustly best.
+            let nominal_best = results
+                .evaluated
+                .iter()
+                .filter_map(|e| e.robust.map(|r| (r.nominal, &e.locations)))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap();
+            assert_ne!(nominal_best.1, &best.locations, "{name}");
+            assert!(html.contains("They differ"), "{name}");
+            assert_eq!(results.uncertainty.as_ref().unwrap().drawn.len(), 32);
+        }
         eprintln!(
             "{name}: {} placements in {elapsed:?}",
             results.evaluated.len()

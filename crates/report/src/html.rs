@@ -489,6 +489,14 @@ pub fn report(
     }) {
         figure(&mut out, f);
     }
+    if let Some(table) = crate::checks::validation(results) {
+        out.push_str("<h2>Spillover: the truncated modes put back</h2>\n");
+        out.push_str(&table);
+    }
+    if let Some(table) = crate::checks::robustness(results) {
+        out.push_str("<h2>Robustness: J over the sampled plants</h2>\n");
+        out.push_str(&table);
+    }
     if figures.iter().any(|f| trade_off(&f)) {
         out.push_str("<h2>Trade-offs</h2>\n");
         out.push_str(&trade_offs(results));

@@ -10,6 +10,8 @@
 //! * [`structure`] draws the structure: `figures/modes.svg` (mode shapes),
 //!   `figures/structure.svg` (a beam, its supports and J per patch site) and
 //!   `figures/modal-input.svg` (|φᵢᵀ f| of modal models).
+//! * [`checks`]: nominal against validated J (spillover) and the spread
+//!   of J over sampled plants, as report tables.
 //! * [`html`] builds `report.html`, with the config, the table and every figure inline.
 //! * `svg.rs` (private) holds what every figure shares: [`figures::Figure`],
 //!   the page frame, the font, the axis text and the error mapping.
@@ -20,6 +22,7 @@
 //! so a failed run leaves nothing behind. The file layout is documented in
 //! `docs/results.md`.
 
+pub mod checks;
 pub mod csv;
 pub mod figures;
 pub mod html;

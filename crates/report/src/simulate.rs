@@ -89,8 +89,10 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
             source,
         };
         let (a, b) = (design.discrete.a.as_ref(), design.discrete.b.as_ref());
-        let controlled =
-            trajectory(a, b, Some(design.lqr.k.as_ref()), x0, samples).map_err(sim_err)?;
+        let controlled = match &design.lqg {
+            None => trajectory(a, b, Some(design.lqr.k.as_ref()), x0, samples).map_err(sim_err)?,
+            Some(l) => lqg_trajectory(a, b, l, x0, samples).map_err(sim_err)?,
+        };
         // A does not depend on the placement: the open loop is simulated once.
         let open = match &uncontrolled {
             Some(t) if t.forces.ncols() == b.ncols() => t.clone(),
@@ -133,6 +135,34 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
         samples,
         responses,
         structure: crate::structure::Structure::of(model, &study.validated().candidates),
+    })
+}
+
+/// The LQG loop's true states and applied inputs: z = [x; x̂] advanced by
+/// [[A, 0], [L C_s, A − L C_s]] z + [B; B] u with u = −[0 K] z (the loop
+/// the criteria scored), z(0) = [x(0); 0], the x̂ columns dropped.
+fn lqg_trajectory(
+    a: faer::MatRef<'_, f64>,
+    b: faer::MatRef<'_, f64>,
+    l: &quell_design::LqgLoop,
+    x0: &[f64],
+    samples: usize,
+) -> quell_sim::Result<Trajectory> {
+    let n = a.nrows();
+    let lc = &l.kalman.l * &l.sensors;
+    let a2 = faer::Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => a[(i, j)],
+        (true, false) => 0.0,
+        (false, true) => lc[(i - n, j)],
+        (false, false) => a[(i - n, j - n)] - lc[(i - n, j - n)],
+    });
+    let b2 = faer::Mat::from_fn(2 * n, b.ncols(), |i, j| b[(i % n, j)]);
+    let mut z0 = x0.to_vec();
+    z0.resize(2 * n, 0.0);
+    let t = trajectory(a2.as_ref(), b2.as_ref(), Some(l.gain.as_ref()), &z0, samples)?;
+    Ok(Trajectory {
+        states: t.states.subcols(0, n).to_owned(),
+        forces: t.forces,
     })
 }
 
