@@ -72,24 +72,57 @@ fn filter_and_loop_match_the_reference() {
             let d = study.design(&p.locations).unwrap();
             let lqg = d.lqg.as_ref().expect("an LQG design");
             let check = |what: &str, err: f64, tol: f64, worst: &mut (f64, String)| {
-                assert!(err <= tol, "{at}: {what} off by {err:e} (tolerance {tol:e})");
+                assert!(
+                    err <= tol,
+                    "{at}: {what} off by {err:e} (tolerance {tol:e})"
+                );
                 if err > worst.0 {
                     *worst = (err, format!("{at} {what}"));
                 }
             };
             let a = to_mat(&p.a);
-            check("A", rel_err_fro(d.discrete.a.as_ref(), a.as_ref()), 1e-12, &mut worst);
-            check("K", rel_err_fro(d.lqr.k.as_ref(), to_mat(&p.k).as_ref()), TOL_FILTER, &mut worst);
-            check("C_s", rel_err_fro(lqg.sensors.as_ref(), to_mat(&p.c).as_ref()), 1e-12, &mut worst);
-            check("L", rel_err_fro(lqg.kalman.l.as_ref(), to_mat(&p.l).as_ref()), TOL_FILTER, &mut worst);
-            check("P_e", rel_err_fro(lqg.kalman.p.as_ref(), to_mat(&p.p_e).as_ref()), TOL_FILTER, &mut worst);
+            check(
+                "A",
+                rel_err_fro(d.discrete.a.as_ref(), a.as_ref()),
+                1e-12,
+                &mut worst,
+            );
+            check(
+                "K",
+                rel_err_fro(d.lqr.k.as_ref(), to_mat(&p.k).as_ref()),
+                TOL_FILTER,
+                &mut worst,
+            );
+            check(
+                "C_s",
+                rel_err_fro(lqg.sensors.as_ref(), to_mat(&p.c).as_ref()),
+                1e-12,
+                &mut worst,
+            );
+            check(
+                "L",
+                rel_err_fro(lqg.kalman.l.as_ref(), to_mat(&p.l).as_ref()),
+                TOL_FILTER,
+                &mut worst,
+            );
+            check(
+                "P_e",
+                rel_err_fro(lqg.kalman.p.as_ref(), to_mat(&p.p_e).as_ref()),
+                TOL_FILTER,
+                &mut worst,
+            );
             check(
                 "rho(A - LC)",
                 rel_err_scalar(lqg.kalman.spectral_radius, p.j["estimator_spectral_radius"]),
                 1e-9,
                 &mut worst,
             );
-            check("J", rel_err_scalar(d.cost, p.j["sum_abs_displacement"]), TOL_J, &mut worst);
+            check(
+                "J",
+                rel_err_scalar(d.cost, p.j["sum_abs_displacement"]),
+                TOL_J,
+                &mut worst,
+            );
             for (name, value) in &d.criteria {
                 let got = value.expect("criterion evaluated");
                 check(name, rel_err_scalar(got, p.j[name]), TOL_J, &mut worst);
@@ -103,8 +136,18 @@ fn filter_and_loop_match_the_reference() {
                 &DareOptions::default(),
             )
             .unwrap();
-            check("L (lqr)", rel_err_fro(k.l.as_ref(), to_mat(&p.l).as_ref()), TOL_FILTER, &mut worst);
-            check("P_e (lqr)", rel_err_fro(k.p.as_ref(), to_mat(&p.p_e).as_ref()), TOL_FILTER, &mut worst);
+            check(
+                "L (lqr)",
+                rel_err_fro(k.l.as_ref(), to_mat(&p.l).as_ref()),
+                TOL_FILTER,
+                &mut worst,
+            );
+            check(
+                "P_e (lqr)",
+                rel_err_fro(k.p.as_ref(), to_mat(&p.p_e).as_ref()),
+                TOL_FILTER,
+                &mut worst,
+            );
         }
     }
     println!("worst: {:e} at {}", worst.0, worst.1);
@@ -176,7 +219,10 @@ fn undetectable_sensors_make_a_placement_infeasible() {
     // Sensors at a quarter span see every mode: feasible.
     let mut seen = config.clone();
     seen["sensors"]["dofs"] = serde_json::json!([3, 5]);
-    let results = Study::from_json(&seen.to_string()).unwrap().run(None).unwrap();
+    let results = Study::from_json(&seen.to_string())
+        .unwrap()
+        .run(None)
+        .unwrap();
     for e in &results.evaluated {
         assert!(e.error.is_none(), "{:?}", e.error);
         let l = e.filter_gain.as_ref().unwrap();

@@ -40,8 +40,10 @@ fn cases() -> Vec<(&'static str, Value)> {
     let mut chain: Value = serde_json::from_str(quell::study::PAPER_CONFIG).unwrap();
     chain["simulation"]["horizon"] = json!(2.0);
     chain["sensors"] = json!({"collocated": "displacement"});
-    chain["estimator"] = json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": 1e-3});
-    chain["uncertainty"] = json!({"samples": 8, "seed": 5, "mass_std": 0.1, "stiffness_std": 0.1, "damping_std": 0.3});
+    chain["estimator"] =
+        json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": 1e-3});
+    chain["uncertainty"] =
+        json!({"samples": 8, "seed": 5, "mass_std": 0.1, "stiffness_std": 0.1, "damping_std": 0.3});
     chain["robust"] = json!({"quantile": 0.75});
     vec![("beam", beam), ("chain_lqg", chain)]
 }
@@ -74,7 +76,10 @@ fn robust_statistics_match_numpy() {
     let out = std::env::var_os("QUELL_ROBUST_RESULTS");
     let mut results = Vec::new();
     for (name, config) in cases() {
-        let r = Study::from_json(&config.to_string()).unwrap().run(None).unwrap();
+        let r = Study::from_json(&config.to_string())
+            .unwrap()
+            .run(None)
+            .unwrap();
         if let Some(dir) = &out {
             let dir = std::path::Path::new(dir);
             std::fs::create_dir_all(dir).unwrap();
@@ -91,16 +96,31 @@ fn robust_statistics_match_numpy() {
     for (name, r) in &results {
         let case = &f.cases[*name];
         let drawn = serde_json::to_value(&r.uncertainty.as_ref().unwrap().drawn).unwrap();
-        assert_eq!(drawn, case.drawn, "{name}: the draws changed; regenerate the fixture");
+        assert_eq!(
+            drawn, case.drawn,
+            "{name}: the draws changed; regenerate the fixture"
+        );
         assert_eq!(r.evaluated.len(), case.placements.len());
         for want in &case.placements {
-            let e = r.evaluated.iter().find(|e| e.locations == want.locations).unwrap();
+            let e = r
+                .evaluated
+                .iter()
+                .find(|e| e.locations == want.locations)
+                .unwrap();
             let at = format!("{name} {:?}", want.locations);
             let got = e.robust.unwrap_or_else(|| panic!("{at}: {:?}", e.error));
-            close(Some(got.nominal), Some(want.nominal), &format!("{at} nominal"));
+            close(
+                Some(got.nominal),
+                Some(want.nominal),
+                &format!("{at} nominal"),
+            );
             close(got.mean, want.mean, &format!("{at} mean"));
             close(got.worst, want.worst, &format!("{at} worst"));
-            close(got.quantile_90, want.quantile_90, &format!("{at} quantile_90"));
+            close(
+                got.quantile_90,
+                want.quantile_90,
+                &format!("{at} quantile_90"),
+            );
             assert_eq!(got.stable_fraction, want.stable_fraction, "{at}");
             // The ranked statistic is the cost.
             close(e.cost, want.ranked, &format!("{at} cost"));

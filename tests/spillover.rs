@@ -35,12 +35,20 @@ fn cantilever(sensors: Value, zeta: f64, sigma_v: f64, r: f64) -> Value {
 }
 
 fn run(config: &Value) -> quell::study::StudyResults {
-    Study::from_json(&config.to_string()).unwrap().run(None).unwrap()
+    Study::from_json(&config.to_string())
+        .unwrap()
+        .run(None)
+        .unwrap()
 }
 
 #[test]
 fn non_collocated_sensor_destabilises_the_nominally_best_placement() {
-    let config = cantilever(json!({"dofs": [10], "kind": "displacement"}), 0.002, 1e-7, 1e-9);
+    let config = cantilever(
+        json!({"dofs": [10], "kind": "displacement"}),
+        0.002,
+        1e-7,
+        1e-9,
+    );
     // Ranked nominally: every placement feasible, its validation reported.
     let mut nominal = config.clone();
     nominal["rank_by"] = json!("nominal");
@@ -48,7 +56,10 @@ fn non_collocated_sensor_destabilises_the_nominally_best_placement() {
     assert_eq!(r.best.as_ref().unwrap().locations, [1]);
     for e in &r.evaluated {
         let v = e.validation.expect("validated");
-        assert_eq!(e.cost, e.nominal_cost, "ranked nominally: cost is the nominal J");
+        assert_eq!(
+            e.cost, e.nominal_cost,
+            "ranked nominally: cost is the nominal J"
+        );
         assert!(e.spectral_radius.unwrap() < 1.0 && e.estimator_spectral_radius.unwrap() < 1.0);
         assert_eq!(v.stable, e.locations == [5], "{:?}: {v:?}", e.locations);
         if v.stable {
@@ -67,7 +78,10 @@ fn non_collocated_sensor_destabilises_the_nominally_best_placement() {
     for e in &r.evaluated {
         if e.locations == [5] {
             let v = e.validation.unwrap();
-            assert_eq!(e.cost, v.cost, "ranked by validation: cost is the validated J");
+            assert_eq!(
+                e.cost, v.cost,
+                "ranked by validation: cost is the validated J"
+            );
             assert_eq!(best.cost, v.cost.unwrap());
             assert_ne!(e.cost, e.nominal_cost);
         } else {
@@ -80,10 +94,19 @@ fn non_collocated_sensor_destabilises_the_nominally_best_placement() {
 
 #[test]
 fn collocated_velocity_sensing_holds_on_thirty_modes_here() {
-    let r = run(&cantilever(json!({"collocated": "velocity"}), 0.01, 1e-4, 1e-6));
+    let r = run(&cantilever(
+        json!({"collocated": "velocity"}),
+        0.01,
+        1e-4,
+        1e-6,
+    ));
     for e in &r.evaluated {
         let v = e.validation.unwrap();
-        assert!(v.stable && v.spectral_radius < 1.0, "{:?}: {v:?}", e.locations);
+        assert!(
+            v.stable && v.spectral_radius < 1.0,
+            "{:?}: {v:?}",
+            e.locations
+        );
         assert_eq!(e.cost, v.cost);
     }
     // Not a guarantee: a more aggressive filter and gain lose it everywhere.
@@ -109,7 +132,11 @@ fn full_state_validation_is_block_triangular() {
         let v = e.validation.unwrap();
         assert!(v.stable);
         let nominal = e.spectral_radius.unwrap();
-        assert!(v.spectral_radius >= nominal - 1e-9, "{} < {nominal}", v.spectral_radius);
+        assert!(
+            v.spectral_radius >= nominal - 1e-9,
+            "{} < {nominal}",
+            v.spectral_radius
+        );
         assert!(v.residual_share.unwrap() > 0.0);
     }
 }

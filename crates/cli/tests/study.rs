@@ -98,12 +98,19 @@ fn a_bad_estimator_exits_2() {
     let config = root.path().join("bad.json");
     let mut v: serde_json::Value = serde_json::from_str(quell_study::PAPER_CONFIG).unwrap();
     v["sensors"] = json!({"collocated": "displacement"});
-    v["estimator"] = json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": -1.0});
+    v["estimator"] =
+        json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": -1.0});
     std::fs::write(&config, v.to_string()).unwrap();
-    let output = quell_in(root.path(), &["study", "--config", config.to_str().unwrap()]);
+    let output = quell_in(
+        root.path(),
+        &["study", "--config", config.to_str().unwrap()],
+    );
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("estimator.measurement_noise_std"), "{stderr}");
+    assert!(
+        stderr.contains("estimator.measurement_noise_std"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -547,7 +547,9 @@ impl Criterion for LqgCost {
     }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
         let name = || self.name().to_owned();
-        let noise = d.noise.ok_or_else(|| CriterionError::NoNoise { name: name() })?;
+        let noise = d
+            .noise
+            .ok_or_else(|| CriterionError::NoNoise { name: name() })?;
         let (phi, g) = (d.closed_loop, d.gain);
         let (q, r) = (noise.state_weight, noise.input_weight);
         let states = phi.nrows();
@@ -560,10 +562,18 @@ impl Criterion for LqgCost {
             return Err(dimension("gain", format!("{states} columns"), g));
         }
         if q.nrows() != q.ncols() || q.nrows() > states {
-            return Err(dimension("state weight Q", format!("square, ≤ {states}"), q));
+            return Err(dimension(
+                "state weight Q",
+                format!("square, ≤ {states}"),
+                q,
+            ));
         }
         if r.nrows() != g.nrows() || r.ncols() != g.nrows() {
-            return Err(dimension("input weight R", format!("{0}×{0}", g.nrows()), r));
+            return Err(dimension(
+                "input weight R",
+                format!("{0}×{0}", g.nrows()),
+                r,
+            ));
         }
         let sigma = quell_linalg::lyapunov_discrete(phi, noise.covariance).map_err(|source| {
             CriterionError::NoCovariance {

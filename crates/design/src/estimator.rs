@@ -81,7 +81,10 @@ impl Estimator {
         let invalid = |field, rule: String| DesignError::Invalid { field, rule };
         for (field, s) in [
             ("estimator.force_std", self.force_std),
-            ("estimator.measurement_noise_std", self.measurement_noise_std),
+            (
+                "estimator.measurement_noise_std",
+                self.measurement_noise_std,
+            ),
         ] {
             if !(s.is_finite() && s > 0.0) {
                 return Err(invalid(field, format!("must be finite and > 0, got {s}")));
@@ -92,14 +95,20 @@ impl Estimator {
                 if c.nrows() != locations {
                     return Err(invalid(
                         "estimator.sensors",
-                        format!("needs one collocated row per location ({locations}), got {}", c.nrows()),
+                        format!(
+                            "needs one collocated row per location ({locations}), got {}",
+                            c.nrows()
+                        ),
                     ));
                 }
                 (c, (1..=actuators).collect::<Vec<_>>())
             }
             Sensors::Fixed(c) => {
                 if c.nrows() == 0 {
-                    return Err(invalid("estimator.sensors", "needs at least one sensor".into()));
+                    return Err(invalid(
+                        "estimator.sensors",
+                        "needs at least one sensor".into(),
+                    ));
                 }
                 (c, vec![c.nrows()])
             }
@@ -107,13 +116,21 @@ impl Estimator {
         if rows.ncols() != states || !quell_linalg::is_finite(rows.as_ref()) {
             return Err(invalid(
                 "estimator.sensors",
-                format!("must be finite with {states} columns (one per state), got {}×{}", rows.nrows(), rows.ncols()),
+                format!(
+                    "must be finite with {states} columns (one per state), got {}×{}",
+                    rows.nrows(),
+                    rows.ncols()
+                ),
             ));
         }
         if gamma_d.nrows() != states || !quell_linalg::is_finite(gamma_d.as_ref()) {
             return Err(invalid(
                 "estimator.process_noise",
-                format!("must be finite with {states} rows (one per state), got {}×{}", gamma_d.nrows(), gamma_d.ncols()),
+                format!(
+                    "must be finite with {states} rows (one per state), got {}×{}",
+                    gamma_d.nrows(),
+                    gamma_d.ncols()
+                ),
             ));
         }
         let sw2 = self.force_std * self.force_std;
@@ -147,7 +164,9 @@ impl Prepared {
     ) -> Result<LqgLoop> {
         let (c, noise) = match &self.sensors {
             Sensors::Collocated(rows) => (
-                Mat::from_fn(locations.len(), rows.ncols(), |i, j| rows[(locations[i] - 1, j)]),
+                Mat::from_fn(locations.len(), rows.ncols(), |i, j| {
+                    rows[(locations[i] - 1, j)]
+                }),
                 &self.noise[locations.len() - 1],
             ),
             Sensors::Fixed(rows) => (rows.clone(), &self.noise[0]),

@@ -36,5 +36,5 @@ pub use designer::{design, Designer, Evaluation, PlacementDesign};
 pub use error::{DesignError, Result};
 pub use estimator::{Estimator, LqgLoop, Sensors};
 pub use robust::{RobustStatistic, RobustStats, Uncertainty};
-pub use validation::{Validated, Validation};
 pub use spec::{DesignSpec, DesignSpecBuilder};
+pub use validation::{Validated, Validation};

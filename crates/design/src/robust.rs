@@ -72,7 +72,13 @@ pub(crate) struct Prepared {
 impl Uncertainty {
     /// Checks the samples against the nominal model and discretises them;
     /// errors name `uncertainty`.
-    pub(crate) fn prepare(self, states: usize, locations: usize, ranked: &dyn Criterion, dt: f64) -> Result<Prepared> {
+    pub(crate) fn prepare(
+        self,
+        states: usize,
+        locations: usize,
+        ranked: &dyn Criterion,
+        dt: f64,
+    ) -> Result<Prepared> {
         let invalid = |field, rule: String| DesignError::Invalid { field, rule };
         if self.plants.is_empty() {
             return Err(invalid("uncertainty.samples", "must be ≥ 1, got 0".into()));
@@ -89,7 +95,10 @@ impl Uncertainty {
         }
         if let Some(RobustStatistic::Quantile(q)) = self.rank {
             if !(0.0..=1.0).contains(&q) {
-                return Err(invalid("robust.quantile", format!("must be in [0, 1], got {q}")));
+                return Err(invalid(
+                    "robust.quantile",
+                    format!("must be in [0, 1], got {q}"),
+                ));
             }
         }
         let plants = self
@@ -136,7 +145,9 @@ impl Prepared {
         let n = k.ncols();
         let m = locations.len();
         let total = if lqg.is_some() { 2 * n } else { n };
-        let widen = |c: MatRef<'_, f64>| Mat::from_fn(c.nrows(), total, |i, j| if j < n { c[(i, j)] } else { 0.0 });
+        let widen = |c: MatRef<'_, f64>| {
+            Mat::from_fn(c.nrows(), total, |i, j| if j < n { c[(i, j)] } else { 0.0 })
+        };
         let displacements = widen(outputs);
         let gain = match lqg {
             Some(l) => l.gain.clone(),

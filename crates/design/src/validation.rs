@@ -184,13 +184,12 @@ impl Prepared {
                         Mat::from_fn(m, n_v, |i, j| r[(locations[i] - 1, j)])
                     }
                     Some(Sensors::Fixed(r)) => r.clone(),
-                    None => {
-                        return Err(DesignError::Invalid {
-                            field: "validation",
-                            rule: "an LQG design's validation needs the sensors on the validation model"
+                    None => return Err(DesignError::Invalid {
+                        field: "validation",
+                        rule:
+                            "an LQG design's validation needs the sensors on the validation model"
                                 .into(),
-                        })
-                    }
+                    }),
                 };
                 let lc = &l.kalman.l * &rows;
                 let total = n_v + n;
@@ -200,7 +199,8 @@ impl Prepared {
                     (false, true) => lc[(i - n_v, j)],
                     (false, false) => l.closed_loop[(i - n_v + n, j - n_v + n)],
                 });
-                let gain = Mat::from_fn(m, total, |i, j| if j < n_v { 0.0 } else { k[(i, j - n_v)] });
+                let gain =
+                    Mat::from_fn(m, total, |i, j| if j < n_v { 0.0 } else { k[(i, j - n_v)] });
                 let mut x0 = self.x0.clone();
                 x0.resize(total, 0.0);
                 (phi, gain, x0)
@@ -216,7 +216,13 @@ impl Prepared {
                 residual_share: None,
             });
         }
-        let widen = |c: &Mat<f64>| Mat::from_fn(c.nrows(), total, |i, j| if j < n_v { c[(i, j)] } else { 0.0 });
+        let widen = |c: &Mat<f64>| {
+            Mat::from_fn(
+                c.nrows(),
+                total,
+                |i, j| if j < n_v { c[(i, j)] } else { 0.0 },
+            )
+        };
         let (c, kept, added) = (widen(&self.c), widen(&self.kept), widen(&self.added));
         let s = quell_sim::output_stats(
             phi.as_ref(),
@@ -247,7 +253,11 @@ impl Prepared {
             stable: true,
             spectral_radius: rho,
             cost: Some(cost),
-            residual_share: Some(if whole > 0.0 { s[3].sum_abs / whole } else { 0.0 }),
+            residual_share: Some(if whole > 0.0 {
+                s[3].sum_abs / whole
+            } else {
+                0.0
+            }),
         })
     }
 }

@@ -26,18 +26,30 @@ fn modal(omega: &[f64], zeta: f64, b: &[[f64; 2]], c: &[f64]) -> StateSpace {
 #[test]
 fn an_unseen_undriven_mode_changes_nothing() {
     let nominal = modal(&[10.0, 27.0], 0.02, &[[1.0, 0.3], [-0.5, 1.0]], &[1.0, 0.7]);
-    let big = modal(&[10.0, 27.0, 60.0], 0.02, &[[1.0, 0.3], [-0.5, 1.0], [0.0, 0.0]], &[1.0, 0.7, 0.0]);
+    let big = modal(
+        &[10.0, 27.0, 60.0],
+        0.02,
+        &[[1.0, 0.3], [-0.5, 1.0], [0.0, 0.0]],
+        &[1.0, 0.7, 0.0],
+    );
     let x0 = [1e-3, -5e-4, 0.0, 0.0];
     let spec = DesignSpec::builder()
         .dt(1e-3)
-        .weights(Mat::identity(4, 4).as_ref(), Mat::from_fn(1, 1, |_, _| 0.1).as_ref())
+        .weights(
+            Mat::identity(4, 4).as_ref(),
+            Mat::from_fn(1, 1, |_, _| 0.1).as_ref(),
+        )
         .criterion(Box::new(SumAbsDisplacement))
         .initial_state(&x0)
         .samples(3000)
         .build()
         .unwrap();
     // Sensors on η₁ and η̇₂ (and not on the added mode).
-    let sensors = |n: usize| Mat::from_fn(2, n, |i, j| f64::from(u8::from((i, j) == (0, 0) || (i, j) == (1, n / 2 + 1))));
+    let sensors = |n: usize| {
+        Mat::from_fn(2, n, |i, j| {
+            f64::from(u8::from((i, j) == (0, 0) || (i, j) == (1, n / 2 + 1)))
+        })
+    };
     let mut x0_big = vec![0.0; 6];
     x0_big[..2].copy_from_slice(&x0[..2]);
     let rho_added = (-0.02 * 60.0 * 1e-3f64).exp();
@@ -68,7 +80,15 @@ fn an_unseen_undriven_mode_changes_nothing() {
         assert!(rel < 1e-12, "lqg {lqg}: {rel:e}");
         assert_eq!(e.cost, v.cost.unwrap());
         assert_eq!(v.residual_share, Some(0.0));
-        let want = e.lqr.spectral_radius.max(rho_added).max(e.lqg.as_ref().map_or(0.0, |l| l.kalman.spectral_radius));
-        assert!((v.spectral_radius - want).abs() < 1e-12, "lqg {lqg}: {} vs {want}", v.spectral_radius);
+        let want = e
+            .lqr
+            .spectral_radius
+            .max(rho_added)
+            .max(e.lqg.as_ref().map_or(0.0, |l| l.kalman.spectral_radius));
+        assert!(
+            (v.spectral_radius - want).abs() < 1e-12,
+            "lqg {lqg}: {} vs {want}",
+            v.spectral_radius
+        );
     }
 }

@@ -32,8 +32,8 @@ pub mod generalized_eigen;
 pub mod lanczos;
 pub mod lyapunov;
 pub mod norm;
-mod stein;
 mod state_space;
+mod stein;
 pub mod zoh;
 
 pub use error::{LinalgError, Result};
@@ -42,9 +42,9 @@ pub use faer::{Mat, MatMut, MatRef};
 pub use generalized_eigen::{eigh_generalized, Eigenpairs};
 pub use lanczos::{eigsh_shift_invert, LanczosOptions, SparseSymmetricSolver};
 pub use lyapunov::{lyapunov_continuous, lyapunov_residual};
-pub use stein::{lyapunov_discrete, stein_residual, stein_transposed_slice};
 pub use norm::{
     asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
 };
 pub use state_space::{DiscreteStateSpace, StateSpace};
+pub use stein::{lyapunov_discrete, stein_residual, stein_transposed_slice};
 pub use zoh::zoh;

@@ -86,8 +86,8 @@ pub fn stein_residual(a: MatRef<'_, f64>, x: MatRef<'_, f64>, q: MatRef<'_, f64>
         return f64::NAN;
     }
     let r = &(&(&(a * x) * a.transpose()) + q) - x;
-    let scale = norm_fro_slice(&to_col_major(x.as_ref()))
-        .max(norm_fro_slice(&to_col_major(q.as_ref())));
+    let scale =
+        norm_fro_slice(&to_col_major(x.as_ref())).max(norm_fro_slice(&to_col_major(q.as_ref())));
     if scale == 0.0 {
         return 0.0;
     }
@@ -106,7 +106,11 @@ mod tests {
         for a0 in [0.0, 0.5, -0.9, 0.999_99] {
             let x = lyapunov_discrete(mat![[a0]].as_ref(), mat![[2.0]].as_ref()).unwrap();
             let want = 2.0 / (1.0 - a0 * a0);
-            assert!((x[(0, 0)] / want - 1.0).abs() < 1e-10, "{a0}: {}", x[(0, 0)]);
+            assert!(
+                (x[(0, 0)] / want - 1.0).abs() < 1e-10,
+                "{a0}: {}",
+                x[(0, 0)]
+            );
         }
     }
 

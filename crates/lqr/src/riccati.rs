@@ -21,8 +21,8 @@ use std::sync::Arc;
 
 use faer::{Mat, MatRef, Side};
 use quell_linalg::dense::{
-    cholesky_in_place, from_col_major, gemm, norm_fro_slice, solve_in_place,
-    symmetrise_slice, to_col_major, Op,
+    cholesky_in_place, from_col_major, gemm, norm_fro_slice, solve_in_place, symmetrise_slice,
+    to_col_major, Op,
 };
 
 use crate::doubling::doubling;

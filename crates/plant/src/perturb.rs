@@ -20,7 +20,9 @@ impl Model {
     pub fn modal_frequencies(&self) -> Option<Vec<f64>> {
         self.modal.then(|| {
             let k = self.system.stiffness();
-            (0..self.coordinates()).map(|i| k[(i, i)].max(0.0).sqrt()).collect()
+            (0..self.coordinates())
+                .map(|i| k[(i, i)].max(0.0).sqrt())
+                .collect()
         })
     }
 
@@ -64,8 +66,13 @@ impl Model {
                 });
             }
         }
-        let w: Vec<f64> = omega.iter().zip(frequency_scale).map(|(w, s)| w * s).collect();
-        let diag = |v: &dyn Fn(usize) -> f64| Mat::from_fn(r, r, |i, j| if i == j { v(i) } else { 0.0 });
+        let w: Vec<f64> = omega
+            .iter()
+            .zip(frequency_scale)
+            .map(|(w, s)| w * s)
+            .collect();
+        let diag =
+            |v: &dyn Fn(usize) -> f64| Mat::from_fn(r, r, |i, j| if i == j { v(i) } else { 0.0 });
         let f = self.system.influence();
         SecondOrderSystem::new(
             Mat::identity(r, r),
@@ -98,7 +105,11 @@ impl Model {
         SecondOrderSystem::new(
             scaled("uncertainty.mass_scale", sys.mass(), mass_scale)?,
             scaled("uncertainty.damping_scale", sys.damping(), damping_scale)?,
-            scaled("uncertainty.stiffness_scale", sys.stiffness(), stiffness_scale)?,
+            scaled(
+                "uncertainty.stiffness_scale",
+                sys.stiffness(),
+                stiffness_scale,
+            )?,
             sys.influence().to_owned(),
         )
     }

@@ -37,7 +37,12 @@ impl Model {
     /// Errors: an entry outside the numbering, a beam node held by a
     /// support, a reduced model's DOF that is not a displacement output, an
     /// empty list, a repeated entry.
-    pub fn dof_outputs(&self, field: &'static str, dofs: &[usize], kind: SensorKind) -> Result<Mat<f64>> {
+    pub fn dof_outputs(
+        &self,
+        field: &'static str,
+        dofs: &[usize],
+        kind: SensorKind,
+    ) -> Result<Mat<f64>> {
         let rows = self.coordinate_rows(field, dofs)?;
         Ok(self.rows_as(kind, &rows))
     }

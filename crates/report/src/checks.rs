@@ -15,8 +15,15 @@ const ROWS: usize = 20;
 
 /// The placements to list, best first, then the infeasible ones whose
 /// reason starts with `prefix` (they are the check's failures).
-fn rows<'a>(results: &'a StudyResults, prefix: &str) -> (Vec<&'a EvaluatedPlacement>, Vec<&'a EvaluatedPlacement>) {
-    let mut ok: Vec<&EvaluatedPlacement> = results.evaluated.iter().filter(|e| e.cost.is_some()).collect();
+fn rows<'a>(
+    results: &'a StudyResults,
+    prefix: &str,
+) -> (Vec<&'a EvaluatedPlacement>, Vec<&'a EvaluatedPlacement>) {
+    let mut ok: Vec<&EvaluatedPlacement> = results
+        .evaluated
+        .iter()
+        .filter(|e| e.cost.is_some())
+        .collect();
     ok.sort_by(|a, b| results.by_rank(a, b));
     ok.truncate(ROWS);
     let failed = results
@@ -49,8 +56,13 @@ pub fn validation(results: &StudyResults) -> Option<String> {
             num(e.nominal_cost),
             num(v.cost),
             v.spectral_radius,
-            v.residual_share.map_or("–".into(), |s| format!("{:.1} %", 100.0 * s)),
-            if v.stable { "" } else { "<strong>unstable</strong>" }
+            v.residual_share
+                .map_or("–".into(), |s| format!("{:.1} %", 100.0 * s)),
+            if v.stable {
+                ""
+            } else {
+                "<strong>unstable</strong>"
+            }
         );
     }
     for e in failed {
@@ -150,7 +162,11 @@ fn spread_bar(nominal: f64, mean: Option<f64>, worst: Option<f64>, top: f64) -> 
     if let Some(m) = mean {
         let _ = write!(svg, "<line x1=\"{0:.1}\" y1=\"2\" x2=\"{0:.1}\" y2=\"12\" stroke=\"#024\" stroke-width=\"2\"/>", x(m));
     }
-    let _ = write!(svg, "<circle cx=\"{:.1}\" cy=\"7\" r=\"3.5\" fill=\"#d60\"/>", x(nominal));
+    let _ = write!(
+        svg,
+        "<circle cx=\"{:.1}\" cy=\"7\" r=\"3.5\" fill=\"#d60\"/>",
+        x(nominal)
+    );
     svg.push_str("</svg>");
     svg
 }

@@ -159,7 +159,13 @@ fn lqg_trajectory(
     let b2 = faer::Mat::from_fn(2 * n, b.ncols(), |i, j| b[(i % n, j)]);
     let mut z0 = x0.to_vec();
     z0.resize(2 * n, 0.0);
-    let t = trajectory(a2.as_ref(), b2.as_ref(), Some(l.gain.as_ref()), &z0, samples)?;
+    let t = trajectory(
+        a2.as_ref(),
+        b2.as_ref(),
+        Some(l.gain.as_ref()),
+        &z0,
+        samples,
+    )?;
     Ok(Trajectory {
         states: t.states.subcols(0, n).to_owned(),
         forces: t.forces,

@@ -104,13 +104,11 @@ impl Study {
             },
             config: self.config().clone(),
             shard: None,
-            uncertainty: self
-                .validated()
-                .uncertainty
-                .as_ref()
-                .map(|(drawn, _)| crate::results::UncertaintyResults {
+            uncertainty: self.validated().uncertainty.as_ref().map(|(drawn, _)| {
+                crate::results::UncertaintyResults {
                     drawn: drawn.clone(),
-                }),
+                }
+            }),
         }
     }
 

@@ -59,49 +59,265 @@ fn the_base_configs_are_valid() {
 fn every_new_field_names_its_path() {
     let cases: Vec<(Value, &str, &str)> = vec![
         // sensors
-        (edit(beam(), |v| v["sensors"] = json!({"dofs": [3]})), "sensors.kind", "required"),
-        (edit(beam(), |v| v["sensors"] = json!({"dofs": [11], "kind": "velocity"})), "sensors.dofs[0]", "0 … 10"),
-        (edit(beam(), |v| v["sensors"] = json!({"dofs": [0], "kind": "velocity"})), "sensors.dofs", "held by a support"),
-        (edit(beam(), |v| v["sensors"] = json!({"dofs": [3, 3], "kind": "velocity"})), "sensors.dofs[1]", ""),
-        (edit(beam(), |v| v["sensors"] = json!({"dofs": [], "kind": "velocity"})), "sensors.dofs", ""),
-        (edit(beam(), |v| v["sensors"] = json!({"collocated": "strain"})), "sensors.collocated", "strain"),
-        (edit(beam(), |v| v["sensors"] = json!({"collocated": "velocity", "dofs": [3], "kind": "velocity"})), "sensors", "not both"),
-        (edit(beam(), |v| v["sensors"] = json!({"where": 1})), "sensors.where", "unknown field"),
-        (edit(beam(), |v| { v.as_object_mut().unwrap().remove("estimator"); }), "estimator", "required"),
-        (edit(beam(), |v| { v.as_object_mut().unwrap().remove("sensors"); }), "sensors", "required"),
+        (
+            edit(beam(), |v| v["sensors"] = json!({"dofs": [3]})),
+            "sensors.kind",
+            "required",
+        ),
+        (
+            edit(beam(), |v| {
+                v["sensors"] = json!({"dofs": [11], "kind": "velocity"})
+            }),
+            "sensors.dofs[0]",
+            "0 … 10",
+        ),
+        (
+            edit(beam(), |v| {
+                v["sensors"] = json!({"dofs": [0], "kind": "velocity"})
+            }),
+            "sensors.dofs",
+            "held by a support",
+        ),
+        (
+            edit(beam(), |v| {
+                v["sensors"] = json!({"dofs": [3, 3], "kind": "velocity"})
+            }),
+            "sensors.dofs[1]",
+            "",
+        ),
+        (
+            edit(beam(), |v| {
+                v["sensors"] = json!({"dofs": [], "kind": "velocity"})
+            }),
+            "sensors.dofs",
+            "",
+        ),
+        (
+            edit(beam(), |v| v["sensors"] = json!({"collocated": "strain"})),
+            "sensors.collocated",
+            "strain",
+        ),
+        (
+            edit(
+                beam(),
+                |v| {
+                    v["sensors"] =
+                        json!({"collocated": "velocity", "dofs": [3], "kind": "velocity"})
+                },
+            ),
+            "sensors",
+            "not both",
+        ),
+        (
+            edit(beam(), |v| v["sensors"] = json!({"where": 1})),
+            "sensors.where",
+            "unknown field",
+        ),
+        (
+            edit(beam(), |v| {
+                v.as_object_mut().unwrap().remove("estimator");
+            }),
+            "estimator",
+            "required",
+        ),
+        (
+            edit(beam(), |v| {
+                v.as_object_mut().unwrap().remove("sensors");
+            }),
+            "sensors",
+            "required",
+        ),
         // estimator
-        (edit(beam(), |v| v["estimator"]["measurement_noise_std"] = json!(-1.0)), "estimator.measurement_noise_std", "> 0"),
-        (edit(beam(), |v| v["estimator"]["process_noise"]["force_std"] = json!(0.0)), "estimator.process_noise.force_std", "> 0"),
-        (edit(beam(), |v| v["estimator"]["process_noise"]["at"] = json!([12])), "estimator.process_noise.at[0]", "0 … 10"),
-        (edit(beam(), |v| v["estimator"]["process_noise"]["at"] = json!("some")), "estimator.process_noise.at", "all"),
+        (
+            edit(beam(), |v| {
+                v["estimator"]["measurement_noise_std"] = json!(-1.0)
+            }),
+            "estimator.measurement_noise_std",
+            "> 0",
+        ),
+        (
+            edit(beam(), |v| {
+                v["estimator"]["process_noise"]["force_std"] = json!(0.0)
+            }),
+            "estimator.process_noise.force_std",
+            "> 0",
+        ),
+        (
+            edit(beam(), |v| {
+                v["estimator"]["process_noise"]["at"] = json!([12])
+            }),
+            "estimator.process_noise.at[0]",
+            "0 … 10",
+        ),
+        (
+            edit(beam(), |v| {
+                v["estimator"]["process_noise"]["at"] = json!("some")
+            }),
+            "estimator.process_noise.at",
+            "all",
+        ),
         // validation
-        (edit(beam(), |v| v["validation"] = json!({"modes": 3})), "validation.modes", "more than the 3 modes"),
-        (edit(beam(), |v| v["validation"] = json!({"modes": 2})), "validation.modes", "more than"),
-        (edit(beam(), |v| v["validation"] = json!({"modes": 500})), "validation.modes", "DOFs"),
-        (edit(beam(), |v| v["validation"] = json!({"modes": "all"})), "validation.modes", "fe_model"),
-        (edit(chain(), |v| v["validation"] = json!({"modes": 4})), "validation", "own full model"),
-        (edit(beam(), |v| v["rank_by"] = json!("validation")), "rank_by", "validation"),
-        (edit(beam(), |v| v["rank_by"] = json!("best")), "rank_by", "best"),
-        (edit(beam(), |v| { v["validation"] = json!({"modes": 6}); v["criterion"] = json!("quadratic_cost"); }), "validation", "transient"),
+        (
+            edit(beam(), |v| v["validation"] = json!({"modes": 3})),
+            "validation.modes",
+            "more than the 3 modes",
+        ),
+        (
+            edit(beam(), |v| v["validation"] = json!({"modes": 2})),
+            "validation.modes",
+            "more than",
+        ),
+        (
+            edit(beam(), |v| v["validation"] = json!({"modes": 500})),
+            "validation.modes",
+            "DOFs",
+        ),
+        (
+            edit(beam(), |v| v["validation"] = json!({"modes": "all"})),
+            "validation.modes",
+            "fe_model",
+        ),
+        (
+            edit(chain(), |v| v["validation"] = json!({"modes": 4})),
+            "validation",
+            "own full model",
+        ),
+        (
+            edit(beam(), |v| v["rank_by"] = json!("validation")),
+            "rank_by",
+            "validation",
+        ),
+        (
+            edit(beam(), |v| v["rank_by"] = json!("best")),
+            "rank_by",
+            "best",
+        ),
+        (
+            edit(beam(), |v| {
+                v["validation"] = json!({"modes": 6});
+                v["criterion"] = json!("quadratic_cost");
+            }),
+            "validation",
+            "transient",
+        ),
         // uncertainty and robust
-        (edit(beam(), |v| v["robust"] = json!("worst")), "robust", "uncertainty"),
-        (edit(beam(), |v| v["uncertainty"] = json!({"samples": 0, "seed": 1})), "uncertainty.samples", "1 …"),
-        (edit(beam(), |v| v["uncertainty"] = json!({"samples": 2, "seed": 1, "natural_frequency_std": -0.1})), "uncertainty.natural_frequency_std", "≥ 0"),
-        (edit(beam(), |v| v["uncertainty"] = json!({"samples": 2, "seed": 1, "actuator_gain_std": "much"})), "uncertainty.actuator_gain_std", ""),
-        (edit(beam(), |v| v["uncertainty"] = json!({"samples": 2, "seed": 1, "damping_ratio_range": [0.02, 0.01]})), "uncertainty.damping_ratio_range", "empty"),
-        (edit(beam(), |v| v["uncertainty"] = json!({"samples": 2, "seed": 1, "damping_ratio_range": [0.01, 1.5]})), "uncertainty.damping_ratio_range", "[0, 1)"),
-        (edit(beam(), |v| v["uncertainty"] = json!({"samples": 2, "seed": 1, "mass_std": 0.1})), "uncertainty.mass_std", "chains"),
-        (edit(chain(), |v| v["uncertainty"] = json!({"samples": 2, "seed": 1, "natural_frequency_std": 0.1})), "uncertainty.natural_frequency_std", "modal"),
-        (edit(chain(), |v| v["uncertainty"] = json!({"samples": 40, "seed": 1, "mass_std": 10.0})), "uncertainty.mass_std", "too large"),
-        (edit(beam(), |v| { v["uncertainty"] = json!({"samples": 2, "seed": 1}); v["robust"] = json!({"quantile": 1.5}); }), "robust.quantile", "[0, 1]"),
-        (edit(beam(), |v| { v["uncertainty"] = json!({"samples": 2, "seed": 1}); v["robust"] = json!("median"); }), "robust", "median"),
-        (edit(beam(), |v| { v["uncertainty"] = json!({"samples": 2, "seed": 1, "spread": 1}); }), "uncertainty.spread", "unknown field"),
-        (edit(beam(), |v| { v["uncertainty"] = json!({"samples": 2, "seed": 1}); v["robust"] = json!("mean"); v["rank_by"] = json!("nominal"); }), "rank_by", "not both"),
+        (
+            edit(beam(), |v| v["robust"] = json!("worst")),
+            "robust",
+            "uncertainty",
+        ),
+        (
+            edit(beam(), |v| {
+                v["uncertainty"] = json!({"samples": 0, "seed": 1})
+            }),
+            "uncertainty.samples",
+            "1 …",
+        ),
+        (
+            edit(
+                beam(),
+                |v| {
+                    v["uncertainty"] =
+                        json!({"samples": 2, "seed": 1, "natural_frequency_std": -0.1})
+                },
+            ),
+            "uncertainty.natural_frequency_std",
+            "≥ 0",
+        ),
+        (
+            edit(beam(), |v| {
+                v["uncertainty"] = json!({"samples": 2, "seed": 1, "actuator_gain_std": "much"})
+            }),
+            "uncertainty.actuator_gain_std",
+            "",
+        ),
+        (
+            edit(
+                beam(),
+                |v| {
+                    v["uncertainty"] =
+                        json!({"samples": 2, "seed": 1, "damping_ratio_range": [0.02, 0.01]})
+                },
+            ),
+            "uncertainty.damping_ratio_range",
+            "empty",
+        ),
+        (
+            edit(
+                beam(),
+                |v| {
+                    v["uncertainty"] =
+                        json!({"samples": 2, "seed": 1, "damping_ratio_range": [0.01, 1.5]})
+                },
+            ),
+            "uncertainty.damping_ratio_range",
+            "[0, 1)",
+        ),
+        (
+            edit(beam(), |v| {
+                v["uncertainty"] = json!({"samples": 2, "seed": 1, "mass_std": 0.1})
+            }),
+            "uncertainty.mass_std",
+            "chains",
+        ),
+        (
+            edit(
+                chain(),
+                |v| {
+                    v["uncertainty"] =
+                        json!({"samples": 2, "seed": 1, "natural_frequency_std": 0.1})
+                },
+            ),
+            "uncertainty.natural_frequency_std",
+            "modal",
+        ),
+        (
+            edit(chain(), |v| {
+                v["uncertainty"] = json!({"samples": 40, "seed": 1, "mass_std": 10.0})
+            }),
+            "uncertainty.mass_std",
+            "too large",
+        ),
+        (
+            edit(beam(), |v| {
+                v["uncertainty"] = json!({"samples": 2, "seed": 1});
+                v["robust"] = json!({"quantile": 1.5});
+            }),
+            "robust.quantile",
+            "[0, 1]",
+        ),
+        (
+            edit(beam(), |v| {
+                v["uncertainty"] = json!({"samples": 2, "seed": 1});
+                v["robust"] = json!("median");
+            }),
+            "robust",
+            "median",
+        ),
+        (
+            edit(beam(), |v| {
+                v["uncertainty"] = json!({"samples": 2, "seed": 1, "spread": 1});
+            }),
+            "uncertainty.spread",
+            "unknown field",
+        ),
+        (
+            edit(beam(), |v| {
+                v["uncertainty"] = json!({"samples": 2, "seed": 1});
+                v["robust"] = json!("mean");
+                v["rank_by"] = json!("nominal");
+            }),
+            "rank_by",
+            "not both",
+        ),
     ];
     for (config, path, words) in cases {
         let (got_path, message) = error(&config);
         assert_eq!(got_path, path, "{message}");
-        assert!(message.contains(words), "{path}: {message:?} lacks {words:?}");
+        assert!(
+            message.contains(words),
+            "{path}: {message:?} lacks {words:?}"
+        );
     }
 }
 

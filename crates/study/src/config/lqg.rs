@@ -134,11 +134,17 @@ pub(super) fn estimator(
         }
     };
     for (path, v) in [
-        ("estimator.process_noise.force_std", e.process_noise.force_std),
+        (
+            "estimator.process_noise.force_std",
+            e.process_noise.force_std,
+        ),
         ("estimator.measurement_noise_std", e.measurement_noise_std),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(ConfigError::new(path, format!("must be finite and > 0, got {v}")));
+            return Err(ConfigError::new(
+                path,
+                format!("must be finite and > 0, got {v}"),
+            ));
         }
     }
     let sensors = match (s.collocated, &s.dofs, s.kind) {

@@ -30,8 +30,8 @@ mod validate;
 mod validation;
 
 pub use inputs::InputFile;
+pub use lqg::{EstimatorConfig, NoiseAt, ProcessNoiseConfig, SensorKindConfig, SensorsConfig};
 pub use parse::parse;
 pub use plant::{Exported, DENSE_EIGEN_LIMIT, MAX_DOF, MAX_FE_DOF};
-pub use lqg::{EstimatorConfig, NoiseAt, ProcessNoiseConfig, SensorKindConfig, SensorsConfig};
 pub use schema::*;
 pub use validate::{Validated, MAX_SAMPLES};

@@ -8,11 +8,11 @@ use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
 pub use super::lqg::{EstimatorConfig, SensorsConfig};
-pub use super::uncertainty::{Drawn, RobustConfig, UncertaintyConfig};
-pub use super::validation::{RankBy, ValidationConfig, ValidationModes};
 pub use super::search::{
     BudgetConfig, ExhaustiveConfig, GreedyConfig, SearchConfig, SearchSection, BUDGET_FIELDS,
 };
+pub use super::uncertainty::{Drawn, RobustConfig, UncertaintyConfig};
+pub use super::validation::{RankBy, ValidationConfig, ValidationModes};
 
 /// A placement study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -182,7 +182,17 @@ pub(super) fn sample(
     }
     let modal = model.modal;
     let wrong = |name: &str, what: &str| {
-        ConfigError::new(format!("{P}.{name}"), format!("is for {what}; this plant is {}", if modal { "a modal model" } else { "a physical model" }))
+        ConfigError::new(
+            format!("{P}.{name}"),
+            format!(
+                "is for {what}; this plant is {}",
+                if modal {
+                    "a modal model"
+                } else {
+                    "a physical model"
+                }
+            ),
+        )
     };
     if modal {
         if let Some((name, _)) = physical_fields.iter().find(|(_, v)| v.is_some()) {
@@ -193,7 +203,10 @@ pub(super) fn sample(
             return Err(wrong(name, "modal models (beams, reduced fe_models)"));
         }
         if u.damping_ratio_range.is_some() {
-            return Err(wrong("damping_ratio_range", "modal models (beams, reduced fe_models)"));
+            return Err(wrong(
+                "damping_ratio_range",
+                "modal models (beams, reduced fe_models)",
+            ));
         }
     }
     if let Some([lo, hi]) = u.damping_ratio_range {
@@ -215,7 +228,10 @@ pub(super) fn sample(
     let mut drawn = Vec::with_capacity(u.samples);
     let mut plants = Vec::with_capacity(u.samples);
     for s in 0..u.samples {
-        let scales = |rng: &mut ChaCha8Rng, name: &'static str, sigma: Option<f64>, count: usize| {
+        let scales = |rng: &mut ChaCha8Rng,
+                      name: &'static str,
+                      sigma: Option<f64>,
+                      count: usize| {
             (0..count)
                 .map(|_| {
                     let v = 1.0 + sigma.unwrap_or(0.0) * normal(rng);
@@ -232,12 +248,24 @@ pub(super) fn sample(
         };
         let (d, system) = if modal {
             let r = model.coordinates();
-            let frequency_scale = scales(&mut rng, "natural_frequency_std", u.natural_frequency_std, r)?;
+            let frequency_scale = scales(
+                &mut rng,
+                "natural_frequency_std",
+                u.natural_frequency_std,
+                r,
+            )?;
             let damping_ratio = match u.damping_ratio_range {
-                Some([lo, hi]) => (0..r).map(|_| lo + (hi - lo) * rng.random::<f64>()).collect(),
+                Some([lo, hi]) => (0..r)
+                    .map(|_| lo + (hi - lo) * rng.random::<f64>())
+                    .collect(),
                 None => model.modal_damping_ratios().unwrap_or_default(),
             };
-            let gain = scales(&mut rng, "actuator_gain_std", u.actuator_gain_std, all.len())?;
+            let gain = scales(
+                &mut rng,
+                "actuator_gain_std",
+                u.actuator_gain_std,
+                all.len(),
+            )?;
             let system = model.modal_sample(&frequency_scale, &damping_ratio, &gain);
             (
                 Drawn::Modal {

@@ -83,7 +83,9 @@ pub(super) fn validation_plant(
     let full = |what: &str| {
         ConfigError::new(
             "validation",
-            format!("{what} is already its own full model: there are no truncated modes to put back"),
+            format!(
+                "{what} is already its own full model: there are no truncated modes to put back"
+            ),
         )
     };
     let (kept, out) = match plant {

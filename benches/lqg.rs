@@ -1,0 +1,141 @@
+//! Output feedback, spillover and robustness against their full-state,
+//! nominal counterparts, on the 0.5 m cantilever of docs/examples:
+//!
+//! * `lqg/loop_24` vs `lqg/full_state_12`: one 10 000-step transient of the
+//!   6-mode beam's LQG loop on [x; x̂] (24 states) and of its full-state
+//!   loop (12 states), both by `quell_sim::output_stats` (displacements and
+//!   inputs; target: within 4×);
+//! * `lqg/estimator_design` vs `lqg/control_dare`: the certified dual DARE
+//!   and L against the certified control DARE and K (target: no slower);
+//! * `placement/*` on the 2-of-40 beam (6 modes, 1 000 steps, as the robust
+//!   example): one placement's `Designer::evaluate` nominal, with 32
+//!   sampled plants (a robust study is 780 of these plus the 32 ZOHs once;
+//!   target: within 40×), and validated on 30 modes (target: within 10×).
+
+#![allow(missing_docs, clippy::expect_used)]
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use quell::study::Study;
+use serde_json::{json, Value};
+
+fn beam(elements: usize, candidates: Value, count: usize, horizon: f64) -> Value {
+    json!({
+        "plant": {"beam": {
+            "length": 0.5, "width": 0.02, "thickness": 0.002, "youngs_modulus": 70e9,
+            "density": 2700, "supports": "clamped-free", "elements": elements, "modes": 6,
+            "damping_ratio": 0.01,
+            "patch": {"youngs_modulus": 63e9, "d31": -1.71e-10, "thickness": 0.0005, "width": 0.02}
+        }},
+        "actuators": {"candidates": candidates, "count": count},
+        "control": {"dt": 2e-4, "q": "energy", "r": 1e-8},
+        "simulation": {"horizon": horizon, "initial_state": {"static_load": {"node": elements, "force": 0.05}}},
+        "criterion": "sum_abs_displacement",
+        "search": {"strategy": "exhaustive"}
+    })
+}
+
+fn study(config: &Value) -> Study {
+    Study::from_json(&config.to_string()).expect("valid bench config")
+}
+
+fn lqg(c: &mut Criterion) {
+    let full = study(&beam(20, json!([7]), 1, 2.0));
+    let mut with = beam(20, json!([7]), 1, 2.0);
+    with["sensors"] = json!({"collocated": "displacement"});
+    with["estimator"] =
+        json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": 1e-8});
+    let lqg = study(&with);
+    let d_full = full.design(&[7]).expect("design");
+    let d_lqg = lqg.design(&[7]).expect("design");
+    let l = d_lqg.lqg.as_ref().expect("an LQG design");
+    let x0 = full.initial_state().to_vec();
+    let samples = full.samples();
+    assert_eq!(samples, 10_000);
+    let c_full = d_full.discrete.c.clone();
+    let n = c_full.ncols();
+    let c_lqg = quell::linalg::Mat::from_fn(c_full.nrows(), 2 * n, |i, j| {
+        if j < n {
+            c_full[(i, j)]
+        } else {
+            0.0
+        }
+    });
+    let mut z0 = x0.clone();
+    z0.resize(2 * n, 0.0);
+    let mut g = c.benchmark_group("lqg");
+    g.bench_function("full_state_12", |b| {
+        b.iter(|| {
+            quell::sim::output_stats(
+                black_box(d_full.lqr.closed_loop.as_ref()),
+                &[c_full.as_ref(), d_full.lqr.k.as_ref()],
+                &x0,
+                samples,
+            )
+            .expect("sim")
+        })
+    });
+    g.bench_function("loop_24", |b| {
+        b.iter(|| {
+            quell::sim::output_stats(
+                black_box(l.closed_loop.as_ref()),
+                &[c_lqg.as_ref(), l.gain.as_ref()],
+                &z0,
+                samples,
+            )
+            .expect("sim")
+        })
+    });
+    let a = d_full.discrete.a.clone();
+    let bm = d_full.discrete.b.clone();
+    let (q, r) = (full.validated().q.clone(), full.validated().r.clone());
+    let control = quell::lqr::Weights::new(q.as_ref(), r.as_ref()).expect("weights");
+    let sensors = l.sensors.clone();
+    let w = l.noise_covariance.as_ref().submatrix(0, 0, n, n).to_owned();
+    let v = quell::linalg::Mat::from_fn(1, 1, |_, _| 1e-16);
+    let noise = quell::lqr::Weights::new(w.as_ref(), v.as_ref()).expect("noise");
+    let options = quell::lqr::DareOptions::default();
+    g.bench_function("control_dare", |b| {
+        b.iter(|| {
+            quell::lqr::dlqr_with(black_box(a.as_ref()), bm.as_ref(), &control, &options)
+                .expect("dlqr")
+        })
+    });
+    g.bench_function("estimator_design", |b| {
+        b.iter(|| {
+            quell::lqr::kalman_with(black_box(a.as_ref()), sensors.as_ref(), &noise, &options)
+                .expect("kalman")
+        })
+    });
+    g.finish();
+}
+
+fn placement(c: &mut Criterion) {
+    let all = json!({"from": 1, "to": 40});
+    let nominal = study(&beam(40, all.clone(), 2, 0.2));
+    let mut robust = beam(40, all.clone(), 2, 0.2);
+    robust["uncertainty"] = json!({"samples": 32, "seed": 1, "natural_frequency_std": 0.03,
+                                   "damping_ratio_range": [0.005, 0.02], "actuator_gain_std": 0.05});
+    robust["robust"] = json!("worst");
+    let robust = study(&robust);
+    let mut validated = beam(40, all, 2, 0.2);
+    validated["validation"] = json!({"modes": 30});
+    validated["rank_by"] = json!("nominal");
+    let validated = study(&validated);
+    let mut g = c.benchmark_group("placement");
+    for (name, s) in [
+        ("nominal", &nominal),
+        ("robust_32", &robust),
+        ("validated_30", &validated),
+    ] {
+        let d = s.designer();
+        g.bench_function(name, |b| {
+            b.iter(|| d.evaluate(black_box(&[1, 3])).expect("feasible"))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, lqg, placement);
+criterion_main!(benches);
