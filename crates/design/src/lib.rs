@@ -28,6 +28,7 @@
 mod designer;
 mod error;
 pub mod estimator;
+mod replay;
 pub mod robust;
 mod spec;
 pub mod validation;

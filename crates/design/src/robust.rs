@@ -17,10 +17,11 @@
 //! samples.
 
 use faer::{Mat, MatRef};
-use quell_criterion::{evaluate_all, Criterion, Design, Sense};
+use quell_criterion::{Criterion, Sense};
 use quell_linalg::{spectral_radius, zoh, StateSpace};
 
 use crate::estimator::LqgLoop;
+use crate::replay;
 use crate::{DesignError, Result};
 
 /// The statistic a robust search ranks.
@@ -142,52 +143,35 @@ impl Prepared {
         x0: &[f64],
         samples: usize,
     ) -> Result<RobustStats> {
-        let n = k.ncols();
-        let m = locations.len();
-        let total = if lqg.is_some() { 2 * n } else { n };
-        let widen = |c: MatRef<'_, f64>| {
-            Mat::from_fn(c.nrows(), total, |i, j| if j < n { c[(i, j)] } else { 0.0 })
-        };
-        let displacements = widen(outputs);
-        let gain = match lqg {
-            Some(l) => l.gain.clone(),
-            None => k.to_owned(),
-        };
-        let mut z0 = x0.to_vec();
-        z0.resize(total, 0.0);
-        let empty = Mat::<f64>::zeros(0, 0);
+        let (n, m) = (k.ncols(), locations.len());
         let mut js = Vec::with_capacity(self.plants.len());
         for (a, b_all) in &self.plants {
             let b = Mat::from_fn(n, m, |i, j| b_all[(i, locations[j] - 1)]);
-            let bk = &b * k;
-            let phi = match lqg {
-                None => a - &bk,
-                Some(l) => Mat::from_fn(total, total, |i, j| match (i < n, j < n) {
-                    (true, true) => a[(i, j)],
-                    (true, false) => -bk[(i, j - n)],
-                    _ => l.closed_loop[(i, j)],
-                }),
-            };
+            // The sensors keep their rows: a sample changes frequencies,
+            // damping and actuator gains, not what a sensor reads.
+            let (phi, gain) = replay::closed_loop(
+                a.as_ref(),
+                b.as_ref(),
+                k,
+                |i| i,
+                lqg.map(|l| (l, l.sensors.as_ref())),
+            );
             let rho = spectral_radius("a sample's loop", phi.as_ref())?;
             if rho.is_nan() || rho >= 1.0 {
                 js.push(None);
                 continue;
             }
-            let design = Design {
-                closed_loop: phi.as_ref(),
-                gain: gain.as_ref(),
-                riccati: empty.as_ref(),
-                continuous_a: empty.as_ref(),
-                continuous_b: empty.as_ref(),
-                initial_state: &z0,
+            let mut z0 = x0.to_vec();
+            z0.resize(phi.nrows(), 0.0);
+            let (j, _) = replay::transient_cost(
+                ranked,
+                phi.as_ref(),
+                gain.as_ref(),
+                outputs,
+                &[],
+                &z0,
                 samples,
-                displacements: displacements.as_ref(),
-                noise: None,
-            };
-            let j = evaluate_all(&[ranked], &design)
-                .into_iter()
-                .next()
-                .unwrap_or(Ok(f64::NAN))?;
+            )?;
             js.push(Some(j));
         }
         Ok(statistics(nominal, js, ranked.sense()))

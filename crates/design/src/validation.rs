@@ -17,10 +17,11 @@
 //! Σ|w| carried by the added modes' contributions, all from one simulation.
 
 use faer::{Mat, MatRef};
-use quell_criterion::{Criterion, Design, Transient};
+use quell_criterion::Criterion;
 use quell_linalg::{spectral_radius, zoh, StateSpace};
 
 use crate::estimator::{LqgLoop, Sensors};
+use crate::replay;
 use crate::{DesignError, Result};
 
 /// The structure with more modes, as the designer's caller builds it.
@@ -159,54 +160,34 @@ impl Prepared {
         samples: usize,
     ) -> Result<Validated> {
         let (big, small) = (self.big, self.small);
-        let (n_v, n) = (2 * big, 2 * small);
+        let n_v = 2 * big;
         // State i of the nominal model is validation state sel(i).
         let sel = |i: usize| if i < small { i } else { big + i - small };
         let m = locations.len();
         let b = Mat::from_fn(n_v, m, |i, j| self.b[(i, locations[j] - 1)]);
-        let bk = &b * k;
-        let (phi, gain, x0) = match lqg {
-            None => {
-                let mut phi = self.a.clone();
-                for j in 0..n {
-                    for i in 0..n_v {
-                        phi[(i, sel(j))] -= bk[(i, j)];
-                    }
-                }
-                let gain = Mat::from_fn(m, n_v, |i, j| {
-                    (0..n).find(|&s| sel(s) == j).map_or(0.0, |s| k[(i, s)])
-                });
-                (phi, gain, self.x0.clone())
+        let rows = match (&self.sensors, lqg) {
+            (_, None) => None,
+            (Some(Sensors::Collocated(r)), Some(_)) => {
+                Some(Mat::from_fn(m, n_v, |i, j| r[(locations[i] - 1, j)]))
             }
-            Some(l) => {
-                let rows = match &self.sensors {
-                    Some(Sensors::Collocated(r)) => {
-                        Mat::from_fn(m, n_v, |i, j| r[(locations[i] - 1, j)])
-                    }
-                    Some(Sensors::Fixed(r)) => r.clone(),
-                    None => return Err(DesignError::Invalid {
-                        field: "validation",
-                        rule:
-                            "an LQG design's validation needs the sensors on the validation model"
-                                .into(),
-                    }),
-                };
-                let lc = &l.kalman.l * &rows;
-                let total = n_v + n;
-                let phi = Mat::from_fn(total, total, |i, j| match (i < n_v, j < n_v) {
-                    (true, true) => self.a[(i, j)],
-                    (true, false) => -bk[(i, j - n_v)],
-                    (false, true) => lc[(i - n_v, j)],
-                    (false, false) => l.closed_loop[(i - n_v + n, j - n_v + n)],
-                });
-                let gain =
-                    Mat::from_fn(m, total, |i, j| if j < n_v { 0.0 } else { k[(i, j - n_v)] });
-                let mut x0 = self.x0.clone();
-                x0.resize(total, 0.0);
-                (phi, gain, x0)
+            (Some(Sensors::Fixed(r)), Some(_)) => Some(r.clone()),
+            (None, Some(_)) => {
+                return Err(DesignError::Invalid {
+                    field: "validation",
+                    rule: "an LQG design's validation needs the sensors on the validation model"
+                        .into(),
+                })
             }
         };
-        let total = phi.nrows();
+        let (phi, gain) = replay::closed_loop(
+            self.a.as_ref(),
+            b.as_ref(),
+            k,
+            sel,
+            lqg.zip(rows.as_ref().map(|r| r.as_ref())),
+        );
+        let mut x0 = self.x0.clone();
+        x0.resize(phi.nrows(), 0.0);
         let rho = spectral_radius("the validation loop", phi.as_ref())?;
         if rho.is_nan() || rho >= 1.0 {
             return Ok(Validated {
@@ -216,45 +197,22 @@ impl Prepared {
                 residual_share: None,
             });
         }
-        let widen = |c: &Mat<f64>| {
-            Mat::from_fn(
-                c.nrows(),
-                total,
-                |i, j| if j < n_v { c[(i, j)] } else { 0.0 },
-            )
-        };
-        let (c, kept, added) = (widen(&self.c), widen(&self.kept), widen(&self.added));
-        let s = quell_sim::output_stats(
+        let (cost, s) = replay::transient_cost(
+            ranked,
             phi.as_ref(),
-            &[c.as_ref(), gain.as_ref(), kept.as_ref(), added.as_ref()],
+            gain.as_ref(),
+            self.c.as_ref(),
+            &[self.kept.as_ref(), self.added.as_ref()],
             &x0,
             samples,
-        )
-        .map_err(quell_criterion::CriterionError::from)?;
-        let transient = Transient {
-            displacement: s[0],
-            input: s[1],
-        };
-        let empty = Mat::<f64>::zeros(0, 0);
-        let design = Design {
-            closed_loop: phi.as_ref(),
-            gain: gain.as_ref(),
-            riccati: empty.as_ref(),
-            continuous_a: empty.as_ref(),
-            continuous_b: empty.as_ref(),
-            initial_state: &x0,
-            samples,
-            displacements: c.as_ref(),
-            noise: None,
-        };
-        let cost = ranked.of_transient(&transient, &design)?;
-        let whole = s[2].sum_abs + s[3].sum_abs;
+        )?;
+        let whole = s[0].sum_abs + s[1].sum_abs;
         Ok(Validated {
             stable: true,
             spectral_radius: rho,
             cost: Some(cost),
             residual_share: Some(if whole > 0.0 {
-                s[3].sum_abs / whole
+                s[1].sum_abs / whole
             } else {
                 0.0
             }),
