@@ -147,7 +147,7 @@ pub fn robustness(results: &StudyResults) -> Option<String> {
 /// An inline bar of the spread: nominal (circle), mean (tick) and worst
 /// (bar end) on a common scale 0 … `top`.
 fn spread_bar(nominal: f64, mean: Option<f64>, worst: Option<f64>, top: f64) -> String {
-    if !(top > 0.0) {
+    if top.is_nan() || top <= 0.0 {
         return String::new();
     }
     let x = |v: f64| 4.0 + 192.0 * (v / top).clamp(0.0, 1.0);
