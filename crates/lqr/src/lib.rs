@@ -24,7 +24,7 @@
 //! [`dlqr_discrete`] (the [`quell_linalg::DiscreteStateSpace`] of a
 //! zero-order hold); [`dare`] / [`dare_with`] for P alone. The steady-state
 //! Kalman filter L, P_e of (A, C, W, V) is the dual problem, solved and
-//! certified by the same code: [`kalman`] / [`kalman_with`].
+//! certified by the same code: [`kalman()`] / [`kalman_with`].
 
 mod doubling;
 mod error;
