@@ -15,3 +15,4 @@ if [[ ! -x "$venv/bin/python" ]]; then
 fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$here/requirements.txt"
 "$venv/bin/python" "$here/generate.py"
+"$venv/bin/python" "$here/lqg.py"
