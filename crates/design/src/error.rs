@@ -40,6 +40,27 @@ pub enum DesignError {
         /// The plant's input unit, `N` or `V` ([`quell_plant::Plant::input_unit`]).
         unit: &'static str,
     },
+    /// The LQG loop's cost-to-go could not be solved (its discrete Lyapunov equation).
+    #[error("the LQG loop's cost-to-go: {0}")]
+    Loop(#[source] quell_linalg::LinalgError),
+    /// The controller, run on the validation model (the truncated modes put
+    /// back), does not stabilise it: spillover.
+    #[error("spillover: the validation loop (the controller on the structure with the truncated modes put back) is unstable, ρ = {spectral_radius} (nominal J = {nominal_cost})")]
+    ValidationUnstable {
+        /// ρ of the validation loop (≥ 1).
+        spectral_radius: f64,
+        /// The ranked criterion's J on the design model.
+        nominal_cost: f64,
+    },
+    /// The ranked robust statistic does not exist: a sampled plant's loop
+    /// is unstable (under `worst`) or none is stable.
+    #[error("robust: the nominal controller does not stabilise every sampled plant (stable fraction {stable_fraction}; nominal J = {nominal_cost})")]
+    NotRobust {
+        /// The stable samples' share.
+        stable_fraction: f64,
+        /// The ranked criterion's J on the nominal model.
+        nominal_cost: f64,
+    },
     /// The criterion could not be evaluated.
     #[error("criterion: {0}")]
     Criterion(#[from] quell_criterion::CriterionError),

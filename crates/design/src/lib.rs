@@ -27,8 +27,15 @@
 
 mod designer;
 mod error;
+pub mod estimator;
+mod replay;
+pub mod robust;
 mod spec;
+pub mod validation;
 
 pub use designer::{design, Designer, Evaluation, PlacementDesign};
 pub use error::{DesignError, Result};
+pub use estimator::{Estimator, LqgLoop, Sensors};
+pub use robust::{RobustStatistic, RobustStats, Uncertainty};
 pub use spec::{DesignSpec, DesignSpecBuilder};
+pub use validation::{Validated, Validation};

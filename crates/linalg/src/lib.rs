@@ -33,6 +33,7 @@ pub mod lanczos;
 pub mod lyapunov;
 pub mod norm;
 mod state_space;
+mod stein;
 pub mod zoh;
 
 pub use error::{LinalgError, Result};
@@ -45,4 +46,5 @@ pub use norm::{
     asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
 };
 pub use state_space::{DiscreteStateSpace, StateSpace};
+pub use stein::{lyapunov_discrete, stein_residual, stein_transposed_slice};
 pub use zoh::zoh;

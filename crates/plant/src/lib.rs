@@ -39,8 +39,10 @@ mod error;
 pub mod fe;
 mod modal;
 mod model;
+mod perturb;
 mod plant;
 mod second_order;
+mod sensing;
 
 pub use beam::{Beam, FeModel, Patch, Support, Supports, MAX_ELEMENTS};
 pub use chain::Chain;
@@ -56,3 +58,4 @@ pub use model::{
 pub use plant::{check_placement, Plant};
 pub use quell_linalg::StateSpace;
 pub use second_order::SecondOrderSystem;
+pub use sensing::SensorKind;

@@ -53,6 +53,11 @@ impl Study {
                     spectral_radius: d.map(|d| d.spectral_radius),
                     riccati_residual: d.map(|d| d.residual),
                     criteria: d.map(|d| d.criteria.clone()).unwrap_or_default(),
+                    filter_gain: d.and_then(|d| d.filter_gain.clone()),
+                    estimator_spectral_radius: d.and_then(|d| d.estimator_spectral_radius),
+                    nominal_cost: d.and_then(|d| d.nominal_cost),
+                    validation: d.and_then(|d| d.validation),
+                    robust: d.and_then(|d| d.robust),
                     pareto: false,
                     locations,
                 }
@@ -99,6 +104,11 @@ impl Study {
             },
             config: self.config().clone(),
             shard: None,
+            uncertainty: self.validated().uncertainty.as_ref().map(|(drawn, _)| {
+                crate::results::UncertaintyResults {
+                    drawn: drawn.clone(),
+                }
+            }),
         }
     }
 
@@ -164,7 +174,7 @@ fn redesign(study: &Study, placements: &[&Vec<usize>]) -> Vec<(Vec<usize>, Desig
                 .designer()
                 .evaluate(l)
                 .ok()
-                .map(|d| (l.to_vec(), DesignSummary::of(&d.lqr, &d.criteria)))
+                .map(|d| (l.to_vec(), DesignSummary::of(&d)))
         })
         .collect()
 }

@@ -65,7 +65,27 @@ impl Study {
         let designer = spec
             .build()
             .and_then(|spec| Designer::new(&valid.model, spec))
+            .and_then(|d| match valid.estimator.clone() {
+                Some(e) => d.with_estimator(e),
+                None => Ok(d),
+            })
+            .and_then(|d| match valid.validation.clone() {
+                Some(v) => d.with_validation(v),
+                None => Ok(d),
+            })
+            .and_then(|d| match valid.uncertainty.as_ref() {
+                Some((_, u)) => d.with_uncertainty(u.clone()),
+                None => Ok(d),
+            })
             .map_err(|e| match e {
+                DesignError::Invalid { field, rule }
+                    if field.starts_with("estimator")
+                        || field.starts_with("uncertainty")
+                        || field.starts_with("robust")
+                        || field == "validation" =>
+                {
+                    ConfigError::new(field, rule)
+                }
                 DesignError::Discretisation(e) => {
                     ConfigError::new("control.dt", format!("the zero-order hold: {e}"))
                 }
@@ -248,7 +268,7 @@ impl Study {
                     // A poisoned lock means another evaluation panicked; keep its data.
                     let mut cache = designs.lock().unwrap_or_else(|e| e.into_inner());
                     if cache.len() < cache_limit {
-                        cache.insert(locs, DesignSummary::of(&d.lqr, &d.criteria));
+                        cache.insert(locs, DesignSummary::of(&d));
                     }
                     Ok(cost)
                 }

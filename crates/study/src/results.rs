@@ -48,6 +48,9 @@ pub struct StudyResults {
     /// A shard's part (`quell study --shard I/N`): which shard, of which config; absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<crate::shard::ShardInfo>,
+    /// The samples of a robust study (with `uncertainty`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<UncertaintyResults>,
 }
 
 /// One evaluated placement.
@@ -65,6 +68,25 @@ pub struct EvaluatedPlacement {
     pub spectral_radius: Option<f64>,
     /// Relative Riccati residual; `null` if infeasible.
     pub riccati_residual: Option<f64>,
+    /// The Kalman filter gain L (states × sensors, list of rows) of an LQG
+    /// design (`estimator` given); absent otherwise or when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filter_gain: Option<Vec<Vec<f64>>>,
+    /// ρ(A − LC) of an LQG design; absent otherwise or when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator_spectral_radius: Option<f64>,
+    /// J on the design model when the search ranks something else (the
+    /// validated J); absent otherwise or when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_cost: Option<f64>,
+    /// The spillover validation (with `validation`); absent otherwise or
+    /// when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<ValidationSummary>,
+    /// J over the sampled plants (with `uncertainty`); absent otherwise or
+    /// when infeasible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustSummary>,
     /// The config's extra `criteria` (name → value; `null` where one could
     /// not be evaluated); absent without extra criteria or when infeasible.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
@@ -74,6 +96,42 @@ pub struct EvaluatedPlacement {
     /// better on one; absent (false) otherwise and without extra criteria.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub pareto: bool,
+}
+
+/// `evaluated[].validation`: the controller on the validation model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ValidationSummary {
+    /// Whether the validation loop is stable (ρ < 1).
+    pub stable: bool,
+    /// ρ of the validation loop.
+    pub spectral_radius: f64,
+    /// The ranked criterion on the validation model; `null` when unstable.
+    pub cost: Option<f64>,
+    /// Σ|w_added| / (Σ|w_kept| + Σ|w_added|): the part of Σ|w| the added
+    /// modes carry; `null` when unstable.
+    pub residual_share: Option<f64>,
+}
+
+/// `evaluated[].robust`: J of the nominal controller over the samples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RobustSummary {
+    /// J on the nominal model.
+    pub nominal: f64,
+    /// The mean over the stable samples; `null` if none is.
+    pub mean: Option<f64>,
+    /// The worst J; `null` when a sample's loop is unstable.
+    pub worst: Option<f64>,
+    /// The 90 % quantile over the stable samples (linear interpolation, NumPy's default).
+    pub quantile_90: Option<f64>,
+    /// The stable samples' share.
+    pub stable_fraction: f64,
+}
+
+/// `uncertainty`: every sample drawn, so that anyone can recompute the study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UncertaintyResults {
+    /// One object per sample.
+    pub drawn: Vec<crate::config::Drawn>,
 }
 
 fn is_zero(n: &usize) -> bool {

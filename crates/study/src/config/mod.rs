@@ -12,17 +12,25 @@
 //! * `validate`: the rules the types cannot say, to [`Validated`].
 //! * `plant`: each plant kind to its builder in quell-plant and its
 //!   [`Model`](crate::model::Model), errors under their JSON paths.
+//! * `lqg`: `sensors` and `estimator` (their schema) to the design's
+//!   estimator, the matrices from the plant crate.
+//! * `validation`: `validation` and `rank_by`, the validation model's plant config.
+//! * `uncertainty`: `uncertainty` and `robust`, the seeded draws and the sampled plants.
 //! * `inputs`: the files a config reads ([`Config::input_files`]).
 
 mod inputs;
+mod lqg;
 mod parse;
 mod path;
 mod plant;
 pub mod schema;
 mod search;
+mod uncertainty;
 mod validate;
+mod validation;
 
 pub use inputs::InputFile;
+pub use lqg::{EstimatorConfig, NoiseAt, ProcessNoiseConfig, SensorKindConfig, SensorsConfig};
 pub use parse::parse;
 pub use plant::{Exported, DENSE_EIGEN_LIMIT, MAX_DOF, MAX_FE_DOF};
 pub use schema::*;

@@ -5,7 +5,8 @@ use serde::Deserialize;
 
 use super::path::{describe, json_path};
 use super::schema::{
-    ActuatorConfig, Config, ControlConfig, OutputConfig, PlantConfig, SimulationConfig,
+    ActuatorConfig, Config, ControlConfig, EstimatorConfig, OutputConfig, PlantConfig, RankBy,
+    RobustConfig, SensorsConfig, SimulationConfig, UncertaintyConfig, ValidationConfig,
 };
 use super::search::parse_search;
 use crate::ConfigError;
@@ -26,6 +27,18 @@ struct RawConfig {
     #[serde(default)]
     criteria: Vec<String>,
     search: serde_json::Value,
+    #[serde(default)]
+    sensors: Option<SensorsConfig>,
+    #[serde(default)]
+    estimator: Option<EstimatorConfig>,
+    #[serde(default)]
+    validation: Option<ValidationConfig>,
+    #[serde(default)]
+    rank_by: Option<RankBy>,
+    #[serde(default)]
+    uncertainty: Option<UncertaintyConfig>,
+    #[serde(default)]
+    robust: Option<RobustConfig>,
     #[serde(default)]
     output: OutputConfig,
 }
@@ -53,6 +66,12 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
         criterion: raw.criterion,
         criteria: raw.criteria,
         search: parse_search(raw.search)?,
+        sensors: raw.sensors,
+        estimator: raw.estimator,
+        validation: raw.validation,
+        rank_by: raw.rank_by,
+        uncertainty: raw.uncertainty,
+        robust: raw.robust,
         output: raw.output,
     })
 }
@@ -61,7 +80,7 @@ pub fn parse(text: &str) -> Result<Config, ConfigError> {
 /// from an array of its fields in order (`"actuators": [[1, 2, 3], 1]`),
 /// which would make configs depend on field order; they are refused here.
 /// (`search` is checked by `parse_search`, with its own message.)
-const OBJECTS: [&str; 12] = [
+const OBJECTS: [&str; 17] = [
     "",
     "/plant",
     "/plant/chain",
@@ -74,6 +93,11 @@ const OBJECTS: [&str; 12] = [
     "/control",
     "/simulation",
     "/output",
+    "/sensors",
+    "/estimator",
+    "/estimator/process_noise",
+    "/validation",
+    "/uncertainty",
 ];
 
 fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {

@@ -7,9 +7,12 @@
 use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
+pub use super::lqg::{EstimatorConfig, SensorsConfig};
 pub use super::search::{
     BudgetConfig, ExhaustiveConfig, GreedyConfig, SearchConfig, SearchSection, BUDGET_FIELDS,
 };
+pub use super::uncertainty::{Drawn, RobustConfig, UncertaintyConfig};
+pub use super::validation::{RankBy, ValidationConfig, ValidationModes};
 
 /// A placement study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,6 +35,26 @@ pub struct Config {
     pub criteria: Vec<String>,
     /// The search strategy, its settings and the shared budget.
     pub search: SearchSection,
+    /// Sensors of an output-feedback (LQG) design (optional; with `estimator`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<SensorsConfig>,
+    /// The steady-state Kalman filter's noise (optional; with `sensors`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<EstimatorConfig>,
+    /// Spillover validation: the controller run on more modes (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<ValidationConfig>,
+    /// What the search ranks: `"nominal"` or `"validation"` (the default
+    /// with `validation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rank_by: Option<RankBy>,
+    /// Sampled plants for robust evaluation (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<UncertaintyConfig>,
+    /// The robust statistic the search ranks: `"mean"`, `"worst"` or
+    /// `{"quantile": q}` (optional; needs `uncertainty`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustConfig>,
     /// What the study keeps and writes (optional).
     #[serde(default, skip_serializing_if = "OutputConfig::is_default")]
     pub output: OutputConfig,
