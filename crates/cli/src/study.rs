@@ -134,12 +134,39 @@ pub fn load(config: Option<&Path>) -> Result<Study, String> {
     match config {
         None => Study::from_json(PAPER_CONFIG)
             .map_err(|e| format!("invalid config (the paper's study, embedded): {e}")),
-        Some(path) => match std::fs::read_to_string(path) {
-            Err(e) => Err(format!("cannot read config {}: {e}", path.display())),
-            // File names inside the config are relative to its folder.
-            Ok(_) => Study::from_file(path)
-                .map_err(|e| format!("invalid config {}: {e}", path.display())),
-        },
+        Some(path) => load_file(path).map_err(|e| e.message),
+    }
+}
+
+/// Why a config file gives no study: the JSON path at fault (`.` for the
+/// whole file, e.g. when it cannot be read) and the message `quell study`
+/// prints after `error: `.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InvalidConfig {
+    /// JSON path of the offending value.
+    pub path: String,
+    /// The full message, naming the file.
+    pub message: String,
+}
+
+/// The study of a config file; file names inside it are relative to its folder.
+pub fn load_file(path: &Path) -> Result<Study, InvalidConfig> {
+    match std::fs::read_to_string(path) {
+        Err(e) => Err(InvalidConfig {
+            path: ".".into(),
+            message: format!("cannot read config {}: {e}", path.display()),
+        }),
+        Ok(_) => Study::from_file(path).map_err(|e| InvalidConfig::of(path, e)),
+    }
+}
+
+impl InvalidConfig {
+    /// The error of the config file at `file`.
+    pub fn of(file: &Path, e: quell_study::ConfigError) -> Self {
+        Self {
+            message: format!("invalid config {}: {e}", file.display()),
+            path: e.path,
+        }
     }
 }
 

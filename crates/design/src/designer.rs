@@ -168,6 +168,12 @@ impl Designer {
         self
     }
 
+    /// The designer with `criterion` evaluated after the spec's others.
+    pub fn with_extra_criterion(mut self, criterion: Box<dyn Criterion>) -> Self {
+        self.spec = self.spec.with_extra_criterion(criterion);
+        self
+    }
+
     /// The continuous model with every location (A_c, B_c, C); `None` for
     /// a designer built from a discrete model.
     pub fn continuous(&self) -> Option<&StateSpace> {

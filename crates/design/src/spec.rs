@@ -89,6 +89,13 @@ impl DesignSpec {
         self
     }
 
+    /// The spec with `criterion` evaluated after the others (an extra
+    /// criterion, reported in [`crate::PlacementDesign::criteria`]).
+    pub fn with_extra_criterion(mut self, criterion: Box<dyn Criterion>) -> Self {
+        self.criteria.push(Arc::from(criterion));
+        self
+    }
+
     /// The limit on maxₖ maxⱼ |uⱼ(k)| over the transient: a design whose
     /// peak input exceeds it fails with [`DesignError::InputLimit`].
     pub fn max_input(&self) -> Option<f64> {

@@ -92,6 +92,12 @@ pub trait Observer {
     /// Called after every batch for which the strategy reported an
     /// [`Iteration`] (before [`Observer::observe`]).
     fn iteration(&mut self, _iteration: &Iteration) {}
+    /// Asked after every batch (after [`Observer::observe`]): `Some(reason)`
+    /// stops the search there, as its termination — how a caller outside
+    /// the search stops it between batches (Ctrl-C, a failed callback).
+    fn stop(&mut self) -> Option<Termination> {
+        None
+    }
 }
 
 /// Limits the executor enforces for every strategy; each that stops a
@@ -292,6 +298,9 @@ impl<'a, P: Problem + ?Sized> Executor<'a, P> {
                 });
             }
             history.extend(iteration);
+            if let Some(t) = self.observer.as_deref_mut().and_then(|o| o.stop()) {
+                break t;
+            }
             if let (Some(target), Some(b)) = (budget.target_cost, &best) {
                 if b.cost <= target {
                     break Termination::TargetCost;

@@ -13,7 +13,7 @@ use quell_search::{
     RandomSearch, SearchReport, SearchSpace, Strategy,
 };
 
-use crate::config::{self, Config, SearchConfig, Validated};
+use crate::config::{self, Config, Matrices, SearchConfig, Validated};
 use crate::results::StudyResults;
 use crate::summary::{DesignSummary, DESIGN_CACHE};
 use crate::{ConfigError, Result};
@@ -41,7 +41,17 @@ impl Study {
 
     /// Validates a config whose file names are relative to `base`.
     pub fn in_folder(config: Config, base: &Path) -> std::result::Result<Self, ConfigError> {
-        let valid = config.validate(base)?;
+        Self::with_matrices(config, base, &Matrices::new())
+    }
+
+    /// [`Study::in_folder`] with an `fe_model`'s matrices given in memory
+    /// (e.g. from NumPy arrays) instead of the files the config names.
+    pub fn with_matrices(
+        config: Config,
+        base: &Path,
+        matrices: &Matrices,
+    ) -> std::result::Result<Self, ConfigError> {
+        let valid = config.validate_with(base, matrices)?;
         let mut criteria = vec![quell_criterion::by_name(&config.criterion)
             .map_err(|e| ConfigError::new("criterion", e.to_string()))?];
         for (i, name) in config.criteria.iter().enumerate() {
@@ -171,6 +181,15 @@ impl Study {
     /// names it (`criterion` = its `name()`).
     pub fn with_criterion(mut self, criterion: Box<dyn Criterion>) -> Self {
         self.designer = self.designer.with_criterion(criterion);
+        self
+    }
+
+    /// Adds a criterion evaluated beside the ranking one and the config's
+    /// `criteria`, e.g. one written outside quell: results.json lists it
+    /// under each placement's `criteria` by its `name()` (it is not part of
+    /// the Pareto front, which is over the config's criteria).
+    pub fn with_extra_criterion(mut self, criterion: Box<dyn Criterion>) -> Self {
+        self.designer = self.designer.with_extra_criterion(criterion);
         self
     }
 

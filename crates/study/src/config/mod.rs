@@ -27,3 +27,10 @@ pub use parse::parse;
 pub use plant::{Exported, DENSE_EIGEN_LIMIT, MAX_DOF, MAX_FE_DOF};
 pub use schema::*;
 pub use validate::{Validated, MAX_SAMPLES};
+
+/// An `fe_model`'s matrices given in memory rather than as files, by the
+/// field they stand for (`mass`, `stiffness`, `influence`, `damping`): each
+/// is used instead of the file its field names, and checked as that file
+/// would be (e.g. from NumPy or SciPy arrays, with the entry number as the
+/// "line" of messages).
+pub type Matrices = std::collections::BTreeMap<String, quell_mtx::MatrixMarket>;

@@ -15,6 +15,7 @@ use super::schema::{
     BeamConfig, ChainConfig, DampingRatio, FeModelConfig, InitialState, PlantConfig,
     SecondOrderConfig, StaticLoad,
 };
+use super::Matrices;
 use crate::model::{Model, ModelKind};
 use crate::ConfigError;
 
@@ -29,12 +30,15 @@ impl PlantConfig {
     /// Builds the model; relative file names are taken from `base` (the
     /// config file's folder). Errors carry the JSON path.
     pub fn build(&self, base: &Path) -> Result<Model, ConfigError> {
-        Ok(self.build_with(base, None)?.model)
+        Ok(self.build_with(base, &Matrices::new(), None)?.model)
     }
 
+    /// The model with an `fe_model`'s matrices taken from `matrices` where
+    /// given, from the files the config names otherwise.
     pub(crate) fn build_with(
         &self,
         base: &Path,
+        matrices: &Matrices,
         load: Option<&StaticLoad>,
     ) -> Result<Built, ConfigError> {
         let load = load.map(|l| PointLoad {
@@ -45,7 +49,7 @@ impl PlantConfig {
             PlantConfig::Chain(c) => chain(c, load),
             PlantConfig::SecondOrder(s) => second_order(s, load),
             PlantConfig::Beam(b) => beam(b, load),
-            PlantConfig::FeModel(f) => fe_model(f, base, load),
+            PlantConfig::FeModel(f) => fe_model(f, base, matrices, load),
         }
     }
 }
@@ -154,10 +158,19 @@ struct Loaded {
     file: quell_mtx::MatrixMarket,
 }
 
-fn load(base: &Path, field: &str, name: &str) -> Result<Loaded, ConfigError> {
+/// `plant.fe_model.<field>`: the matrix given in memory, else the file `name`.
+fn load(
+    base: &Path,
+    matrices: &Matrices,
+    field: &str,
+    name: &str,
+) -> Result<Loaded, ConfigError> {
     let path = format!("plant.fe_model.{field}");
-    let file =
-        quell_mtx::read(&base.join(name)).map_err(|e| ConfigError::new(&path, e.to_string()))?;
+    let file = match matrices.get(field) {
+        Some(m) => m.clone(),
+        None => quell_mtx::read(&base.join(name))
+            .map_err(|e| ConfigError::new(&path, e.to_string()))?,
+    };
     Ok(Loaded { path, file })
 }
 
@@ -219,19 +232,20 @@ impl Loaded {
 fn fe_model(
     f: &FeModelConfig,
     base: &Path,
+    matrices: &Matrices,
     static_load: Option<PointLoad>,
 ) -> Result<Built, ConfigError> {
     let root = "plant.fe_model";
-    let mass = load(base, "mass", &f.mass)?;
+    let mass = load(base, matrices, "mass", &f.mass)?;
     mass.square(None)?;
     mass.symmetric()?;
     let m = mass.sparse()?;
     let m = MassMatrix::new(m.as_ref()).map_err(|e| mass.plant_error(e))?;
     let n = m.dof();
-    let stiffness = load(base, "stiffness", &f.stiffness)?;
+    let stiffness = load(base, matrices, "stiffness", &f.stiffness)?;
     stiffness.square(Some(n))?;
     stiffness.symmetric()?;
-    let influence = load(base, "influence", &f.influence)?;
+    let influence = load(base, matrices, "influence", &f.influence)?;
     if influence.file.nrows != n || influence.file.ncols == 0 {
         return Err(influence.error(format!(
             "must be {n}×L with L ≥ 1 locations, got {}×{}",
@@ -241,7 +255,7 @@ fn fe_model(
     let c = match &f.damping {
         None => None,
         Some(name) => {
-            let c = load(base, "damping", name)?;
+            let c = load(base, matrices, "damping", name)?;
             c.square(Some(n))?;
             c.symmetric()?;
             Some(c.sparse()?)
@@ -471,19 +485,20 @@ impl PlantConfig {
             PlantConfig::FeModel(f) => {
                 // Every file and rule is checked first, as for a study.
                 self.build(base)?;
-                let m = load(base, "mass", &f.mass)?;
+                let none = Matrices::new();
+                let m = load(base, &none, "mass", &f.mass)?;
                 check_dofs("mass", m.file.nrows).map_err(|e| plant_error("plant.fe_model", e))?;
                 let c = f
                     .damping
                     .as_deref()
-                    .map(|c| load(base, "damping", c))
+                    .map(|c| load(base, &none, "damping", c))
                     .transpose()?;
                 let damping_file = c.as_ref().map(|_| "C.mtx".to_string());
                 Ok(Exported {
                     mass: m.file.to_dense(),
-                    stiffness: load(base, "stiffness", &f.stiffness)?.file.to_dense(),
+                    stiffness: load(base, &none, "stiffness", &f.stiffness)?.file.to_dense(),
                     damping: c.map(|c| c.file.to_dense()),
-                    influence: load(base, "influence", &f.influence)?.file.to_dense(),
+                    influence: load(base, &none, "influence", &f.influence)?.file.to_dense(),
                     node_dofs: None,
                     fe_model: files(
                         damping_file,

@@ -6,8 +6,9 @@ use std::path::Path;
 use faer::Mat;
 
 use super::plant::{matrix, Built};
+use super::Matrices;
 use super::schema::{
-    CandidateItem, Candidates, Config, InitialState, LocationRange, SearchConfig, Weight,
+    CandidateItem, Candidates, Config, InitialState, LocationRange, PlantConfig, SearchConfig, Weight,
     WeightName,
 };
 use crate::model::Model;
@@ -40,6 +41,29 @@ impl Config {
     /// Checks every rule and builds the plant and the weights; file names in
     /// the config are relative to `base` (the config file's folder).
     pub fn validate(&self, base: &Path) -> Result<Validated, ConfigError> {
+        self.validate_with(base, &Matrices::new())
+    }
+
+    /// [`Config::validate`] with an `fe_model`'s matrices given in memory
+    /// where `matrices` has them.
+    pub fn validate_with(
+        &self,
+        base: &Path,
+        matrices: &Matrices,
+    ) -> Result<Validated, ConfigError> {
+        let known = ["mass", "stiffness", "influence", "damping"];
+        if let Some(field) = matrices.keys().find(|k| !known.contains(&k.as_str())) {
+            return Err(ConfigError::new(
+                "plant.fe_model",
+                format!("no matrix field `{field}`; known: {}", known.join(", ")),
+            ));
+        }
+        if !matrices.is_empty() && !matches!(self.plant, PlantConfig::FeModel(_)) {
+            return Err(ConfigError::new(
+                "plant",
+                "matrices given in memory need an `fe_model` plant",
+            ));
+        }
         let load = match &self.simulation.initial_state {
             InitialState::StaticLoad { static_load } => Some(static_load),
             _ => None,
@@ -47,7 +71,7 @@ impl Config {
         let Built {
             model,
             static_state,
-        } = self.plant.build_with(base, load)?;
+        } = self.plant.build_with(base, matrices, load)?;
         let system = &model.system;
         let n_loc = system.locations();
         let acts = &self.actuators;
