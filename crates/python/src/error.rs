@@ -73,6 +73,7 @@ pub fn from_lqr(e: &LqrError) -> PyErr {
 pub fn from_design(e: &DesignError) -> PyErr {
     match e {
         DesignError::Lqr(lqr) => from_lqr(lqr),
+        DesignError::Plant(_) => value_error("locations", e),
         DesignError::Invalid { field, .. } => value_error(field, e),
         _ => QuellError::new_err(e.to_string()),
     }

@@ -166,15 +166,17 @@ impl PyStudy {
     }
 
     /// Runs the search — the config's, or `strategy` (an object with
-    /// `ask(space)` and `tell(results)`) — and returns results.json as a dict.
-    #[pyo3(signature = (strategy=None, *, progress=false))]
+    /// `ask(space)` and `tell(results)`) — and returns results.json as a
+    /// dict; with `out`, writes what `quell study --out` writes.
+    #[pyo3(signature = (strategy=None, *, out=None, progress=false))]
     fn run<'py>(
         &self,
         py: Python<'py>,
         strategy: Option<&Bound<'py, PyAny>>,
+        out: Option<PathBuf>,
         progress: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        run(py, self.study()?, &self.failure, strategy, progress, None)
+        run(py, self.study()?, &self.failure, strategy, progress, out)
     }
 
     /// Adds a criterion `fn(design) -> float` (`design`: a

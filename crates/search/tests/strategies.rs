@@ -298,3 +298,48 @@ proptest! {
         prop_assert_eq!(ga.history.last().unwrap().best, ga.best.unwrap().cost);
     }
 }
+
+/// An observer that stops the search after its `after`-th batch.
+struct StopAfter {
+    after: usize,
+    batches: usize,
+}
+
+impl quell_search::Observer for StopAfter {
+    fn observe(&mut self, _: &quell_search::Progress<'_>) {
+        self.batches += 1;
+    }
+    fn stop(&mut self) -> Option<quell_search::Termination> {
+        (self.batches >= self.after)
+            .then(|| quell_search::Termination::Custom("interrupted".into()))
+    }
+}
+
+#[test]
+fn an_observer_stops_the_search_between_batches() {
+    // C(30, 3) = 4060 placements: 16 batches of 256 for the exhaustive search.
+    let space = SearchSpace::new(30, 3).unwrap();
+    let problem = landscape(3);
+    let mut observer = StopAfter {
+        after: 2,
+        batches: 0,
+    };
+    let report = Executor::new(&space, &problem)
+        .observer(&mut observer)
+        .run(Exhaustive::new())
+        .unwrap();
+    assert_eq!(report.termination.as_str(), "interrupted");
+    assert_eq!(report.unique_evaluations, 512);
+    assert_eq!(observer.batches, 2);
+    check_valid(&space, &report);
+    // An observer that never asks to stop: the whole space is evaluated.
+    let mut never = StopAfter {
+        after: usize::MAX,
+        batches: 0,
+    };
+    let all = Executor::new(&space, &problem)
+        .observer(&mut never)
+        .run(Exhaustive::new())
+        .unwrap();
+    assert_eq!(all.unique_evaluations, 4060);
+}

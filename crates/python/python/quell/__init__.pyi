@@ -121,7 +121,13 @@ class Study:
         damping: Optional[Any] = None,
     ) -> None: ...
     def design(self, locations: Sequence[int]) -> Design: ...
-    def run(self, strategy: Optional[Strategy] = None, *, progress: bool = False) -> Dict[str, Any]: ...
+    def run(
+        self,
+        strategy: Optional[Strategy] = None,
+        *,
+        out: Union[None, str, "os.PathLike[str]"] = None,
+        progress: bool = False,
+    ) -> Dict[str, Any]: ...
     def add_criterion(
         self,
         name: str,
