@@ -23,7 +23,7 @@ echo "== pip install ./crates/python (maturin builds the extension)"
 "$venv/bin/python" -m pip install --quiet ./crates/python
 
 echo "== the quell binary (the CLI the tests compare with)"
-cargo build --quiet --release --bin quell
+cargo build --quiet --release -p quell-cli --bin quell
 export QUELL_CLI="$PWD/target/release/quell"
 
 echo "== pytest crates/python/tests"

@@ -17,7 +17,7 @@ def quell_cli():
     path = os.environ.get("QUELL_CLI")
     if not path:
         subprocess.run(
-            ["cargo", "build", "--quiet", "--release", "--bin", "quell"], cwd=ROOT, check=True
+            ["cargo", "build", "--quiet", "--release", "-p", "quell-cli", "--bin", "quell"], cwd=ROOT, check=True
         )
         path = str(ROOT / "target" / "release" / "quell")
     assert os.access(path, os.X_OK), f"no quell binary at {path}"

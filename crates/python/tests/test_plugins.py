@@ -134,7 +134,13 @@ def test_an_exception_in_a_strategy_surfaces():
     with pytest.raises(ValueError, match="placement"):
         quell.Study(SIX).run(BadPlacement())
 
-    with pytest.raises(ValueError, match="strategy: has no method tell"):
+    class AskOnly:
+        def ask(self, space):
+            return None
+
+    with pytest.raises(ValueError, match=r"strategy: has no method tell\(\)"):
+        quell.Study(PAPER).run(AskOnly())
+    with pytest.raises(ValueError, match=r"strategy: has no method ask\(\)"):
         quell.Study(PAPER).run(object())
 
 

@@ -115,7 +115,7 @@ def test_config_error_has_the_json_path():
     config["control"]["rr"] = 1
     with pytest.raises(quell.ConfigError) as e:
         quell.run_study(config)
-    assert e.value.path == "control"
+    assert e.value.path == "control.rr" and "unknown field `rr`" in str(e.value)
 
 
 def test_config_file_error_is_the_cli_message(quell_cli, tmp_path):
