@@ -59,7 +59,10 @@ pub fn zoh<'py>(
     let b = matrix(py, "b", b)?;
     check_shape("b", &b, Some(n), None)?;
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(value_error("dt", format!("must be finite and > 0, got {dt}")));
+        return Err(value_error(
+            "dt",
+            format!("must be finite and > 0, got {dt}"),
+        ));
     }
     let (ad, bd) = detached(py, || {
         quell_linalg::zoh(a.as_ref(), b.as_ref(), dt)
@@ -128,7 +131,10 @@ fn eigenvalues(m: &Mat<f64>) -> PyResult<Vec<Complex64>> {
     let failed = || RiccatiError::new_err("the closed loop's eigenvalues did not converge");
     if m.nrows() <= quell_linalg::eigen::SMALL_MAX {
         let eig = quell_linalg::eigen::eigenvalues_small(m.as_ref()).ok_or_else(failed)?;
-        return Ok(eig.into_iter().map(|(re, im)| Complex64::new(re, im)).collect());
+        return Ok(eig
+            .into_iter()
+            .map(|(re, im)| Complex64::new(re, im))
+            .collect());
     }
     let eig = m.as_ref().eigenvalues().map_err(|_| failed())?;
     Ok(eig.iter().map(|z| Complex64::new(z.re, z.im)).collect())

@@ -136,10 +136,7 @@ impl Strategy for PyStrategy<'_> {
             return Ask::Stop(Termination::Custom(PYTHON_ERROR.into()));
         }
         let asked = Python::attach(|py| -> PyResult<Option<Vec<Placement>>> {
-            let answer = self
-                .obj
-                .bind(py)
-                .call_method1("ask", (Space(*space),))?;
+            let answer = self.obj.bind(py).call_method1("ask", (Space(*space),))?;
             if answer.is_none() {
                 return Ok(None);
             }

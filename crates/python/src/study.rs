@@ -53,7 +53,9 @@ fn load(py: Python<'_>, config: &Bound<'_, PyAny>, matrices: Matrices) -> PyResu
         .call_method1("fspath", (config,))
         .and_then(|p| p.extract())
         .map_err(|_| {
-            PyTypeError::new_err("config: must be a dict or a path to a JSON file (str or os.PathLike)")
+            PyTypeError::new_err(
+                "config: must be a dict or a path to a JSON file (str or os.PathLike)",
+            )
         })?;
     let built = detached(py, || {
         Ok(if matrices.is_empty() {
@@ -97,9 +99,7 @@ fn run<'py>(
     progress: bool,
     out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let strategy = strategy
-        .map(|s| PyStrategy::new(s, failure))
-        .transpose()?;
+    let strategy = strategy.map(|s| PyStrategy::new(s, failure)).transpose()?;
     let ran = detached(py, || {
         let mut watch = Watch::new(study, progress, failure);
         let results = match strategy {

@@ -12,7 +12,8 @@ use crate::strategy::PYTHON_ERROR;
 
 /// Watches a search run detached from the interpreter.
 pub struct Watch<'a> {
-    progress: SearchProgress<'a>,
+    /// The CLI's bar, when asked for.
+    progress: Option<SearchProgress<'a>>,
     failure: &'a Failure,
 }
 
@@ -20,24 +21,30 @@ impl<'a> Watch<'a> {
     /// A watch on `study`'s run; `progress` shows the CLI's bar on a terminal.
     pub fn new(study: &'a Study, progress: bool, failure: &'a Failure) -> Self {
         Self {
-            progress: SearchProgress::new(study, progress),
+            progress: progress.then(|| SearchProgress::new(study, true)),
             failure,
         }
     }
 
     /// Ends the progress bar.
     pub fn finish(self) {
-        self.progress.finish();
+        if let Some(p) = self.progress {
+            p.finish();
+        }
     }
 }
 
 impl Observer for Watch<'_> {
     fn observe(&mut self, progress: &Progress<'_>) {
-        self.progress.observe(progress);
+        if let Some(p) = &mut self.progress {
+            p.observe(progress);
+        }
     }
 
     fn iteration(&mut self, iteration: &Iteration) {
-        self.progress.iteration(iteration);
+        if let Some(p) = &mut self.progress {
+            p.iteration(iteration);
+        }
     }
 
     /// Stops after a batch in which a callback raised, or when a signal

@@ -159,17 +159,13 @@ struct Loaded {
 }
 
 /// `plant.fe_model.<field>`: the matrix given in memory, else the file `name`.
-fn load(
-    base: &Path,
-    matrices: &Matrices,
-    field: &str,
-    name: &str,
-) -> Result<Loaded, ConfigError> {
+fn load(base: &Path, matrices: &Matrices, field: &str, name: &str) -> Result<Loaded, ConfigError> {
     let path = format!("plant.fe_model.{field}");
     let file = match matrices.get(field) {
         Some(m) => m.clone(),
-        None => quell_mtx::read(&base.join(name))
-            .map_err(|e| ConfigError::new(&path, e.to_string()))?,
+        None => {
+            quell_mtx::read(&base.join(name)).map_err(|e| ConfigError::new(&path, e.to_string()))?
+        }
     };
     Ok(Loaded { path, file })
 }
@@ -496,9 +492,13 @@ impl PlantConfig {
                 let damping_file = c.as_ref().map(|_| "C.mtx".to_string());
                 Ok(Exported {
                     mass: m.file.to_dense(),
-                    stiffness: load(base, &none, "stiffness", &f.stiffness)?.file.to_dense(),
+                    stiffness: load(base, &none, "stiffness", &f.stiffness)?
+                        .file
+                        .to_dense(),
                     damping: c.map(|c| c.file.to_dense()),
-                    influence: load(base, &none, "influence", &f.influence)?.file.to_dense(),
+                    influence: load(base, &none, "influence", &f.influence)?
+                        .file
+                        .to_dense(),
                     node_dofs: None,
                     fe_model: files(
                         damping_file,

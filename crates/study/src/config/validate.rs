@@ -6,11 +6,11 @@ use std::path::Path;
 use faer::Mat;
 
 use super::plant::{matrix, Built};
-use super::Matrices;
 use super::schema::{
-    CandidateItem, Candidates, Config, InitialState, LocationRange, PlantConfig, SearchConfig, Weight,
-    WeightName,
+    CandidateItem, Candidates, Config, InitialState, LocationRange, PlantConfig, SearchConfig,
+    Weight, WeightName,
 };
+use super::Matrices;
 use crate::model::Model;
 use crate::ConfigError;
 
