@@ -7,10 +7,11 @@ use faer::Mat;
 
 use super::plant::{matrix, Built};
 use super::schema::{
-    CandidateItem, Candidates, Config, Drawn, InitialState, LocationRange, RankBy, RobustConfig,
-    SearchConfig, StaticLoad, Weight, WeightName,
+    CandidateItem, Candidates, Config, Drawn, InitialState, LocationRange, PlantConfig, RankBy,
+    RobustConfig, SearchConfig, StaticLoad, Weight, WeightName,
 };
 use super::validation::validation_plant;
+use super::Matrices;
 use crate::model::Model;
 use crate::ConfigError;
 
@@ -47,6 +48,29 @@ impl Config {
     /// Checks every rule and builds the plant and the weights; file names in
     /// the config are relative to `base` (the config file's folder).
     pub fn validate(&self, base: &Path) -> Result<Validated, ConfigError> {
+        self.validate_with(base, &Matrices::new())
+    }
+
+    /// [`Config::validate`] with an `fe_model`'s matrices given in memory
+    /// where `matrices` has them.
+    pub fn validate_with(
+        &self,
+        base: &Path,
+        matrices: &Matrices,
+    ) -> Result<Validated, ConfigError> {
+        let known = ["mass", "stiffness", "influence", "damping"];
+        if let Some(field) = matrices.keys().find(|k| !known.contains(&k.as_str())) {
+            return Err(ConfigError::new(
+                "plant.fe_model",
+                format!("no matrix field `{field}`; known: {}", known.join(", ")),
+            ));
+        }
+        if !matrices.is_empty() && !matches!(self.plant, PlantConfig::FeModel(_)) {
+            return Err(ConfigError::new(
+                "plant",
+                "matrices given in memory need an `fe_model` plant",
+            ));
+        }
         let load = match &self.simulation.initial_state {
             InitialState::StaticLoad { static_load } => Some(static_load),
             _ => None,
@@ -54,7 +78,7 @@ impl Config {
         let Built {
             model,
             static_state,
-        } = self.plant.build_with(base, load)?;
+        } = self.plant.build_with(base, matrices, load)?;
         let system = &model.system;
         let n_loc = system.locations();
         let acts = &self.actuators;
