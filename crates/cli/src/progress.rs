@@ -39,6 +39,8 @@ impl<'a> SearchProgress<'a> {
             SearchConfig::Exhaustive(_) => (space, false, "placements"),
             // Greedy's length is not known in advance: a spinner-like count.
             SearchConfig::Greedy(_) => (None, false, "placements"),
+            // Branch and bound evaluates an unknown share of the space.
+            SearchConfig::BranchAndBound(_) => (None, true, "evaluations"),
             SearchConfig::Random(p) => (
                 Some(space.map_or(p.samples as u64, |s| s.min(p.samples as u64))),
                 false,

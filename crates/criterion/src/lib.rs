@@ -50,10 +50,16 @@
 //! controller and of x(0). An open loop with an undamped mode has no
 //! gramian: they fail with [`CriterionError::NoGramian`], which says why.
 
-use faer::{Mat, MatRef, Side};
+use faer::MatRef;
 use quell_sim::OutputStats;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+
+mod bound;
+mod gramian;
+
+pub use bound::ModalRiccati;
+pub use gramian::{controllability_gramian, HacLiu, OpenLoopH2};
 
 /// Errors of criterion evaluation.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -231,6 +237,23 @@ pub trait Criterion: Send + Sync {
     fn uses_continuous(&self) -> bool {
         false
     }
+    /// `true` when J is monotone in the placement: adding actuators never
+    /// makes it worse in its [`Criterion::sense`], so that J of a superset
+    /// S ⊇ T, designed with R = λ_min(R)·I for all of S's actuators, is at
+    /// least as good as J(T) (the bound branch and bound prunes with,
+    /// docs/search.md). The default is `false`; `branch_and_bound` refuses a
+    /// criterion that does not claim it.
+    fn monotone(&self) -> bool {
+        false
+    }
+    /// A lower bound on J (minimised criteria) from the modal-decoupling
+    /// bound's per-mode Riccati matrices ([`ModalRiccati`]), valid for every
+    /// placement they were computed for; `None` (the default) when J is not
+    /// a function of P the bound reaches.
+    fn modal_bound(&self, modes: &dyn ModalRiccati) -> Option<f64> {
+        let _ = modes;
+        None
+    }
 }
 
 /// Every criterion's J for one design, in order, with one simulation of the
@@ -277,23 +300,6 @@ pub struct ControlEffort;
 /// (N for forces, V for piezo patches).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PeakInput;
-
-/// Hac & Liu (1993): J = tr(W)·(∏ᵢ λᵢ(W))^{1/2n} with W the controllability
-/// gramian of the continuous open loop, A_c W + W A_cᵀ + B_c B_cᵀ = 0, 2n states.
-/// tr W rewards the energy the actuators put into the structure, the
-/// geometric mean of the eigenvalues penalises a mode they barely reach.
-///
-/// (∏λ)^{1/2n} = exp(mean log λ), with no underflow of the product; an
-/// eigenvalue ≤ 2n·ε·λ_max (an uncontrollable mode, numerically) gives 0.
-/// Maximise.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct HacLiu;
-
-/// J = ‖C (sI − A_c)⁻¹ B_c‖₂² = tr(C W Cᵀ), the open-loop H₂ norm² from the
-/// actuators to the displacements C ([`Design::displacements`]): the
-/// displacement variance per unit white-noise input intensity. Maximise.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct OpenLoopH2;
 
 fn finite(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() {
@@ -387,6 +393,12 @@ impl Criterion for QuadraticCost {
     fn name(&self) -> &str {
         "quadratic_cost"
     }
+    fn monotone(&self) -> bool {
+        true
+    }
+    fn modal_bound(&self, modes: &dyn ModalRiccati) -> Option<f64> {
+        bound::quadratic(modes)
+    }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
         let p = d.riccati;
         let x = d.initial_state;
@@ -420,83 +432,15 @@ impl Criterion for ExpectedQuadraticCost {
     fn name(&self) -> &str {
         "expected_quadratic_cost"
     }
+    fn monotone(&self) -> bool {
+        true
+    }
+    fn modal_bound(&self, modes: &dyn ModalRiccati) -> Option<f64> {
+        bound::expected(modes)
+    }
     fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
         let p = d.riccati;
         let j = (0..p.nrows().min(p.ncols())).map(|i| p[(i, i)]).sum();
-        finite(self.name(), j)
-    }
-}
-
-/// The controllability gramian W of (A_c, B_c): A_c W + W A_cᵀ + B_c B_cᵀ = 0.
-pub fn controllability_gramian(a_c: MatRef<'_, f64>, b_c: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    if b_c.nrows() != a_c.nrows() {
-        return Err(CriterionError::Dimension {
-            what: "continuous input matrix B_c",
-            expected: format!("{} rows (one per state)", a_c.nrows()),
-            got: format!("{}×{}", b_c.nrows(), b_c.ncols()),
-        });
-    }
-    let bb = b_c * b_c.transpose();
-    quell_linalg::lyapunov_continuous(a_c, bb.as_ref()).map_err(CriterionError::NoGramian)
-}
-
-impl Criterion for HacLiu {
-    fn name(&self) -> &str {
-        "hac_liu"
-    }
-    fn sense(&self) -> Sense {
-        Sense::Maximise
-    }
-    fn uses_continuous(&self) -> bool {
-        true
-    }
-    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let w = controllability_gramian(d.continuous_a, d.continuous_b)?;
-        let n = w.nrows();
-        if n == 0 {
-            return Ok(0.0);
-        }
-        let trace: f64 = (0..n).map(|i| w[(i, i)]).sum();
-        let lambda = w.self_adjoint_eigenvalues(Side::Lower).map_err(|_| {
-            CriterionError::NoGramian(quell_linalg::LinalgError::EigenNoConvergence {
-                what: "the controllability gramian",
-            })
-        })?;
-        let max = lambda.iter().copied().fold(0.0, f64::max);
-        let floor = n as f64 * f64::EPSILON * max;
-        let geometric = if lambda.iter().any(|&l| l <= floor) {
-            0.0
-        } else {
-            (lambda.iter().map(|l| l.ln()).sum::<f64>() / n as f64).exp()
-        };
-        finite(self.name(), trace * geometric)
-    }
-}
-
-impl Criterion for OpenLoopH2 {
-    fn name(&self) -> &str {
-        "open_loop_h2"
-    }
-    fn sense(&self) -> Sense {
-        Sense::Maximise
-    }
-    fn uses_continuous(&self) -> bool {
-        true
-    }
-    fn evaluate(&self, d: &Design<'_>) -> Result<f64> {
-        let w = controllability_gramian(d.continuous_a, d.continuous_b)?;
-        let c = d.displacements;
-        if c.ncols() != w.nrows() {
-            return Err(CriterionError::Dimension {
-                what: "displacement map C",
-                expected: format!("{} columns (one per state)", w.nrows()),
-                got: format!("{}×{}", c.nrows(), c.ncols()),
-            });
-        }
-        let cw = c * &w;
-        let j = (0..c.nrows())
-            .map(|i| (0..c.ncols()).map(|j| cw[(i, j)] * c[(i, j)]).sum::<f64>())
-            .sum();
         finite(self.name(), j)
     }
 }
@@ -536,7 +480,7 @@ pub fn by_name(name: &str) -> Result<Box<dyn Criterion>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use faer::mat;
+    use faer::{mat, Mat, Side};
 
     #[test]
     fn criteria_on_a_decaying_scalar_pair() {

@@ -2,7 +2,9 @@
 //! all-locations zero-order hold → the certified DLQR gain → every criterion
 //! (one simulation of the transient) → the input limit.
 
-use faer::Mat;
+use std::sync::OnceLock;
+
+use faer::{Mat, Side};
 use quell_criterion::{evaluate_all, Criterion, Design, PeakInput};
 use quell_linalg::{zoh, DiscreteStateSpace, StateSpace};
 use quell_lqr::{dlqr_with, Dlqr, Weights};
@@ -39,6 +41,10 @@ pub struct Designer {
     weights: Vec<Weights>,
     /// The plant's input unit, for the input limit's message.
     unit: &'static str,
+    /// ρ = λ_min(R): the relaxation's weight of every actuator.
+    rho: f64,
+    /// Q with R = ρ·I of m actuators (`relaxed[m − 1]`), made when first needed.
+    relaxed: Vec<OnceLock<Weights>>,
 }
 
 /// One placement's design.
@@ -148,12 +154,23 @@ impl Designer {
             .map(|m| spec.weights().leading(m))
             .collect::<std::result::Result<Vec<_>, _>>()?;
         weights.push(spec.weights().clone());
+        // R is symmetric positive definite (checked by `Weights`).
+        let rho = spec
+            .weights()
+            .r()
+            .self_adjoint_eigenvalues(Side::Lower)
+            .ok()
+            .and_then(|l| l.first().copied())
+            .unwrap_or(f64::NAN);
+        let relaxed = (0..discrete.inputs()).map(|_| OnceLock::new()).collect();
         Ok(Self {
             continuous,
             discrete,
             spec,
             weights,
             unit,
+            rho,
+            relaxed,
         })
     }
 
@@ -241,6 +258,41 @@ impl Designer {
         self.evaluate_columns(locations, &b)
     }
 
+    /// ρ = λ_min(R), the weight of every actuator in [`Designer::relaxed_cost`].
+    pub fn relaxed_weight(&self) -> f64 {
+        self.rho
+    }
+
+    /// The ranked criterion's J of the relaxation of `locations` (1-based,
+    /// distinct, any number from 1 to L): their columns of B with
+    /// R = ρ·I, ρ = λ_min(R) ([`Designer::relaxed_weight`]), scored without
+    /// the input limit and the other criteria. R ⪰ ρ·I and an actuator may
+    /// stay idle, so for a criterion that is
+    /// [monotone](Criterion::monotone) J of any placement T ⊆ `locations`
+    /// is no better than this (the monotone bound, docs/search.md).
+    pub fn relaxed_cost(&self, locations: &[usize]) -> Result<f64> {
+        check_placement(locations, self.locations())?;
+        if locations.is_empty() || !(self.rho > 0.0) {
+            return Err(DesignError::Invalid {
+                field: "r",
+                rule: "the relaxation needs an actuator and a positive definite R".into(),
+            });
+        }
+        let m = locations.len();
+        let cell = &self.relaxed[m - 1];
+        if cell.get().is_none() {
+            let r = Mat::from_fn(m, m, |i, j| if i == j { self.rho } else { 0.0 });
+            // Another thread may have set it meanwhile: the same weights.
+            let _ = cell.set(Weights::new(self.spec.weights().q(), r.as_ref())?);
+        }
+        let weights = cell.get().ok_or(DesignError::Invalid {
+            field: "r",
+            rule: "the relaxation's weights could not be made".into(),
+        })?;
+        let b = self.pick(locations);
+        Ok(self.pipeline(locations, &b, weights, true)?.cost)
+    }
+
     /// The placement's columns of B, after checking it.
     fn columns(&self, locations: &[usize]) -> Result<Mat<f64>> {
         check_placement(locations, self.locations())?;
@@ -254,15 +306,31 @@ impl Designer {
                 ),
             });
         }
+        Ok(self.pick(locations))
+    }
+
+    /// Columns `locations` (checked) of B.
+    fn pick(&self, locations: &[usize]) -> Mat<f64> {
         let all = &self.discrete.b;
-        Ok(Mat::from_fn(all.nrows(), locations.len(), |i, j| {
+        Mat::from_fn(all.nrows(), locations.len(), |i, j| {
             all[(i, locations[j] - 1)]
-        }))
+        })
     }
 
     /// The pipeline on the placement's columns `b` of B.
     fn evaluate_columns(&self, locations: &[usize], b: &Mat<f64>) -> Result<Evaluation> {
-        let weights = &self.weights[locations.len() - 1];
+        self.pipeline(locations, b, &self.weights[locations.len() - 1], false)
+    }
+
+    /// DLQR with `weights`, then the criteria and the input limit (only the
+    /// ranked criterion and no limit for a relaxation).
+    fn pipeline(
+        &self,
+        locations: &[usize],
+        b: &Mat<f64>,
+        weights: &Weights,
+        relaxation: bool,
+    ) -> Result<Evaluation> {
         let lqr = dlqr_with(
             self.discrete.a.as_ref(),
             b.as_ref(),
@@ -285,8 +353,12 @@ impl Designer {
         // One simulation serves the ranked criterion, the others and the
         // input limit's peak |u|.
         let peak = PeakInput;
-        let mut all: Vec<&dyn Criterion> = self.spec.criteria().collect();
-        let limit = self.spec.max_input();
+        let mut all: Vec<&dyn Criterion> = if relaxation {
+            vec![self.spec.criterion()]
+        } else {
+            self.spec.criteria().collect()
+        };
+        let limit = self.spec.max_input().filter(|_| !relaxation);
         if limit.is_some() {
             all.push(&peak);
         }

@@ -21,14 +21,19 @@
 //!   (the discrete model, K, P, A − BK, J, the other criteria);
 //!   [`Designer::evaluate`] the same without the model.
 //! * [`design`]: one placement in one call (`Designer::new` + `design`).
+//! * The bounds branch and bound prunes with: [`Designer::relaxed_cost`]
+//!   (the monotone bound's relaxation of a set of locations) and
+//!   [`ModalBound`] (the modal-decoupling bound).
 //!
 //! Below this crate: `quell_linalg::zoh`, `quell_lqr::dlqr_with`,
 //! `quell_criterion`; above it: the study (configs, search over placements).
 
 mod designer;
 mod error;
+mod modal_bound;
 mod spec;
 
 pub use designer::{design, Designer, Evaluation, PlacementDesign};
 pub use error::{DesignError, Result};
+pub use modal_bound::ModalBound;
 pub use spec::{DesignSpec, DesignSpecBuilder};

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use quell_study::config::{
     CandidateItem, Candidates, InitialState, PlantConfig, Weight, WeightName,
 };
-use quell_study::format::config_number;
+use quell_study::format::{config_number, optimality};
 use quell_study::results::{placement_label, sig3};
 use quell_study::ModelKind;
 use quell_study::{Study, StudyResults};
@@ -373,6 +373,20 @@ pub fn outcome_summary(results: &StudyResults) -> String {
         )),
     );
     row(&mut out, "termination", &escape(&s.termination));
+    if let Some(c) = &s.certificate {
+        let bound = c.bound.map_or("none".to_string(), sig3);
+        let limit = if results.maximises() { "≤" } else { "≥" };
+        row(
+            &mut out,
+            "optimality",
+            &escape(&format!(
+                "{} (by the {} bound: the best J {limit} {bound}; {} bound evaluations)",
+                optimality(c),
+                c.kind,
+                s.bound_evaluations
+            )),
+        );
+    }
     if let Some(seed) = s.seed {
         row(&mut out, "seed", &seed.to_string());
     }

@@ -40,6 +40,7 @@
 //! their one canonical form. Mapping them to the plant's location numbers is
 //! the caller's job.
 
+pub mod branch_and_bound;
 mod error;
 mod executor;
 pub mod exhaustive;
@@ -53,6 +54,7 @@ pub mod shard;
 mod space;
 mod strategy;
 
+pub use branch_and_bound::{BranchAndBound, Certificate, NodeBound};
 pub use error::{Result, SearchError};
 pub use executor::{
     Best, Budget, CostSummary, Evaluated, Executor, Observer, Progress, SearchReport,

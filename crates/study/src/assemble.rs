@@ -96,6 +96,8 @@ impl Study {
                         infeasible: g.infeasible,
                     })
                     .collect(),
+                bound_evaluations: 0,
+                certificate: None,
             },
             config: self.config().clone(),
             shard: None,

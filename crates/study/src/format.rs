@@ -24,6 +24,28 @@ pub fn gain_label(k: &[Vec<f64>]) -> String {
         .join("; ")
 }
 
+/// A certificate in words, as the report's outcome says it: "proved
+/// optimal", "within 3.2 % of optimal" (two significant digits of the gap,
+/// rounded up so the words never claim more than is proved), or, with no
+/// finite gap, "not proved optimal".
+pub fn optimality(c: &crate::results::Certificate) -> String {
+    if c.proved_optimal {
+        return "proved optimal".to_string();
+    }
+    match c.gap {
+        Some(g) if g.is_finite() && g > 0.0 => {
+            let pct = 100.0 * g;
+            let mag = pct.log10().floor() as i32;
+            let decimals = (1 - mag).max(0);
+            let scale = 10f64.powi(decimals);
+            let up = (pct * scale).ceil() / scale;
+            format!("within {up:.prec$} % of optimal", prec = decimals as usize)
+        }
+        Some(_) => "proved optimal".to_string(),
+        None => "not proved optimal".to_string(),
+    }
+}
+
 /// Three significant digits, as the paper prints J (2.24, 4.90, 1.71).
 pub fn sig3(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {

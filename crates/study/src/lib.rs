@@ -13,6 +13,8 @@
 //! * [`output`]: writing an output folder atomically.
 
 mod assemble;
+mod bound;
+mod certificate;
 pub mod config;
 mod error;
 pub mod format;

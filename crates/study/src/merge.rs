@@ -36,6 +36,7 @@ impl Study {
         };
         let mut histories = vec![std::mem::take(&mut merged.search.history)];
         let mut terminations = vec![merged.search.termination.clone()];
+        let mut certificates = vec![merged.search.certificate.clone()];
         let mut histogram = merged.costs.histogram().unwrap_or_default();
         let mut seen: std::collections::HashSet<Vec<usize>> = merged
             .evaluated
@@ -47,6 +48,8 @@ impl Study {
             if !terminations.contains(&p.search.termination) {
                 terminations.push(p.search.termination.clone());
             }
+            certificates.push(p.search.certificate.clone());
+            merged.search.bound_evaluations += p.search.bound_evaluations;
             merged.search.evaluations += p.search.evaluations;
             merged.search.unique_evaluations += p.search.unique_evaluations;
             merged.search.partial_evaluations += p.search.partial_evaluations;
@@ -92,6 +95,12 @@ impl Study {
         merged.search.termination = terminations.join(",");
         merged.search.history = merge_histories(&histories, self.maximises());
         self.mark_pareto(&mut merged.evaluated);
+        // Exhaustive and branch-and-bound parts each proved their range.
+        let ranges = matches!(
+            self.config().search.strategy,
+            SearchConfig::Exhaustive(_) | SearchConfig::BranchAndBound(_)
+        );
+        merged.search.certificate = self.merge_certificates(&certificates, ranges, &merged);
         merged.shard = None;
         Some(merged)
     }

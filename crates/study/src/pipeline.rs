@@ -9,9 +9,12 @@ use std::time::Duration;
 use quell_criterion::{Criterion, Sense};
 use quell_design::{DesignError, DesignSpec, Designer, PlacementDesign};
 use quell_search::{
-    Budget, Executor, Exhaustive, Ga, GaParams, Greedy, Infeasible, Observer, Placement,
-    RandomSearch, SearchReport, SearchSpace, Strategy,
+    BranchAndBound, Budget, Cost, Executor, Exhaustive, Ga, GaParams, Greedy, Infeasible, Observer,
+    Placement, RandomSearch, SearchReport, SearchSpace, Strategy,
 };
+
+use crate::bound::{refusal, StudyBound};
+use crate::certificate::Proof;
 
 use crate::config::{self, Config, SearchConfig, Validated};
 use crate::results::StudyResults;
@@ -49,6 +52,11 @@ impl Study {
                 quell_criterion::by_name(name)
                     .map_err(|e| ConfigError::new(format!("criteria[{i}]"), e.to_string()))?,
             );
+        }
+        if matches!(config.search.strategy, SearchConfig::BranchAndBound(_))
+            && !criteria[0].monotone()
+        {
+            return Err(refusal(criteria[0].name()));
         }
         let control = &config.control;
         let mut spec = DesignSpec::builder()
@@ -206,14 +214,54 @@ impl Study {
     /// [`StudyResults::require_feasible`] tells whether any placement worked.
     pub fn run(&self, observer: Option<&mut dyn Observer>) -> Result<StudyResults> {
         match &self.config.search.strategy {
-            SearchConfig::Exhaustive(_) => self.run_seeded(&mut Exhaustive::new(), None, observer),
-            SearchConfig::Random(p) => {
-                self.run_seeded(&mut RandomSearch::new(*p)?, Some(p.seed), observer)
+            SearchConfig::Exhaustive(_) => {
+                self.run_seeded(&mut Exhaustive::new(), None, observer, Proof::Exhaustive)
             }
-            SearchConfig::Ga(p) => {
-                self.run_seeded(&mut Ga::new(self.ga_params(p))?, Some(p.seed), observer)
+            SearchConfig::Random(p) => self.run_seeded(
+                &mut RandomSearch::new(*p)?,
+                Some(p.seed),
+                observer,
+                Proof::After,
+            ),
+            SearchConfig::Ga(p) => self.run_seeded(
+                &mut Ga::new(self.ga_params(p))?,
+                Some(p.seed),
+                observer,
+                Proof::After,
+            ),
+            SearchConfig::Greedy(_) => {
+                self.run_seeded(&mut Greedy::new(), None, observer, Proof::After)
             }
-            SearchConfig::Greedy(_) => self.run_seeded(&mut Greedy::new(), None, observer),
+            SearchConfig::BranchAndBound(_) => self.run_branch_and_bound(None, observer),
+        }
+    }
+
+    /// Branch and bound over the whole space, or over the placements of
+    /// ranks `range` (a shard's); its certificate is the search's own.
+    /// Refused (naming `search.strategy`) unless the ranking criterion is
+    /// monotone in the placement.
+    pub(crate) fn run_branch_and_bound(
+        &self,
+        range: Option<std::ops::Range<u128>>,
+        observer: Option<&mut dyn Observer>,
+    ) -> Result<StudyResults> {
+        let bound = StudyBound::of(self).ok_or_else(|| refusal(self.criterion().name()))?;
+        let mut bb = BranchAndBound::new(&bound);
+        if let Some(r) = range {
+            bb = bb.in_range(r);
+        }
+        let mut results = self.search(&mut bb, None, observer)?;
+        let proof = Proof::Search(bb.certificate(), bound.tabulated());
+        self.certify(&mut results, proof);
+        Ok(results)
+    }
+
+    /// The cost the search minimises: J of the placement's design, −J for
+    /// a maximised criterion; infeasible with the design's error.
+    pub(crate) fn cost(&self, p: &Placement) -> Cost {
+        match self.designer.evaluate(&self.locations_of(p)) {
+            Ok(d) => Ok(self.sense().minimised(d.cost)),
+            Err(e) => Err(Infeasible(e.to_string())),
         }
     }
 
@@ -226,10 +274,26 @@ impl Study {
         strategy: &mut dyn Strategy,
         observer: Option<&mut dyn Observer>,
     ) -> Result<StudyResults> {
-        self.run_seeded(strategy, None, observer)
+        self.run_seeded(strategy, None, observer, Proof::After)
     }
 
-    fn run_seeded(
+    /// The search, then its certificate (`proof`): exhaustive search's own
+    /// when it finished, else one branch-and-bound pass after it (criteria
+    /// with a bound).
+    pub(crate) fn run_seeded(
+        &self,
+        strategy: &mut dyn Strategy,
+        seed: Option<u64>,
+        observer: Option<&mut dyn Observer>,
+        proof: Proof,
+    ) -> Result<StudyResults> {
+        let mut results = self.search(strategy, seed, observer)?;
+        self.certify(&mut results, proof);
+        Ok(results)
+    }
+
+    /// The search alone.
+    fn search(
         &self,
         strategy: &mut dyn Strategy,
         seed: Option<u64>,

@@ -174,6 +174,31 @@ pub struct SearchSummary {
     /// GA only: best-so-far and mean cost per generation.
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub history: Vec<GenerationSummary>,
+    /// Riccati solves spent on bounds: branch and bound's monotone bounds,
+    /// and for the other strategies every solve of the certificate's pass.
+    #[serde(default)]
+    pub bound_evaluations: usize,
+    /// What is proved about `best`; `null` when the criterion has no bound.
+    #[serde(default)]
+    pub certificate: Option<Certificate>,
+}
+
+/// `search.certificate`: how far `best` can be from the optimum, proved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Certificate {
+    /// Whether `best` is proved optimal (of the whole space; of the shard's
+    /// range in a shard's part).
+    pub proved_optimal: bool,
+    /// The proven limit on the best J: a lower bound when minimised, an
+    /// upper bound when maximised; `null` when nothing is feasible.
+    pub bound: Option<f64>,
+    /// |best − bound| / |best|; `null` without a best or when best is 0.
+    pub gap: Option<f64>,
+    /// `modal`, `monotone` or `exhaustive`: what proved it.
+    pub kind: String,
+    /// Single-mode (2-state) Riccati solves tabulated for the modal bound.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub single_mode_solves: usize,
 }
 
 /// One GA generation.

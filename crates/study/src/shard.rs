@@ -226,7 +226,12 @@ impl Study {
         let space = self.space();
         let (mut results, seed) = match &self.config().search.strategy {
             SearchConfig::Exhaustive(_) => (
-                self.run_with(&mut shard::exhaustive(space, shard)?, observer)?,
+                self.run_seeded(
+                    &mut shard::exhaustive(space, shard)?,
+                    None,
+                    observer,
+                    crate::certificate::Proof::Exhaustive,
+                )?,
                 None,
             ),
             SearchConfig::Random(p) => (
@@ -241,15 +246,25 @@ impl Study {
                     Some(island.seed),
                 )
             }
-            // Adaptive strategies (greedy) cannot be split: their next ask depends on every cost.
-            SearchConfig::Greedy(_) => {
-                return Err(SearchError::Parameter {
+            // Each shard proves the optimum of its range of ranks.
+            SearchConfig::BranchAndBound(_) => {
+                let total = space.size().ok_or(SearchError::Parameter {
                     field: "shard",
-                    rule: "only exhaustive, random and ga searches split into shards",
-                    value: "greedy".to_string(),
-                }
-                .into())
+                    rule: "branch and bound in shards needs C(n, k) < 2¹²⁸",
+                    value: format!("C({}, {})", space.candidates(), space.count()),
+                })?;
+                (
+                    self.run_branch_and_bound(Some(shard.range(total)), observer)?,
+                    None,
+                )
             }
+            // Adaptive strategies (greedy) cannot be split: their next ask depends on every cost.
+            SearchConfig::Greedy(_) => return Err(SearchError::Parameter {
+                field: "shard",
+                rule: "only exhaustive, random, ga and branch_and_bound searches split into shards",
+                value: "greedy".to_string(),
+            }
+            .into()),
         };
         results.search.seed = seed;
         results.shard = Some(ShardInfo {

@@ -441,7 +441,8 @@ fn check_valid(study: &Study, text: &str) {
         "{text}"
     );
     match &cfg.search.strategy {
-        SearchConfig::Exhaustive(_) | SearchConfig::Greedy(_) => {}
+        SearchConfig::Exhaustive(_) | SearchConfig::Greedy(_) | SearchConfig::BranchAndBound(_) => {
+        }
         SearchConfig::Random(p) => p.validate().unwrap(),
         SearchConfig::Ga(p) => p.validate().unwrap(),
     }

@@ -74,7 +74,14 @@ pub enum SearchConfig {
     Ga(GaParams),
     /// Greedy forward selection, then 1-swap local search.
     Greedy(GreedyConfig),
+    /// Branch and bound with the modal or the monotone bound: the proved optimum.
+    BranchAndBound(BranchAndBoundConfig),
 }
+
+/// Settings of branch and bound (none: the budget is the executor's).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BranchAndBoundConfig {}
 
 /// Settings of the greedy search (none).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -87,7 +94,7 @@ pub struct GreedyConfig {}
 pub struct ExhaustiveConfig {}
 
 /// The strategies, as `"strategy"` names them.
-const STRATEGIES: &str = "`exhaustive`, `random`, `ga`, `greedy`";
+const STRATEGIES: &str = "`exhaustive`, `random`, `ga`, `greedy`, `branch_and_bound`";
 
 /// The `search` object: `"strategy"`, the budget, then that strategy's settings.
 pub(super) fn parse_search(value: serde_json::Value) -> Result<SearchSection, ConfigError> {
@@ -127,6 +134,7 @@ pub(super) fn parse_search(value: serde_json::Value) -> Result<SearchSection, Co
         "random" => SearchConfig::Random(at("search", rest)?),
         "ga" => SearchConfig::Ga(at("search", rest)?),
         "greedy" => SearchConfig::Greedy(at("search", rest)?),
+        "branch_and_bound" => SearchConfig::BranchAndBound(at("search", rest)?),
         other => {
             return Err(ConfigError::new(
                 "search.strategy",

@@ -123,7 +123,9 @@ impl Config {
             }
         }
         match &self.search.strategy {
-            SearchConfig::Exhaustive(_) | SearchConfig::Greedy(_) => {}
+            SearchConfig::Exhaustive(_)
+            | SearchConfig::Greedy(_)
+            | SearchConfig::BranchAndBound(_) => {}
             SearchConfig::Random(r) => r.validate().map_err(search_error)?,
             SearchConfig::Ga(g) => g.validate().map_err(search_error)?,
         }
