@@ -222,7 +222,9 @@ impl<'a> BranchAndBound<'a> {
         let pool = self.pool.len() - n.start;
         if m == 0 || pool == m {
             let mut v = n.fixed.clone();
-            v.extend(n.start..self.pool.len());
+            if m > 0 {
+                v.extend(n.start..self.pool.len());
+            }
             Some(Placement::from_canonical(v))
         } else {
             None
@@ -271,11 +273,13 @@ impl<'a> BranchAndBound<'a> {
     }
 
     /// Whether `extra` more costly solves keep the total within C(n, k) + 1.
-    fn affordable(&self, extra: usize) -> bool {
+    /// `popped` placements of a node taken from the queue are still open.
+    fn affordable(&self, extra: usize, popped: u128) -> bool {
         let used = self
             .leaf_solves
             .saturating_add(self.bound_solves as u128)
             .saturating_add(self.open)
+            .saturating_add(popped)
             .saturating_add(extra as u128);
         used <= self.total.saturating_add(1)
     }
@@ -324,14 +328,17 @@ impl Strategy for BranchAndBound<'_> {
                 }
                 if let Some(p) = self.leaf(&node) {
                     leaves.push((p, node.bound));
+                    self.leaf_solves += 1;
                     continue;
                 }
                 let worth = self.bound.costly()
                     && !node.own
                     && self.incumbent.is_finite()
                     && self.within(node.first, self.leaves(&node)) >= 2;
-                if worth && self.affordable(to_bound.len() + 1) {
-                    self.open += self.within(node.first, self.leaves(&node));
+                // The popped node's placements are still open while it waits for its bound.
+                let leaves_of = self.within(node.first, self.leaves(&node));
+                if worth && self.affordable(to_bound.len() + 1, leaves_of) {
+                    self.open += leaves_of;
                     to_bound.push(node);
                     continue;
                 }
@@ -368,7 +375,6 @@ impl Strategy for BranchAndBound<'_> {
                     self.push(node);
                 }
             }
-            self.leaf_solves += leaves.len() as u128;
             if !leaves.is_empty() {
                 self.in_flight = leaves.iter().map(|l| l.1).collect();
                 return Ask::Evaluate(leaves.into_iter().map(|l| l.0).collect());
