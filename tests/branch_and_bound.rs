@@ -11,22 +11,11 @@ use quell::search::Shard;
 use quell::study::{Study, StudyResults};
 use serde_json::{json, Value};
 
-/// A clamped-free cantilever with `elements` patch sites, 6 modes, modal
-/// damping 1 %, Q = "energy".
+/// The targets' cantilever ([`quell_test_support::cantilever_config`]) with x(0) = `initial`.
 fn cantilever(elements: usize, count: usize, criterion: &str, initial: Value) -> Value {
-    json!({
-        "plant": {"beam": {
-            "length": 0.5, "width": 0.02, "thickness": 0.002,
-            "youngs_modulus": 70e9, "density": 2700, "supports": "clamped-free",
-            "elements": elements, "modes": 6, "damping_ratio": 0.01,
-            "patch": {"youngs_modulus": 63e9, "d31": -1.71e-10, "thickness": 0.0005, "width": 0.02}
-        }},
-        "actuators": {"candidates": "all", "count": count},
-        "control": {"dt": 2e-4, "q": "energy", "r": 1e-6},
-        "simulation": {"horizon": 0.01, "initial_state": initial},
-        "criterion": criterion,
-        "search": {"strategy": "exhaustive"}
-    })
+    let mut c = quell_test_support::cantilever_config(elements, count, criterion);
+    c["simulation"]["initial_state"] = initial;
+    c
 }
 
 fn mode1() -> Value {
@@ -131,6 +120,18 @@ fn cantilever_quadratic_costs_are_proved_by_the_modal_bound() {
     // x(0) on several modes (the static deflection): the R-splitting bound.
     let deflected = json!({"static_load": {"node": 16, "force": 0.05}});
     agrees(&cantilever(16, 2, "quadratic_cost", deflected), "modal");
+}
+
+/// The first target on its own cantilever, 3 of 40 (9 880 placements): the
+/// exhaustive optimum, proved, with at most 1 % of exhaustive's solves.
+#[test]
+fn three_of_forty_with_one_percent_of_the_solves() {
+    for criterion in ["quadratic_cost", "expected_quadratic_cost"] {
+        let (ex, bb) = agrees(&cantilever(40, 3, criterion, mode1()), "modal");
+        let solves = bb.search.unique_evaluations + bb.search.bound_evaluations;
+        assert_eq!(ex.search.unique_evaluations, 9880);
+        assert!(solves * 100 <= 9880, "{criterion}: {solves} solves");
+    }
 }
 
 #[test]

@@ -103,3 +103,24 @@ pub fn force_patterns_config(patterns: usize) -> String {
     })
     .to_string()
 }
+
+/// The cantilever of branch and bound's targets: a clamped-free aluminium
+/// beam of `elements` patch sites (0.5 m, 6 modes, modal damping 1 %, the
+/// examples' piezo patches), `count` patches on any of them, ZOH at
+/// 0.2 ms, Q = "energy", R = 1e-6, x(0) the first mode at 1 mm, ranked by
+/// `criterion`, exhaustive search (a test or bench sets `search`).
+pub fn cantilever_config(elements: usize, count: usize, criterion: &str) -> serde_json::Value {
+    serde_json::json!({
+        "plant": {"beam": {
+            "length": 0.5, "width": 0.02, "thickness": 0.002,
+            "youngs_modulus": 70e9, "density": 2700, "supports": "clamped-free",
+            "elements": elements, "modes": 6, "damping_ratio": 0.01,
+            "patch": {"youngs_modulus": 63e9, "d31": -1.71e-10, "thickness": 0.0005, "width": 0.02}
+        }},
+        "actuators": {"candidates": "all", "count": count},
+        "control": {"dt": 2e-4, "q": "energy", "r": 1e-6},
+        "simulation": {"horizon": 0.01, "initial_state": {"mode": 1, "peak_displacement": 1e-3}},
+        "criterion": criterion,
+        "search": {"strategy": "exhaustive"}
+    })
+}
