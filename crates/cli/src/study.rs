@@ -198,6 +198,9 @@ pub fn write_outputs(
                 results.criterion,
                 results.samples
             );
+            if let Some(c) = &results.search.certificate {
+                println!("{}", quell_study::format::optimality(c));
+            }
         }
         println!(
             "wrote {} (report.html, results.json, table.md, {} figures, {} trajectory files)",

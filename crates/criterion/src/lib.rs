@@ -480,7 +480,7 @@ pub fn by_name(name: &str) -> Result<Box<dyn Criterion>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use faer::{mat, Mat, Side};
+    use faer::{mat, Mat};
 
     #[test]
     fn criteria_on_a_decaying_scalar_pair() {

@@ -272,7 +272,7 @@ impl Designer {
     /// is no better than this (the monotone bound, docs/search.md).
     pub fn relaxed_cost(&self, locations: &[usize]) -> Result<f64> {
         check_placement(locations, self.locations())?;
-        if locations.is_empty() || !(self.rho > 0.0) {
+        if locations.is_empty() || self.rho.is_nan() || self.rho <= 0.0 {
             return Err(DesignError::Invalid {
                 field: "r",
                 rule: "the relaxation needs an actuator and a positive definite R".into(),

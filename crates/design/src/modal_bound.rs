@@ -116,7 +116,7 @@ impl ModalRiccati for Node<'_> {
         &self.bound.modes[mode].states
     }
     fn riccati(&self, mode: usize, share: f64) -> Option<Mat<f64>> {
-        if !(share > 0.0 && share <= 1.0) {
+        if share.is_nan() || share <= 0.0 || share > 1.0 {
             return None;
         }
         let m = &self.bound.modes[mode];
@@ -137,7 +137,7 @@ impl ModalBound {
         let q = designer.spec().weights().q();
         let (n, locations) = (d.states(), d.inputs());
         let rho = designer.relaxed_weight();
-        if !(rho > 0.0) || n == 0 {
+        if rho.is_nan() || rho <= 0.0 || n == 0 {
             return None;
         }
         let mut parent: Vec<usize> = (0..n).collect();
@@ -215,7 +215,7 @@ impl ModalBound {
         Some(Self {
             modes,
             initial_state: designer.spec().initial_state().to_vec(),
-            options: designer.spec().options().clone(),
+            options: *designer.spec().options(),
             count,
         })
     }

@@ -8,10 +8,13 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use quell_criterion::Sense;
 use quell_design::ModalBound;
-use quell_search::NodeBound;
+use quell_search::{NodeBound, Observer};
 
-use crate::pipeline::Study;
-use crate::ConfigError;
+use quell_search::BranchAndBound;
+
+use crate::pipeline::{refusal, Proof, Study};
+use crate::results::StudyResults;
+use crate::Result;
 
 /// Relative margin taken off every bound: far above the Riccati solutions'
 /// certified relative residual (≤ 1e-12), so that rounding in P can never
@@ -105,14 +108,24 @@ impl NodeBound for StudyBound<'_> {
     }
 }
 
-/// Why `branch_and_bound` cannot rank by the criterion `name`.
-pub(crate) fn refusal(name: &str) -> ConfigError {
-    ConfigError::new(
-        "search.strategy",
-        format!(
-            "`branch_and_bound` needs a criterion that is monotone in the placement \
-             (quadratic_cost, expected_quadratic_cost, hac_liu, open_loop_h2, or a plug-in \
-             whose Criterion::monotone is true); the criterion `{name}` is not"
-        ),
-    )
+impl Study {
+    /// Branch and bound over the whole space, or over the placements of
+    /// ranks `range` (a shard's); its certificate is the search's own.
+    /// Refused (naming `search.strategy`) unless the ranking criterion is
+    /// monotone in the placement.
+    pub(crate) fn run_branch_and_bound(
+        &self,
+        range: Option<std::ops::Range<u128>>,
+        observer: Option<&mut dyn Observer>,
+    ) -> Result<StudyResults> {
+        let bound = StudyBound::of(self).ok_or_else(|| refusal(self.criterion().name()))?;
+        let mut bb = BranchAndBound::new(&bound);
+        if let Some(r) = range {
+            bb = bb.in_range(r);
+        }
+        let mut results = self.search(&mut bb, None, observer)?;
+        let proof = Proof::Search(bb.certificate(), bound.tabulated());
+        self.certify(&mut results, proof);
+        Ok(results)
+    }
 }

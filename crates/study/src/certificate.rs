@@ -7,18 +7,8 @@
 use quell_search::{BranchAndBound, Budget, Executor, Keep, NodeBound};
 
 use crate::bound::StudyBound;
-use crate::pipeline::Study;
+use crate::pipeline::{Proof, Study};
 use crate::results::{Certificate, StudyResults};
-
-/// How a search's certificate is made.
-pub enum Proof {
-    /// Branch and bound proved this (its own certificate).
-    Search(quell_search::Certificate, usize),
-    /// Exhaustive search (of the space or of a shard's range).
-    Exhaustive,
-    /// Any other strategy: a pass after it, if the criterion has a bound.
-    After,
-}
 
 impl Study {
     /// The certificate in J's terms: `bound` the minimised lower bound, `best` the minimised best.

@@ -9,17 +9,36 @@ use std::time::Duration;
 use quell_criterion::{Criterion, Sense};
 use quell_design::{DesignError, DesignSpec, Designer, PlacementDesign};
 use quell_search::{
-    BranchAndBound, Budget, Cost, Executor, Exhaustive, Ga, GaParams, Greedy, Infeasible, Observer,
-    Placement, RandomSearch, SearchReport, SearchSpace, Strategy,
+    Budget, Cost, Executor, Exhaustive, Ga, GaParams, Greedy, Infeasible, Observer, Placement,
+    RandomSearch, SearchReport, SearchSpace, Strategy,
 };
-
-use crate::bound::{refusal, StudyBound};
-use crate::certificate::Proof;
 
 use crate::config::{self, Config, SearchConfig, Validated};
 use crate::results::StudyResults;
 use crate::summary::{DesignSummary, DESIGN_CACHE};
 use crate::{ConfigError, Result};
+
+/// How a search's certificate is made.
+pub(crate) enum Proof {
+    /// Branch and bound proved this (its own certificate).
+    Search(quell_search::Certificate, usize),
+    /// Exhaustive search (of the space or of a shard's range).
+    Exhaustive,
+    /// Any other strategy: a pass after it, if the criterion has a bound.
+    After,
+}
+
+/// Why `branch_and_bound` cannot rank by the criterion `name`.
+pub(crate) fn refusal(name: &str) -> ConfigError {
+    ConfigError::new(
+        "search.strategy",
+        format!(
+            "`branch_and_bound` needs a criterion that is monotone in the placement \
+             (quadratic_cost, expected_quadratic_cost, hac_liu, open_loop_h2, or a plug-in \
+             whose Criterion::monotone is true); the criterion `{name}` is not"
+        ),
+    )
+}
 
 /// A validated, ready-to-run study.
 pub struct Study {
@@ -236,26 +255,6 @@ impl Study {
         }
     }
 
-    /// Branch and bound over the whole space, or over the placements of
-    /// ranks `range` (a shard's); its certificate is the search's own.
-    /// Refused (naming `search.strategy`) unless the ranking criterion is
-    /// monotone in the placement.
-    pub(crate) fn run_branch_and_bound(
-        &self,
-        range: Option<std::ops::Range<u128>>,
-        observer: Option<&mut dyn Observer>,
-    ) -> Result<StudyResults> {
-        let bound = StudyBound::of(self).ok_or_else(|| refusal(self.criterion().name()))?;
-        let mut bb = BranchAndBound::new(&bound);
-        if let Some(r) = range {
-            bb = bb.in_range(r);
-        }
-        let mut results = self.search(&mut bb, None, observer)?;
-        let proof = Proof::Search(bb.certificate(), bound.tabulated());
-        self.certify(&mut results, proof);
-        Ok(results)
-    }
-
     /// The cost the search minimises: J of the placement's design, −J for
     /// a maximised criterion; infeasible with the design's error.
     pub(crate) fn cost(&self, p: &Placement) -> Cost {
@@ -293,7 +292,7 @@ impl Study {
     }
 
     /// The search alone.
-    fn search(
+    pub(crate) fn search(
         &self,
         strategy: &mut dyn Strategy,
         seed: Option<u64>,

@@ -230,7 +230,7 @@ impl Study {
                     &mut shard::exhaustive(space, shard)?,
                     None,
                     observer,
-                    crate::certificate::Proof::Exhaustive,
+                    crate::pipeline::Proof::Exhaustive,
                 )?,
                 None,
             ),
