@@ -134,6 +134,28 @@ fn three_of_forty_with_one_percent_of_the_solves() {
     }
 }
 
+/// The second target, 4 of 80 (1 581 580 placements): proved with at most
+/// 1 000 Riccati solves (its exhaustive optimum is in docs/performance.md).
+#[test]
+fn four_of_eighty_with_at_most_a_thousand_solves() {
+    for criterion in ["quadratic_cost", "expected_quadratic_cost"] {
+        let config = with_search(
+            cantilever(80, 4, criterion, mode1()),
+            json!({"strategy": "branch_and_bound"}),
+        );
+        let r = run(&config);
+        assert_eq!(r.search.space_size, Some(1_581_580));
+        let c = r.search.certificate.unwrap();
+        assert!(c.proved_optimal && c.kind == "modal", "{c:?}");
+        let solves = r.search.unique_evaluations + r.search.bound_evaluations;
+        eprintln!(
+            "4 of 80, {criterion}: {} exact + {} bound solves ({} single-mode), best {:?}",
+            r.search.unique_evaluations, r.search.bound_evaluations, c.single_mode_solves, r.best
+        );
+        assert!(solves <= 1000, "{criterion}: {solves} solves");
+    }
+}
+
 #[test]
 fn chains_are_proved_by_the_monotone_bound() {
     for (masses, count) in [(7, 2), (9, 3)] {
