@@ -21,6 +21,9 @@
 //!   (the discrete model, K, P, A − BK, J, the other criteria);
 //!   [`Designer::evaluate`] the same without the model.
 //! * [`design`]: one placement in one call (`Designer::new` + `design`).
+//! * The bounds branch and bound prunes with: [`Designer::relaxed_cost`]
+//!   (the monotone bound's relaxation of a set of locations) and
+//!   [`ModalBound`] (the modal-decoupling bound).
 //!
 //! Below this crate: `quell_linalg::zoh`, `quell_lqr::dlqr_with`,
 //! `quell_criterion`; above it: the study (configs, search over placements).
@@ -28,6 +31,7 @@
 mod designer;
 mod error;
 pub mod estimator;
+mod modal_bound;
 mod replay;
 pub mod robust;
 mod spec;
@@ -37,5 +41,6 @@ pub use designer::{design, Designer, Evaluation, PlacementDesign};
 pub use error::{DesignError, Result};
 pub use estimator::{Estimator, LqgLoop, Sensors};
 pub use robust::{RobustStatistic, RobustStats, Uncertainty};
+pub use modal_bound::ModalBound;
 pub use spec::{DesignSpec, DesignSpecBuilder};
 pub use validation::{Validated, Validation};

@@ -319,7 +319,10 @@ fn the_configuration_prints_engineering_numbers() {
         "<tr><th>sample time dt (s)</th><td>2e-4</td></tr>",
         "<tr><th>input weight R</th><td>1e-8·I (1×1)</td></tr>",
         "<tr><th>horizon (s)</th><td>0.2 (N = 1000 samples",
-        "the static deflection under F = 0.05 N at node 20, at rest: η(0) = [2.517494970552861e-4, ",
+        // η(0) is computed (K⁻¹f projected on the modes), printed in full:
+        // its last digit depends on the SIMD path (AVX-512 machines give
+        // …8604e-4, AVX2 …861e-4), so 15 digits are asserted.
+        "the static deflection under F = 0.05 N at node 20, at rest: η(0) = [2.51749497055286",
     ] {
         assert!(config.contains(row), "{row}\n{config}");
     }

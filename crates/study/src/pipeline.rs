@@ -9,7 +9,7 @@ use std::time::Duration;
 use quell_criterion::{Criterion, Sense};
 use quell_design::{DesignError, DesignSpec, Designer, PlacementDesign};
 use quell_search::{
-    Budget, Executor, Exhaustive, Ga, GaParams, Greedy, Infeasible, Observer, Placement,
+    Budget, Cost, Executor, Exhaustive, Ga, GaParams, Greedy, Infeasible, Observer, Placement,
     RandomSearch, SearchReport, SearchSpace, Strategy,
 };
 
@@ -17,6 +17,28 @@ use crate::config::{self, Config, Matrices, SearchConfig, Validated};
 use crate::results::StudyResults;
 use crate::summary::{DesignSummary, DESIGN_CACHE};
 use crate::{ConfigError, Result};
+
+/// How a search's certificate is made.
+pub(crate) enum Proof {
+    /// Branch and bound proved this (its own certificate).
+    Search(quell_search::Certificate, usize),
+    /// Exhaustive search (of the space or of a shard's range).
+    Exhaustive,
+    /// Any other strategy: a pass after it, if the criterion has a bound.
+    After,
+}
+
+/// Why `branch_and_bound` cannot rank by the criterion `name`.
+pub(crate) fn refusal(name: &str) -> ConfigError {
+    ConfigError::new(
+        "search.strategy",
+        format!(
+            "`branch_and_bound` needs a criterion that is monotone in the placement \
+             (quadratic_cost, expected_quadratic_cost, hac_liu, open_loop_h2, or a plug-in \
+             whose Criterion::monotone is true); the criterion `{name}` is not"
+        ),
+    )
+}
 
 /// A validated, ready-to-run study.
 pub struct Study {
@@ -59,6 +81,11 @@ impl Study {
                 quell_criterion::by_name(name)
                     .map_err(|e| ConfigError::new(format!("criteria[{i}]"), e.to_string()))?,
             );
+        }
+        if matches!(config.search.strategy, SearchConfig::BranchAndBound(_))
+            && !criteria[0].monotone()
+        {
+            return Err(refusal(criteria[0].name()));
         }
         let control = &config.control;
         let mut spec = DesignSpec::builder()
@@ -245,14 +272,34 @@ impl Study {
     /// [`StudyResults::require_feasible`] tells whether any placement worked.
     pub fn run(&self, observer: Option<&mut dyn Observer>) -> Result<StudyResults> {
         match &self.config.search.strategy {
-            SearchConfig::Exhaustive(_) => self.run_seeded(&mut Exhaustive::new(), None, observer),
-            SearchConfig::Random(p) => {
-                self.run_seeded(&mut RandomSearch::new(*p)?, Some(p.seed), observer)
+            SearchConfig::Exhaustive(_) => {
+                self.run_seeded(&mut Exhaustive::new(), None, observer, Proof::Exhaustive)
             }
-            SearchConfig::Ga(p) => {
-                self.run_seeded(&mut Ga::new(self.ga_params(p))?, Some(p.seed), observer)
+            SearchConfig::Random(p) => self.run_seeded(
+                &mut RandomSearch::new(*p)?,
+                Some(p.seed),
+                observer,
+                Proof::After,
+            ),
+            SearchConfig::Ga(p) => self.run_seeded(
+                &mut Ga::new(self.ga_params(p))?,
+                Some(p.seed),
+                observer,
+                Proof::After,
+            ),
+            SearchConfig::Greedy(_) => {
+                self.run_seeded(&mut Greedy::new(), None, observer, Proof::After)
             }
-            SearchConfig::Greedy(_) => self.run_seeded(&mut Greedy::new(), None, observer),
+            SearchConfig::BranchAndBound(_) => self.run_branch_and_bound(None, observer),
+        }
+    }
+
+    /// The cost the search minimises: J of the placement's design, −J for
+    /// a maximised criterion; infeasible with the design's error.
+    pub(crate) fn cost(&self, p: &Placement) -> Cost {
+        match self.designer.evaluate(&self.locations_of(p)) {
+            Ok(d) => Ok(self.sense().minimised(d.cost)),
+            Err(e) => Err(Infeasible(e.to_string())),
         }
     }
 
@@ -265,10 +312,26 @@ impl Study {
         strategy: &mut dyn Strategy,
         observer: Option<&mut dyn Observer>,
     ) -> Result<StudyResults> {
-        self.run_seeded(strategy, None, observer)
+        self.run_seeded(strategy, None, observer, Proof::After)
     }
 
-    fn run_seeded(
+    /// The search, then its certificate (`proof`): exhaustive search's own
+    /// when it finished, else one branch-and-bound pass after it (criteria
+    /// with a bound).
+    pub(crate) fn run_seeded(
+        &self,
+        strategy: &mut dyn Strategy,
+        seed: Option<u64>,
+        observer: Option<&mut dyn Observer>,
+        proof: Proof,
+    ) -> Result<StudyResults> {
+        let mut results = self.search(strategy, seed, observer)?;
+        self.certify(&mut results, proof);
+        Ok(results)
+    }
+
+    /// The search alone.
+    pub(crate) fn search(
         &self,
         strategy: &mut dyn Strategy,
         seed: Option<u64>,

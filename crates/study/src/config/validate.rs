@@ -154,7 +154,9 @@ impl Config {
             }
         }
         match &self.search.strategy {
-            SearchConfig::Exhaustive(_) | SearchConfig::Greedy(_) => {}
+            SearchConfig::Exhaustive(_)
+            | SearchConfig::Greedy(_)
+            | SearchConfig::BranchAndBound(_) => {}
             SearchConfig::Random(r) => r.validate().map_err(search_error)?,
             SearchConfig::Ga(g) => g.validate().map_err(search_error)?,
         }
@@ -175,7 +177,7 @@ impl Config {
         }
         let estimator =
             super::lqg::estimator(self.sensors.as_ref(), self.estimator.as_ref(), &model)?;
-        let validation = self.validation_model(base, load, &model)?;
+        let validation = self.validation_model(base, matrices, load, &model)?;
         let uncertainty = match (&self.uncertainty, self.robust) {
             (None, None) => None,
             (None, Some(_)) => {
@@ -229,6 +231,7 @@ impl Config {
     fn validation_model(
         &self,
         base: &Path,
+        matrices: &Matrices,
         load: Option<&StaticLoad>,
         model: &Model,
     ) -> Result<Option<quell_design::Validation>, ConfigError> {
@@ -248,7 +251,7 @@ impl Config {
         let Built {
             model: big,
             static_state,
-        } = plant.build_with(base, load).map_err(at_modes)?;
+        } = plant.build_with(base, matrices, load).map_err(at_modes)?;
         // The kept modes must be the validation model's first ones, signs
         // and all (the same eigenproblem, more pairs).
         let (r, outputs) = (model.coordinates(), model.mode_displacements.nrows());
