@@ -8,7 +8,7 @@ use quell_plant::{PlantError, SensorKind};
 use serde::de::{Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
-use super::plant::plant_field;
+use super::path::plant_field;
 use crate::model::Model;
 use crate::ConfigError;
 

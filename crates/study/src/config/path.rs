@@ -3,6 +3,8 @@
 
 use serde::de::DeserializeOwned;
 
+use quell_plant::PlantError;
+
 use crate::ConfigError;
 
 /// Reads `value` as a `T`; an error's path is under `base` (e.g. `search.population`).
@@ -44,5 +46,42 @@ pub(super) fn describe(e: &serde_json::Error) -> String {
             Some(i) => text[..i].to_string(),
             None => text,
         }
+    }
+}
+
+/// The field a plant error names (with its index for an entry of a list), as
+/// its message begins; `None` for errors of the plant as a whole.
+pub(super) fn plant_field(e: &PlantError) -> Option<String> {
+    match e {
+        PlantError::Parameter { field, index, .. }
+        | PlantError::NotIn {
+            field,
+            index: Some(index),
+            ..
+        }
+        | PlantError::Repeated { field, index, .. } => Some(format!("{field}[{index}]")),
+        PlantError::Length { field, .. }
+        | PlantError::Value { field, .. }
+        | PlantError::Shape { field, .. }
+        | PlantError::Matrix { field, .. }
+        | PlantError::Choice { field, .. }
+        | PlantError::TooMany { field, .. }
+        | PlantError::SplitCluster { field, .. }
+        | PlantError::TooManyDofs { field, .. }
+        | PlantError::ModeCount { field, .. }
+        | PlantError::NotIn {
+            field, index: None, ..
+        }
+        | PlantError::NoEntries { field, .. }
+        | PlantError::HeldNode { field, .. }
+        | PlantError::NotHeld { field }
+        | PlantError::StaticDeflection { field, .. }
+        | PlantError::RatioCount { field, .. }
+        | PlantError::IndexOutOfRange { field, .. } => Some((*field).to_string()),
+        PlantError::Empty
+        | PlantError::LocationOutOfRange { .. }
+        | PlantError::RepeatedLocation { .. }
+        | PlantError::Eigensolver(_)
+        | PlantError::Modes(_) => None,
     }
 }

@@ -11,6 +11,7 @@ use quell_plant::{
     SecondOrderSystem, Supports,
 };
 
+use super::path::plant_field;
 use super::schema::{
     BeamConfig, ChainConfig, DampingRatio, FeModelConfig, InitialState, PlantConfig,
     SecondOrderConfig, StaticLoad,
@@ -276,43 +277,6 @@ fn fe_model(
     }
     .build()
     .map_err(|e| plant_error(root, e))
-}
-
-/// The field a plant error names (with its index for an entry of a list), as
-/// its message begins; `None` for errors of the plant as a whole.
-pub(super) fn plant_field(e: &PlantError) -> Option<String> {
-    match e {
-        PlantError::Parameter { field, index, .. }
-        | PlantError::NotIn {
-            field,
-            index: Some(index),
-            ..
-        }
-        | PlantError::Repeated { field, index, .. } => Some(format!("{field}[{index}]")),
-        PlantError::Length { field, .. }
-        | PlantError::Value { field, .. }
-        | PlantError::Shape { field, .. }
-        | PlantError::Matrix { field, .. }
-        | PlantError::Choice { field, .. }
-        | PlantError::TooMany { field, .. }
-        | PlantError::SplitCluster { field, .. }
-        | PlantError::TooManyDofs { field, .. }
-        | PlantError::ModeCount { field, .. }
-        | PlantError::NotIn {
-            field, index: None, ..
-        }
-        | PlantError::NoEntries { field, .. }
-        | PlantError::HeldNode { field, .. }
-        | PlantError::NotHeld { field }
-        | PlantError::StaticDeflection { field, .. }
-        | PlantError::RatioCount { field, .. }
-        | PlantError::IndexOutOfRange { field, .. } => Some((*field).to_string()),
-        PlantError::Empty
-        | PlantError::LocationOutOfRange { .. }
-        | PlantError::RepeatedLocation { .. }
-        | PlantError::Eigensolver(_)
-        | PlantError::Modes(_) => None,
-    }
 }
 
 /// A plant error under the JSON path of its field: `base.field` for the

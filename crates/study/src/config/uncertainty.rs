@@ -17,7 +17,6 @@ use rand_chacha::ChaCha8Rng;
 use serde::de::{Deserializer, MapAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
-use super::schema::PlantConfig;
 use crate::model::Model;
 use crate::ConfigError;
 
@@ -147,11 +146,11 @@ pub(super) struct Sampled {
     pub(super) plants: Vec<StateSpace>,
 }
 
-/// Draws `u`'s samples for `model` (built from `plant`) and builds their
+/// Draws `u`'s samples for `model` (a chain's when `chain`) and builds their
 /// plants; every rule under its JSON path.
 pub(super) fn sample(
     u: &UncertaintyConfig,
-    plant: &PlantConfig,
+    chain: Option<&Chain>,
     model: &Model,
 ) -> Result<Sampled, ConfigError> {
     const P: &str = "uncertainty";
@@ -276,22 +275,18 @@ pub(super) fn sample(
                 system,
             )
         } else {
-            let (nm, ne) = match plant {
-                PlantConfig::Chain(c) => (c.masses.len(), c.stiffness.len()),
-                _ => (model.coordinates(), model.coordinates()),
+            let (nm, ne) = match chain {
+                Some(c) => (c.masses.len(), c.stiffness.len()),
+                None => (model.coordinates(), model.coordinates()),
             };
             let mass_scale = scales(&mut rng, "mass_std", u.mass_std, nm)?;
             let stiffness_scale = scales(&mut rng, "stiffness_std", u.stiffness_std, ne)?;
             let damping_scale = scales(&mut rng, "damping_std", u.damping_std, ne)?;
-            let system = match plant {
-                PlantConfig::Chain(c) => Chain {
-                    masses: c.masses.clone(),
-                    stiffness: c.stiffness.clone(),
-                    damping: c.damping.clone(),
-                }
-                .scaled(&mass_scale, &stiffness_scale, &damping_scale)
-                .and_then(|c| c.build()),
-                _ => model.physical_sample(&mass_scale, &stiffness_scale, &damping_scale),
+            let system = match chain {
+                Some(c) => c
+                    .scaled(&mass_scale, &stiffness_scale, &damping_scale)
+                    .and_then(|c| c.build()),
+                None => model.physical_sample(&mass_scale, &stiffness_scale, &damping_scale),
             };
             (
                 Drawn::Physical {

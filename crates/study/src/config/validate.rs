@@ -7,10 +7,10 @@ use faer::Mat;
 
 use super::plant::{matrix, Built};
 use super::schema::{
-    CandidateItem, Candidates, Config, Drawn, InitialState, LocationRange, RankBy, RobustConfig,
-    SearchConfig, StaticLoad, Weight, WeightName,
+    CandidateItem, Candidates, Config, DampingRatio, Drawn, InitialState, LocationRange,
+    PlantConfig, RankBy, RobustConfig, SearchConfig, StaticLoad, ValidationConfig, ValidationModes,
+    Weight, WeightName,
 };
-use super::validation::validation_plant;
 use crate::model::Model;
 use crate::ConfigError;
 
@@ -175,7 +175,15 @@ impl Config {
                         ));
                     }
                 }
-                let s = super::uncertainty::sample(u, &self.plant, &model)?;
+                let chain = match &self.plant {
+                    PlantConfig::Chain(c) => Some(quell_plant::Chain {
+                        masses: c.masses.clone(),
+                        stiffness: c.stiffness.clone(),
+                        damping: c.damping.clone(),
+                    }),
+                    _ => None,
+                };
+                let s = super::uncertainty::sample(u, chain.as_ref(), &model)?;
                 Some((
                     s.drawn,
                     quell_design::Uncertainty {
@@ -489,4 +497,85 @@ fn initial_state(
             Ok(x)
         }
     }
+}
+
+/// Most DOFs `"all"` takes (every mode of an FE model, in modal coordinates).
+pub const MAX_ALL_MODES: usize = quell_plant::MAX_DOF;
+
+/// The plant config of the validation model: the same structure with
+/// N modes (a per-mode damping list extended by its last ratio); `dofs`
+/// is the FE model's size, for `"all"`. Chains, second-order plants and
+/// unreduced FE models are their own full model: an error.
+fn validation_plant(
+    plant: &PlantConfig,
+    v: &ValidationConfig,
+    dofs: usize,
+) -> Result<PlantConfig, ConfigError> {
+    let full = |what: &str| {
+        ConfigError::new(
+            "validation",
+            format!(
+                "{what} is already its own full model: there are no truncated modes to put back"
+            ),
+        )
+    };
+    let (kept, out) = match plant {
+        PlantConfig::Chain(_) => return Err(full("a chain")),
+        PlantConfig::SecondOrder(_) => return Err(full("a second_order plant")),
+        PlantConfig::FeModel(f) if f.modes.is_none() => return Err(full("an unreduced fe_model")),
+        PlantConfig::Beam(b) => (b.modes, plant.clone()),
+        PlantConfig::FeModel(f) => (f.modes.unwrap_or(dofs), plant.clone()),
+    };
+    let big = match v.modes {
+        ValidationModes::Count(n) => n,
+        ValidationModes::All => match plant {
+            PlantConfig::FeModel(_) if dofs <= MAX_ALL_MODES => dofs,
+            PlantConfig::FeModel(_) => {
+                return Err(ConfigError::new(
+                    "validation.modes",
+                    format!("\"all\" takes at most {MAX_ALL_MODES} DOFs, the model has {dofs}"),
+                ))
+            }
+            _ => {
+                return Err(ConfigError::new(
+                    "validation.modes",
+                    "\"all\" is for an fe_model; give a beam's number of modes",
+                ))
+            }
+        },
+    };
+    if big <= kept {
+        return Err(ConfigError::new(
+            "validation.modes",
+            format!("must be more than the {kept} modes the controller is designed on, got {big}"),
+        ));
+    }
+    if big > dofs {
+        return Err(ConfigError::new(
+            "validation.modes",
+            format!("the structure has {dofs} DOFs (modes), got {big}"),
+        ));
+    }
+    let extend = |d: &DampingRatio| match d {
+        DampingRatio::PerMode(list) => {
+            let mut l = list.clone();
+            let last = l.last().copied().unwrap_or(0.0);
+            l.resize(big, last);
+            DampingRatio::PerMode(l)
+        }
+        uniform => uniform.clone(),
+    };
+    Ok(match out {
+        PlantConfig::Beam(mut b) => {
+            b.modes = big;
+            b.damping_ratio = extend(&b.damping_ratio);
+            PlantConfig::Beam(b)
+        }
+        PlantConfig::FeModel(mut f) => {
+            f.modes = Some(big);
+            f.damping_ratio = f.damping_ratio.as_ref().map(extend);
+            PlantConfig::FeModel(f)
+        }
+        other => other,
+    })
 }

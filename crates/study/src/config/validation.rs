@@ -1,12 +1,8 @@
-//! `validation` and `rank_by`: the schema of a spillover check, and the
-//! plant config of the validation model (the same structure with more
-//! modes), checked under the JSON paths.
+//! `validation` and `rank_by`: the schema of a spillover check (the
+//! validation model is built by `validate`).
 
 use serde::de::{Deserializer, Visitor};
 use serde::{Deserialize, Serialize};
-
-use super::schema::{DampingRatio, PlantConfig};
-use crate::ConfigError;
 
 /// `validation`: run every placement's controller on more modes.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -66,85 +62,4 @@ impl<'de> Deserialize<'de> for ValidationModes {
         }
         deserializer.deserialize_any(V)
     }
-}
-
-/// Most DOFs `"all"` takes (every mode of an FE model, in modal coordinates).
-pub const MAX_ALL_MODES: usize = quell_plant::MAX_DOF;
-
-/// The plant config of the validation model: the same structure with
-/// N modes (a per-mode damping list extended by its last ratio); `dofs`
-/// is the FE model's size, for `"all"`. Chains, second-order plants and
-/// unreduced FE models are their own full model: an error.
-pub(super) fn validation_plant(
-    plant: &PlantConfig,
-    v: &ValidationConfig,
-    dofs: usize,
-) -> Result<PlantConfig, ConfigError> {
-    let full = |what: &str| {
-        ConfigError::new(
-            "validation",
-            format!(
-                "{what} is already its own full model: there are no truncated modes to put back"
-            ),
-        )
-    };
-    let (kept, out) = match plant {
-        PlantConfig::Chain(_) => return Err(full("a chain")),
-        PlantConfig::SecondOrder(_) => return Err(full("a second_order plant")),
-        PlantConfig::FeModel(f) if f.modes.is_none() => return Err(full("an unreduced fe_model")),
-        PlantConfig::Beam(b) => (b.modes, plant.clone()),
-        PlantConfig::FeModel(f) => (f.modes.unwrap_or(dofs), plant.clone()),
-    };
-    let big = match v.modes {
-        ValidationModes::Count(n) => n,
-        ValidationModes::All => match plant {
-            PlantConfig::FeModel(_) if dofs <= MAX_ALL_MODES => dofs,
-            PlantConfig::FeModel(_) => {
-                return Err(ConfigError::new(
-                    "validation.modes",
-                    format!("\"all\" takes at most {MAX_ALL_MODES} DOFs, the model has {dofs}"),
-                ))
-            }
-            _ => {
-                return Err(ConfigError::new(
-                    "validation.modes",
-                    "\"all\" is for an fe_model; give a beam's number of modes",
-                ))
-            }
-        },
-    };
-    if big <= kept {
-        return Err(ConfigError::new(
-            "validation.modes",
-            format!("must be more than the {kept} modes the controller is designed on, got {big}"),
-        ));
-    }
-    if big > dofs {
-        return Err(ConfigError::new(
-            "validation.modes",
-            format!("the structure has {dofs} DOFs (modes), got {big}"),
-        ));
-    }
-    let extend = |d: &DampingRatio| match d {
-        DampingRatio::PerMode(list) => {
-            let mut l = list.clone();
-            let last = l.last().copied().unwrap_or(0.0);
-            l.resize(big, last);
-            DampingRatio::PerMode(l)
-        }
-        uniform => uniform.clone(),
-    };
-    Ok(match out {
-        PlantConfig::Beam(mut b) => {
-            b.modes = big;
-            b.damping_ratio = extend(&b.damping_ratio);
-            PlantConfig::Beam(b)
-        }
-        PlantConfig::FeModel(mut f) => {
-            f.modes = Some(big);
-            f.damping_ratio = f.damping_ratio.as_ref().map(extend);
-            PlantConfig::FeModel(f)
-        }
-        other => other,
-    })
 }
