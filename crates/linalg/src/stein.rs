@@ -63,6 +63,15 @@ pub fn lyapunov_discrete(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f
     if n == 0 {
         return Ok(Mat::zeros(0, 0));
     }
+    // The doubling of an unstable A can settle on a meaningless X once its
+    // terms overflow: refuse ρ(A) ≥ 1 first.
+    let rho = crate::spectral_radius("A", a)?;
+    if rho.is_nan() || rho >= 1.0 {
+        return Err(LinalgError::NoConvergence {
+            what: "the discrete Lyapunov doubling (ρ(A) ≥ 1)",
+            iterations: 0,
+        });
+    }
     // X = A X Aᵀ + Q is X = Φᵀ X Φ + Q with Φ = Aᵀ.
     let x = stein_transposed_slice(to_col_major(a.transpose()), to_col_major(q), n).ok_or(
         LinalgError::NoConvergence {

@@ -70,6 +70,8 @@ const NAMES: &[&str] = &[
     "horizon",
     "initial_state",
     "criterion",
+    "criteria",
+    "output",
     "search",
     "strategy",
     "exhaustive",
@@ -96,11 +98,19 @@ const NAMES: &[&str] = &[
 
 /// The top-level fields: an error path names one of them first.
 const TOP: &[&str] = &[
+    "sensors",
+    "estimator",
+    "validation",
+    "rank_by",
+    "uncertainty",
+    "robust",
     "plant",
     "actuators",
     "control",
     "simulation",
     "criterion",
+    "criteria",
+    "output",
     "search",
 ];
 
