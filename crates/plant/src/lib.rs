@@ -23,6 +23,9 @@
 //! * [`Beam`]: an Euler–Bernoulli beam by Hermite finite elements ([`FeModel`])
 //!   with a piezoelectric patch on any element; [`reduce`] turns any FE model
 //!   into a modal [`SecondOrderSystem`] ([`ModalModel`]).
+//! * [`Plate`]: a rectangular Kirchhoff plate by Bogner–Fox–Schmit elements
+//!   with a piezoelectric patch on any element, reduced through
+//!   [`fe::FeModelSpec`].
 //! * [`Model`]: the structure a controller sees, whatever the kind — a
 //!   [`SecondOrderSystem`] in physical or modal coordinates, the displacement
 //!   outputs D, modes, labels — built by [`Model::physical`] (chains,
@@ -40,6 +43,7 @@ pub mod fe;
 mod modal;
 mod model;
 mod plant;
+mod plate;
 mod second_order;
 
 pub use beam::{Beam, FeModel, Patch, Support, Supports, MAX_ELEMENTS};
@@ -51,8 +55,11 @@ pub use modal::{
 };
 pub use model::{
     check_dofs, check_mode_count, BeamLayout, BuiltModel, Model, ModelKind, ModelSummary,
-    PointLoad, MAX_DOF,
+    PlateLayout, PointLoad, MAX_DOF,
 };
 pub use plant::{check_placement, Plant};
+pub use plate::{
+    Edge, Edges, Plate, PlateMatrices, PlatePatch, MAX_PLATE_ELEMENTS, MAX_PLATE_SITES,
+};
 pub use quell_linalg::StateSpace;
 pub use second_order::SecondOrderSystem;

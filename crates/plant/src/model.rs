@@ -32,6 +32,8 @@ pub enum ModelKind {
     Beam,
     /// `plant.fe_model`.
     FeModel,
+    /// `plant.plate`.
+    Plate,
 }
 
 /// A beam's layout, for drawings.
@@ -44,6 +46,21 @@ pub struct BeamLayout {
     /// The supports at x = 0 and x = L, e.g. `clamped-free`.
     pub supports: String,
     /// The node of each displacement output (the nodes no support holds).
+    pub displacement_nodes: Vec<usize>,
+}
+
+/// A plate's layout, for drawings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlateLayout {
+    /// a (m), along x.
+    pub length_x: f64,
+    /// b (m), along y.
+    pub length_y: f64,
+    /// [nx, ny]: element (i, j) is location j·nx + i + 1.
+    pub elements: [usize; 2],
+    /// The edges x0, x1, y0, y1 as the config names them (`clamped`, …).
+    pub edges: [String; 4],
+    /// The node (j·(nx + 1) + i) of each displacement output.
     pub displacement_nodes: Vec<usize>,
 }
 
@@ -71,6 +88,8 @@ pub struct Model {
     pub mode_displacements: Mat<f64>,
     /// The beam's layout, for beams.
     pub beam: Option<BeamLayout>,
+    /// The plate's layout, for plates.
+    pub plate: Option<PlateLayout>,
     /// What the reduction had to decide (a degenerate pair kept whole, …).
     pub warnings: Vec<String>,
 }
@@ -78,7 +97,7 @@ pub struct Model {
 /// What results.json says of the model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelSummary {
-    /// `chain`, `second_order`, `beam` or `fe_model`.
+    /// `chain`, `second_order`, `beam`, `fe_model` or `plate`.
     pub kind: ModelKind,
     /// Degrees of freedom of the structure (before reduction).
     pub dofs: usize,
@@ -209,6 +228,7 @@ impl Model {
             modes,
             mode_displacements,
             beam: None,
+            plate: None,
             warnings: Vec::new(),
         })
     }
@@ -236,6 +256,7 @@ impl Model {
             dofs,
             modal: true,
             beam: None,
+            plate: None,
             warnings: modal.warnings,
         }
     }
@@ -255,10 +276,10 @@ impl Plant for Model {
         Ok(ss)
     }
 
-    /// A beam's inputs are its patches' voltages.
+    /// A beam's and a plate's inputs are their patches' voltages.
     fn input_unit(&self) -> &'static str {
         match self.kind {
-            ModelKind::Beam => "V",
+            ModelKind::Beam | ModelKind::Plate => "V",
             _ => "N",
         }
     }
@@ -353,13 +374,20 @@ mod tests {
             ModelKind::SecondOrder,
             ModelKind::Beam,
             ModelKind::FeModel,
+            ModelKind::Plate,
         ]
         .iter()
         .map(|k| serde_json::to_string(k).unwrap())
         .collect();
         assert_eq!(
             names,
-            ["\"chain\"", "\"second_order\"", "\"beam\"", "\"fe_model\""]
+            [
+                "\"chain\"",
+                "\"second_order\"",
+                "\"beam\"",
+                "\"fe_model\"",
+                "\"plate\""
+            ]
         );
     }
 

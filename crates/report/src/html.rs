@@ -131,6 +131,47 @@ pub fn config_summary(study: &Study) -> String {
                 )),
             );
         }
+        PlantConfig::Plate(p) => {
+            let e = &p.edges;
+            row(
+                &mut out,
+                "plant",
+                &escape(&format!(
+                    "Kirchhoff plate, edges x0 {}, x1 {}, y0 {}, y1 {}; {} × {} BFS elements (candidate patch sites), {} modes kept",
+                    e.x0.as_str(),
+                    e.x1.as_str(),
+                    e.y0.as_str(),
+                    e.y1.as_str(),
+                    p.elements[0],
+                    p.elements[1],
+                    p.modes
+                )),
+            );
+            row(
+                &mut out,
+                "plate",
+                &escape(&format!(
+                    "a = {} m, b = {} m, h = {} m, E = {} Pa, ν = {}, ρ = {} kg/m³",
+                    config_number(p.length_x),
+                    config_number(p.length_y),
+                    config_number(p.thickness),
+                    config_number(p.youngs_modulus),
+                    config_number(p.poisson_ratio),
+                    config_number(p.density)
+                )),
+            );
+            row(
+                &mut out,
+                "patch",
+                &escape(&format!(
+                    "E_p = {} Pa, ν_p = {}, d₃₁ = {} m/V, t_p = {} m, covering its element (pin-force model; patch mass and stiffness neglected)",
+                    config_number(p.patch.youngs_modulus),
+                    config_number(p.patch.poisson_ratio),
+                    config_number(p.patch.d31),
+                    config_number(p.patch.thickness)
+                )),
+            );
+        }
         PlantConfig::FeModel(f) => {
             row(
                 &mut out,
@@ -236,7 +277,7 @@ pub fn initial_state(study: &Study) -> String {
     let model = study.model();
     let n = model.coordinates();
     let at = match model.kind {
-        ModelKind::Beam => "node",
+        ModelKind::Beam | ModelKind::Plate => "node",
         ModelKind::Chain => "mass",
         ModelKind::SecondOrder | ModelKind::FeModel => "DOF",
     };
@@ -286,6 +327,7 @@ pub fn structure_summary(study: &Study) -> String {
             "Euler–Bernoulli beam ({}), modal",
             model.beam.as_ref().map_or("?", |b| b.supports.as_str())
         ),
+        ModelKind::Plate => "Kirchhoff plate (BFS elements), modal".to_string(),
         ModelKind::FeModel => format!(
             "FE model from files, {}",
             if model.modal { "modal" } else { "unreduced" }

@@ -36,9 +36,10 @@ impl Config {
                 );
                 files
             }
-            PlantConfig::Chain(_) | PlantConfig::SecondOrder(_) | PlantConfig::Beam(_) => {
-                Vec::new()
-            }
+            PlantConfig::Chain(_)
+            | PlantConfig::SecondOrder(_)
+            | PlantConfig::Beam(_)
+            | PlantConfig::Plate(_) => Vec::new(),
         }
     }
 }

@@ -7,12 +7,12 @@ use faer::sparse::SparseColMat;
 use faer::Mat;
 use quell_plant::fe::{FeDamping, FeModelSpec, MassMatrix};
 use quell_plant::{
-    check_dofs, check_mode_count, Beam, Chain, ModalDamping, Patch, PlantError, PointLoad,
-    SecondOrderSystem, Supports,
+    check_dofs, check_mode_count, Beam, Chain, ModalDamping, Patch, PlantError, Plate, PlatePatch,
+    PointLoad, SecondOrderSystem, Supports,
 };
 
 use super::schema::{
-    BeamConfig, ChainConfig, DampingRatio, FeModelConfig, InitialState, PlantConfig,
+    BeamConfig, ChainConfig, DampingRatio, FeModelConfig, InitialState, PlantConfig, PlateConfig,
     SecondOrderConfig, StaticLoad,
 };
 use crate::model::{Model, ModelKind};
@@ -46,6 +46,7 @@ impl PlantConfig {
             PlantConfig::SecondOrder(s) => second_order(s, load),
             PlantConfig::Beam(b) => beam(b, load),
             PlantConfig::FeModel(f) => fe_model(f, base, load),
+            PlantConfig::Plate(p) => plate(p, load),
         }
     }
 }
@@ -146,6 +147,38 @@ fn beam(b: &BeamConfig, load: Option<PointLoad>) -> Result<Built, ConfigError> {
     let (beam, damping) = beam_of(b)?;
     beam.model(b.modes, &damping, load)
         .map_err(|e| plant_error("plant.beam", e))
+}
+
+/// The plate of a config and its damping ratios, errors under `plant.plate`.
+fn plate_of(p: &PlateConfig) -> Result<(Plate, Vec<f64>), ConfigError> {
+    let base = "plant.plate";
+    let plate = Plate {
+        length_x: p.length_x,
+        length_y: p.length_y,
+        thickness: p.thickness,
+        youngs_modulus: p.youngs_modulus,
+        poisson_ratio: p.poisson_ratio,
+        density: p.density,
+        edges: p.edges,
+        elements: p.elements,
+        patch: PlatePatch {
+            youngs_modulus: p.patch.youngs_modulus,
+            poisson_ratio: p.patch.poisson_ratio,
+            d31: p.patch.d31,
+            thickness: p.patch.thickness,
+        },
+    };
+    let ratios = damping_ratios(&format!("{base}.damping_ratio"), &p.damping_ratio)?;
+    check_mode_count(p.modes, None).map_err(|e| plant_error(base, e))?;
+    plate.validate().map_err(|e| plant_error(base, e))?;
+    Ok((plate, ratios))
+}
+
+fn plate(p: &PlateConfig, load: Option<PointLoad>) -> Result<Built, ConfigError> {
+    let (plate, ratios) = plate_of(p)?;
+    plate
+        .model(p.modes, ratios, load)
+        .map_err(|e| plant_error("plant.plate", e))
 }
 
 /// A matrix read from a Matrix Market file named in `plant.fe_model.<field>`.
@@ -466,6 +499,37 @@ impl PlantConfig {
                     stiffness: fe.stiffness,
                     damping: None,
                     influence: fe.influence,
+                })
+            }
+            PlantConfig::Plate(p) => {
+                let (plate, _) = plate_of(p)?;
+                let fe = plate
+                    .assemble()
+                    .map_err(|e| plant_error("plant.plate", e))?;
+                check_dofs("elements", fe.free_dofs.len())
+                    .map_err(|e| plant_error("plant.plate", e))?;
+                let influence = plate
+                    .influence(&fe.free_dofs)
+                    .map_err(|e| plant_error("plant.plate", e))?;
+                let node_dofs: Vec<(usize, usize)> = fe
+                    .free_dofs
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &g)| g % 4 == 0)
+                    .map(|(i, &g)| (g / 4, i + 1))
+                    .collect();
+                Ok(Exported {
+                    fe_model: files(
+                        None,
+                        Some(p.damping_ratio.clone()),
+                        Some(p.modes),
+                        Some(node_dofs.iter().map(|&(_, d)| d).collect()),
+                    ),
+                    node_dofs: Some(node_dofs),
+                    mass: fe.mass.to_dense(),
+                    stiffness: fe.stiffness.to_dense(),
+                    damping: None,
+                    influence,
                 })
             }
             PlantConfig::FeModel(f) => {

@@ -124,6 +124,8 @@ pub enum PlantConfig {
     Beam(BeamConfig),
     /// M, K, F (and C) from Matrix Market files; locations are the columns of F.
     FeModel(FeModelConfig),
+    /// A rectangular Kirchhoff plate with piezoelectric patches; locations are its elements.
+    Plate(PlateConfig),
 }
 
 /// A spring–damper chain.
@@ -176,6 +178,48 @@ pub struct BeamConfig {
     pub damping_ratio: DampingRatio,
     /// The piezoelectric patch.
     pub patch: PatchConfig,
+}
+
+/// A Kirchhoff plate built by quell: BFS elements, pin-force patch actuators, modal reduction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateConfig {
+    /// a (m), along x.
+    pub length_x: f64,
+    /// b (m), along y.
+    pub length_y: f64,
+    /// h (m).
+    pub thickness: f64,
+    /// E (Pa).
+    pub youngs_modulus: f64,
+    /// ν.
+    pub poisson_ratio: f64,
+    /// ρ (kg/m³).
+    pub density: f64,
+    /// `clamped`, `simply_supported` or `free` for each of x0, x1, y0, y1.
+    pub edges: quell_plant::Edges,
+    /// [nx, ny]: the element grid (and the patch sites).
+    pub elements: [usize; 2],
+    /// r, the modes kept.
+    pub modes: usize,
+    /// ζ of every kept mode, or one per mode.
+    pub damping_ratio: DampingRatio,
+    /// The piezoelectric patch.
+    pub patch: PlatePatchConfig,
+}
+
+/// A plate's piezoelectric patch (the same at every site, covering its element).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatePatchConfig {
+    /// E_p (Pa).
+    pub youngs_modulus: f64,
+    /// ν_p.
+    pub poisson_ratio: f64,
+    /// d₃₁ (m/V).
+    pub d31: f64,
+    /// t_p (m).
+    pub thickness: f64,
 }
 
 /// A piezoelectric patch (the same at every site).
