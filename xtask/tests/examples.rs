@@ -92,9 +92,9 @@ fn every_example_runs_and_is_sane() {
             sim.responses.len() * sim.shown_outputs.len(),
             "{name}"
         );
-        // Mode shapes always; a beam's drawing and a modal model's input map.
-        let structure =
-            1 + usize::from(study.model().beam.is_some()) + usize::from(study.model().modal);
+        // Mode shapes always; a beam's or plate's drawing and a modal model's input map.
+        let drawn = study.model().beam.is_some() || study.model().plate.is_some();
+        let structure = 1 + usize::from(drawn) + usize::from(study.model().modal);
         let pareto = figures
             .iter()
             .filter(|f| f.file.starts_with("figures/pareto-"))

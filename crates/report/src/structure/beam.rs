@@ -10,44 +10,10 @@ use quell_study::results::{placement_label, sig3};
 use quell_study::StudyResults;
 
 use super::model::Structure;
-use super::scale::{nice_ticks, tick_label, viridis, Scale};
-use crate::svg::{escape, hex, Figure, FONT};
+use super::scale::{nice_ticks, tick_label};
+use super::sites::{page, site_costs, text, SiteColours, GREY};
+use crate::svg::Figure;
 use crate::Result;
-
-/// Sites that are infeasible or were not evaluated.
-const GREY: &str = "#bdbdbd";
-
-/// J per candidate site: the site's location and J of the best (in the
-/// criterion's sense) feasible evaluated placement that contains it; `None` if no evaluated
-/// placement containing it is feasible (or none was evaluated). With one
-/// actuator this is the J of the placement at the site itself. In the
-/// order of `candidates`, the study's resolved `actuators.candidates`
-/// ([`Validated::candidates`](quell_study::config::Validated::candidates)).
-pub fn site_costs(results: &StudyResults, candidates: &[usize]) -> Vec<(usize, Option<f64>)> {
-    candidates
-        .iter()
-        .map(|&site| {
-            let best = results
-                .evaluated
-                .iter()
-                .filter(|e| e.locations.contains(&site))
-                .filter_map(|e| e.cost)
-                .filter(|c| c.is_finite())
-                .fold(None, |acc: Option<f64>, c| {
-                    // The best in the criterion's sense.
-                    let better = |a: f64| {
-                        if results.maximises() {
-                            a.max(c)
-                        } else {
-                            a.min(c)
-                        }
-                    };
-                    Some(acc.map_or(c, better))
-                });
-            (site, best)
-        })
-        .collect()
-}
 
 /// Geometry of the beam drawing (px).
 struct Frame {
@@ -73,7 +39,6 @@ const STRIP_H: f64 = 130.0;
 /// The colour legend's left and top edge, its width and height (px).
 const LEGEND_X: f64 = 840.0;
 const LEGEND_Y: f64 = 110.0;
-const LEGEND_W: f64 = 18.0;
 const LEGEND_H: f64 = 200.0;
 
 /// A support drawn at one end; `outward` is −1 at x = 0, +1 at x = L.
@@ -133,15 +98,6 @@ fn support(out: &mut String, kind: &str, x: f64, outward: f64) {
     }
 }
 
-/// One `<text>` line; `extra` is raw attributes, `body` is escaped.
-fn text(out: &mut String, x: f64, y: f64, size: u32, anchor: &str, extra: &str, body: &str) {
-    let _ = writeln!(
-        out,
-        r##"<text x="{x:.1}" y="{y:.1}" font-family="{FONT}" font-size="{size}" text-anchor="{anchor}"{extra}>{}</text>"##,
-        escape(body)
-    );
-}
-
 /// Width and height of the drawing (px).
 const WIDTH: f64 = 960.0;
 const HEIGHT: f64 = 460.0;
@@ -167,9 +123,8 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
             length: beam.length,
         },
         elements,
-        scale: Scale::linear(sites.iter().filter_map(|s| s.1)),
+        colours: SiteColours::new(&sites, results.maximises()),
         sites,
-        maximises: results.maximises(),
     };
     let count = results.config.actuators.count;
     let best: Vec<usize> = results
@@ -184,7 +139,7 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
     let title = format!("The beam ({}) and J per patch site", beam.supports);
     let caption = d.caption(count, &best, left_support, right_support);
     let mut out = String::new();
-    page(&mut out, &title);
+    page(&mut out, WIDTH, HEIGHT, &title);
     d.beam_and_supports(&mut out, left_support, right_support);
     // Patches on the top face, then the best ones' outlines and labels on top of them all.
     d.patches(&mut out);
@@ -193,8 +148,7 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
     let axis = d.strip_axis(&mut out, count);
     d.strip_bars(&mut out, &axis);
     d.strip_labels(&mut out);
-    d.colour_legend(&mut out);
-    d.grey_key(&mut out);
+    d.colours.legend(&mut out, LEGEND_X, LEGEND_Y, LEGEND_H);
     out.push_str("</svg>\n");
     Ok(Some(Figure {
         file: "figures/structure.svg".to_string(),
@@ -202,20 +156,6 @@ pub fn structure_figure(s: &Structure, results: &StudyResults) -> Result<Option<
         caption,
         svg: out,
     }))
-}
-
-/// The `<svg>` element, a white page and the title.
-fn page(out: &mut String, title: &str) {
-    let (width, height) = (WIDTH, HEIGHT);
-    let _ = writeln!(
-        out,
-        r##"<svg width="{width}" height="{height}" viewBox="0 0 {width} {height}" xmlns="http://www.w3.org/2000/svg">"##
-    );
-    let _ = writeln!(
-        out,
-        r##"<rect x="0" y="0" width="{width}" height="{height}" fill="#ffffff"/>"##
-    );
-    text(out, width / 2.0, 30.0, 20, "middle", "", title);
 }
 
 /// What every part of the drawing reads: where the beam and its sites are,
@@ -227,10 +167,8 @@ struct Drawing<'a> {
     elements: usize,
     /// The sites on the beam and J per site (see [`site_costs`]).
     sites: Vec<(usize, Option<f64>)>,
-    /// J's colour scale over the sites; `None` when no site has a J.
-    scale: Option<Scale>,
-    /// Whether the criterion is maximised (the best J is the largest).
-    maximises: bool,
+    /// J's colours.
+    colours: SiteColours,
 }
 
 /// The J axis of the strip: its ticks and the J of a full-height bar.
@@ -247,32 +185,6 @@ impl StripAxis {
 }
 
 impl Drawing<'_> {
-    /// 0 for the best J in the criterion's sense, 1 for the worst: the best is
-    /// yellow (as a strong input is in the modal-input map) and on top of the legend.
-    fn toward_worst(&self, t: f64) -> f64 {
-        if self.maximises {
-            1.0 - t
-        } else {
-            t
-        }
-    }
-
-    fn best_word(&self) -> &'static str {
-        if self.maximises {
-            "largest"
-        } else {
-            "least"
-        }
-    }
-
-    /// The fill of a site of J `j`; grey without one.
-    fn colour(&self, j: Option<f64>) -> String {
-        match (j, self.scale) {
-            (Some(j), Some(sc)) => hex(viridis(1.0 - self.toward_worst(sc.t(j)))),
-            _ => GREY.to_string(),
-        }
-    }
-
     /// x and width (px) of element `e`'s patch, inset from its neighbours'.
     fn span(&self, e: usize) -> (f64, f64) {
         let (a, b) = (self.beam.node_positions[e - 1], self.beam.node_positions[e]);
@@ -293,7 +205,7 @@ impl Drawing<'_> {
             "The beam from x = 0 to L = {} m ({left} at x = 0, {right} at x = L) with its {} candidate patch sites, each coloured by {per_site} (yellow = the best, {} J; grey: infeasible or not evaluated); the best placement ({}) outlined and labelled. Below: the same J as bars at the sites' positions.",
             config_number(self.beam.length),
             self.sites.len(),
-            self.best_word(),
+            self.colours.best_word(),
             if best.is_empty() {
                 "none".to_string()
             } else {
@@ -322,7 +234,7 @@ impl Drawing<'_> {
                 out,
                 r##"<rect class="site" data-element="{e}" x="{x:.2}" y="{:.1}" width="{w:.2}" height="{PATCH_H:.1}" fill="{}" stroke="#333" stroke-width="0.5"><title>element {e}: J = {}</title></rect>"##,
                 BEAM_TOP - PATCH_H,
-                self.colour(j),
+                self.colours.colour(j),
                 j.map_or("infeasible or not evaluated".to_string(), sig3)
             );
         }
@@ -483,7 +395,7 @@ impl Drawing<'_> {
                         out,
                         r##"<rect class="bar" data-element="{e}" x="{x:.2}" y="{y:.2}" width="{w:.2}" height="{:.2}" fill="{}"><title>element {e}: J = {}</title></rect>"##,
                         STRIP_BASE - y,
-                        self.colour(Some(j)),
+                        self.colours.colour(Some(j)),
                         sig3(j)
                     );
                 }
@@ -530,97 +442,6 @@ impl Drawing<'_> {
             "middle",
             "",
             "patch site (element)",
-        );
-    }
-
-    /// The colour legend right of the beam: J's colours, the best on top,
-    /// with value ticks (the bar itself only when some site has a J).
-    fn colour_legend(&self, out: &mut String) {
-        let (lx, ly, lw, lh) = (LEGEND_X, LEGEND_Y, LEGEND_W, LEGEND_H);
-        text(
-            out,
-            lx + lw / 2.0,
-            ly - 28.0,
-            14,
-            "middle",
-            "",
-            "J per site",
-        );
-        text(
-            out,
-            lx + lw / 2.0,
-            ly - 12.0,
-            12,
-            "middle",
-            "",
-            &format!("(yellow = {})", self.best_word()),
-        );
-        let Some(sc) = self.scale else {
-            return;
-        };
-        const STEPS: usize = 50;
-        for k in 0..STEPS {
-            // Top of the bar is the best J (yellow), as on the beam.
-            let t = (k as f64 + 0.5) / STEPS as f64;
-            let y = ly + lh * k as f64 / STEPS as f64;
-            let _ = writeln!(
-                out,
-                r##"<rect x="{lx:.1}" y="{y:.2}" width="{lw:.1}" height="{:.2}" fill="{}" stroke="none"/>"##,
-                lh / STEPS as f64 + 0.3,
-                hex(viridis(1.0 - t))
-            );
-        }
-        let _ = writeln!(
-            out,
-            r##"<rect x="{lx:.1}" y="{ly:.1}" width="{lw:.1}" height="{lh:.1}" fill="none" stroke="#444" stroke-width="0.8"/>"##
-        );
-        let ticks: Vec<(f64, String)> = if sc.hi > sc.lo {
-            let (t, _) = nice_ticks(sc.lo, sc.hi, 5);
-            let mut t: Vec<(f64, String)> = t.into_iter().map(|v| (v, sig3(v))).collect();
-            if t.len() < 2 {
-                t = vec![(sc.lo, sig3(sc.lo)), (sc.hi, sig3(sc.hi))];
-            }
-            t
-        } else {
-            vec![(sc.lo, sig3(sc.lo))]
-        };
-        for (v, label) in ticks {
-            let y = ly + lh * self.toward_worst(sc.t(v));
-            let _ = writeln!(
-                out,
-                r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#444" stroke-width="1"/>"##,
-                lx + lw,
-                lx + lw + 4.0
-            );
-            text(out, lx + lw + 7.0, y + 4.0, 12, "start", "", &label);
-        }
-    }
-
-    /// The grey swatch under the legend: infeasible or not evaluated.
-    fn grey_key(&self, out: &mut String) {
-        let (lx, lw) = (LEGEND_X, LEGEND_W);
-        let gy = LEGEND_Y + LEGEND_H + 24.0;
-        let _ = writeln!(
-            out,
-            r##"<rect x="{lx:.1}" y="{gy:.1}" width="{lw:.1}" height="12" fill="{GREY}" stroke="#444" stroke-width="0.8"/>"##
-        );
-        text(
-            out,
-            lx + lw + 7.0,
-            gy + 10.0,
-            12,
-            "start",
-            "",
-            "infeasible /",
-        );
-        text(
-            out,
-            lx + lw + 7.0,
-            gy + 24.0,
-            12,
-            "start",
-            "",
-            "not evaluated",
         );
     }
 }

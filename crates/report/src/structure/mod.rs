@@ -8,6 +8,10 @@
 //!   supports (clamped: hatched wall; pinned: triangle; free: nothing), each
 //!   candidate patch site coloured by J per site (see [`site_costs`]), the best
 //!   placement outlined and labelled, and a strip of J per site along the beam.
+//! * For plates (`plate.rs`), `figures/structure.svg` is the plate from
+//!   above — the element grid, candidate sites coloured by J, the best
+//!   outlined and numbered, the edges by their support — and
+//!   `figures/modes.svg` the lowest modes as colour maps of w.
 //! * `figures/modal-input.svg` (modal models): |φᵢᵀ f_ℓ|, mode i × location ℓ,
 //!   as a heat map — which location reaches which mode.
 //!
@@ -15,20 +19,24 @@
 //! `sans-serif`, like the plotters figures); the other two use plotters.
 //!
 //! Inside: `model.rs` holds [`Structure`], `scale.rs` the colour scales and
-//! ticks the figures share, `beam.rs`, `modes.rs` and `modal_input.rs` one
-//! figure each.
+//! ticks the figures share, `sites.rs` what the beam and plate drawings share
+//! (J per site, its colours and legend), `beam.rs`, `plate.rs`, `modes.rs`
+//! and `modal_input.rs` their figures.
 
 mod beam;
 mod modal_input;
 mod model;
 mod modes;
+mod plate;
 mod scale;
+mod sites;
 
-pub use beam::{site_costs, structure_figure};
+pub use beam::structure_figure;
 pub use modal_input::{modal_input_figure, HEAT_MAP_LOCATIONS, HEAT_MAP_MODES};
 pub use model::{Structure, SHOWN_MODES};
 pub use modes::{modes_figure, peak_normalised};
 pub use scale::viridis;
+pub use sites::site_costs;
 
 use quell_study::StudyResults;
 
@@ -40,7 +48,13 @@ use crate::Result;
 pub fn figures(s: &Structure, results: &StudyResults) -> Result<Vec<Figure>> {
     let mut out = Vec::new();
     out.extend(structure_figure(s, results)?);
-    out.extend(modes_figure(s)?);
+    out.extend(plate::structure_figure(s, results)?);
+    // A plate's modes are colour maps over the plate, the others' curves.
+    if s.plate.is_some() {
+        out.extend(plate::modes_figure(s)?);
+    } else {
+        out.extend(modes_figure(s)?);
+    }
     out.extend(modal_input_figure(s)?);
     Ok(out)
 }

@@ -1,7 +1,7 @@
 //! [`Structure`]: what the structure figures take of a study's model.
 
 use faer::Mat;
-use quell_study::model::BeamLayout;
+use quell_study::model::{BeamLayout, PlateLayout};
 use quell_study::{Model, ModelKind};
 
 /// Mode shapes drawn in `figures/modes.svg` at most (the lowest ones).
@@ -23,6 +23,8 @@ pub struct Structure {
     pub output_labels: Vec<String>,
     /// The beam's nodes and supports, for beams.
     pub beam: Option<BeamLayout>,
+    /// The plate's grid and edges, for plates.
+    pub plate: Option<PlateLayout>,
     /// |Φᵀ F| (modes × locations) for modal models: entry (i, ℓ) is the
     /// magnitude of location ℓ's modal input to mode i (F's column ℓ in the
     /// model's units per unit input; for a beam patch, the modal moment
@@ -48,6 +50,7 @@ impl Structure {
             mode_shapes: Mat::from_fn(shapes.nrows(), shown, |i, j| shapes[(i, j)]),
             output_labels: model.displacement_labels.clone(),
             beam: model.beam.clone(),
+            plate: model.plate.clone(),
             modal_input,
             candidates: candidates.to_vec(),
         }
