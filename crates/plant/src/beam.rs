@@ -31,6 +31,7 @@ use crate::modal::check_modes;
 use crate::model::{
     check_mode_count, project, static_solve, BeamLayout, BuiltModel, Model, ModelKind, PointLoad,
 };
+use crate::rigid::{self, RigidBodyModes, RigidBodySummary};
 use crate::{reduce, refine, ModalDamping, ModalModel, PlantError, Result};
 
 /// Most elements a beam may have: the dense eigensolver on 2(E+1) DOFs stays
@@ -39,8 +40,8 @@ pub const MAX_ELEMENTS: usize = 2000;
 
 /// The accepted `supports` values, and why the others are refused.
 const ACCEPTED_SUPPORTS: &str = "clamped-free, free-clamped, pinned-pinned, clamped-clamped, \
-    clamped-pinned, pinned-clamped (free-free and pinned-free have rigid-body modes that no \
-    patch couple can control)";
+    clamped-pinned, pinned-clamped, free-free, pinned-free, free-pinned (the last three have \
+    rigid-body modes, excluded from the controlled model by default: `rigid_body_modes`)";
 
 /// How one end of the beam is held.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -83,9 +84,9 @@ impl fmt::Display for Support {
 /// The supports of both ends: `left` at x = 0, `right` at x = L.
 ///
 /// Parsed from and displayed as `"<left>-<right>"`, e.g. `"clamped-free"`.
-/// Accepted: clamped-free, free-clamped, pinned-pinned, clamped-clamped,
-/// clamped-pinned, pinned-clamped. Free-free and pinned-free (either way)
-/// leave rigid-body modes, which a patch couple cannot control, and are refused.
+/// Every pair of `clamped`, `pinned`, `free` is accepted. Free-free (two)
+/// and pinned-free (one, either way) leave rigid-body modes, which a patch
+/// couple cannot control: by default they are excluded from the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Supports {
     /// The end at x = 0.
@@ -95,18 +96,10 @@ pub struct Supports {
 }
 
 impl Supports {
-    /// Whether this pair is one of the accepted ones (no rigid-body mode).
+    /// Whether this pair is one of the accepted ones: every pair (free-free
+    /// and pinned-free have rigid-body modes, see `rigid_body_modes`).
     pub fn is_accepted(self) -> bool {
-        use Support::{Clamped, Free, Pinned};
-        matches!(
-            (self.left, self.right),
-            (Clamped, Free)
-                | (Free, Clamped)
-                | (Pinned, Pinned)
-                | (Clamped, Clamped)
-                | (Clamped, Pinned)
-                | (Pinned, Clamped)
-        )
+        true
     }
 
     fn refused(given: String) -> PlantError {
@@ -387,12 +380,39 @@ impl Beam {
     /// The two extra pairs let the reduction see a degenerate cluster at the
     /// truncation.
     pub fn modal(&self, modes: usize, damping: &ModalDamping) -> Result<(FeModel, ModalModel)> {
+        let (fe, modal, _) = self.modal_with(modes, damping, RigidBodyModes::Exclude)?;
+        Ok((fe, modal))
+    }
+
+    /// [`Beam::modal`] with the rigid-body modes of a free-free or
+    /// pinned-free beam (two, one) excluded or kept at frequency 0; also
+    /// returns how many were found.
+    pub fn modal_with(
+        &self,
+        modes: usize,
+        damping: &ModalDamping,
+        rigid_body_modes: RigidBodyModes,
+    ) -> Result<(FeModel, ModalModel, usize)> {
         let fe = self.assemble()?;
         let n = fe.mass.nrows();
         check_modes(modes, n)?;
         let (k, m) = (fe.stiffness.as_ref(), fe.mass.as_ref());
-        let first = quell_linalg::eigh_generalized(k, m, (modes + 2).min(n))?;
+        // Rigid motion is left unless both ends hold w or one is clamped.
+        let (l, r) = (self.supports.left, self.supports.right);
+        let held = (l.holds_w() && r.holds_w()) || l.holds_theta() || r.holds_theta();
+        let free = !held;
+        let extra = if free && rigid_body_modes == RigidBodyModes::Exclude {
+            2
+        } else {
+            0
+        };
+        let first = quell_linalg::eigh_generalized(k, m, (modes + 2 + extra).min(n))?;
         let pairs = refine(k, m, &first, modes)?;
+        let trace = |a: &Mat<f64>| (0..n).map(|i| a[(i, i)]).sum::<f64>();
+        let scale = rigid::lambda_scale(trace(&fe.stiffness), trace(&fe.mass));
+        let found = rigid::count(&pairs.values, scale);
+        let pairs = rigid::treat(pairs, found, rigid_body_modes);
+        check_modes(modes, pairs.len())?;
         let model = reduce(
             &pairs,
             fe.influence.as_ref(),
@@ -400,7 +420,7 @@ impl Beam {
             modes,
             damping,
         )?;
-        Ok((fe, model))
+        Ok((fe, model, found))
     }
 }
 
@@ -419,8 +439,20 @@ impl Beam {
         damping: &ModalDamping,
         load: Option<PointLoad>,
     ) -> Result<BuiltModel> {
+        self.model_with(modes, damping, load, RigidBodyModes::Exclude)
+    }
+
+    /// [`Beam::model`] with the rigid-body modes (free-free, pinned-free)
+    /// treated by `rigid_body_modes`.
+    pub fn model_with(
+        &self,
+        modes: usize,
+        damping: &ModalDamping,
+        load: Option<PointLoad>,
+        rigid_body_modes: RigidBodyModes,
+    ) -> Result<BuiltModel> {
         check_mode_count(modes, None)?;
-        let (fe, modal) = self.modal(modes, damping)?;
+        let (fe, modal, found) = self.modal_with(modes, damping, rigid_body_modes)?;
         let static_state = match load {
             None => None,
             Some(l) => {
@@ -459,6 +491,7 @@ impl Beam {
         };
         let mut model = Model::reduced(ModelKind::Beam, modal, labels, dofs);
         model.beam = Some(layout);
+        model.rigid_body = RigidBodySummary::of(found, rigid_body_modes);
         Ok(BuiltModel {
             model,
             static_state,

@@ -23,6 +23,7 @@ use crate::model::{
     check_dofs, check_mode_count, not_held, one_based, project, static_solve, BuiltModel, Model,
     ModelKind, PointLoad,
 };
+use crate::rigid::{self, RigidBodyModes, RigidBodySummary, MAX_RIGID_BODY_MODES};
 use crate::{reduce, refine, ModalDamping, PlantError, Result, SecondOrderSystem};
 
 /// Most physical DOFs of an FE model read from files (sparse; reduced to `modes`).
@@ -114,6 +115,8 @@ pub struct FeModelSpec<'a> {
     pub displacement_dofs: Option<&'a [usize]>,
     /// A static load at a DOF (1-based) whose deflection is wanted.
     pub static_load: Option<PointLoad>,
+    /// What the reduced model keeps of rigid-body modes (a K no support holds).
+    pub rigid_body_modes: RigidBodyModes,
 }
 
 impl FeModelSpec<'_> {
@@ -221,6 +224,7 @@ impl FeModelSpec<'_> {
             FeDamping::Matrix(c) => symmetric(dense(*c)),
             FeDamping::Ratios(z) => modal_damping_matrix(m.as_ref(), k.as_ref(), z)?,
         };
+        let scale = rigid::lambda_scale(trace(self.stiffness), trace(self.mass.matrix()));
         let system = SecondOrderSystem::new(m, c, k, self.influence.to_owned())?;
         let static_state = match load {
             None => None,
@@ -229,8 +233,29 @@ impl FeModelSpec<'_> {
         let displacement = Mat::from_fn(outputs.len(), n, |i, j| {
             f64::from(u8::from(outputs[i] == j))
         });
+        let mut model = Model::unreduced(ModelKind::FeModel, system, displacement, labels, n)?;
+        // Physical coordinates keep every motion: a rigid-body mode can only
+        // be included here (excluding needs the modal coordinates of `modes`).
+        let omega_limit = rigid::RIGID_BODY_RTOL * scale.sqrt() / (2.0 * std::f64::consts::PI);
+        let found = model
+            .natural_frequencies_hz
+            .iter()
+            .take_while(|&&f| f < omega_limit)
+            .count();
+        if found > 0 && self.rigid_body_modes == RigidBodyModes::Exclude {
+            return Err(PlantError::Matrix {
+                field: "rigid_body_modes",
+                rule: format!(
+                    "the model has {found} rigid-body mode(s), which an unreduced model cannot \
+                     exclude: give `modes` (a modal model of the elastic modes) or \
+                     \"rigid_body_modes\": \"include\""
+                ),
+            });
+        }
+        model.natural_frequencies_hz[..found].fill(0.0);
+        model.rigid_body = RigidBodySummary::of(found, self.rigid_body_modes);
         Ok(BuiltModel {
-            model: Model::unreduced(ModelKind::FeModel, system, displacement, labels, n)?,
+            model,
             static_state,
         })
     }
@@ -244,21 +269,43 @@ impl FeModelSpec<'_> {
         load: Option<(usize, f64)>,
     ) -> Result<BuiltModel> {
         check_mode_count(r, Some(n))?;
-        let want = (r + LOOKAHEAD).min(n);
-        // The dense and the sparse eigenpairs are reduced alike.
-        let to_modal = |pairs: &Eigenpairs| {
-            let damping = self.modal_damping(pairs);
-            reduce(pairs, self.influence, outputs, r, &damping)
+        let scale = rigid::lambda_scale(trace(self.stiffness), trace(self.mass.matrix()));
+        let policy = self.rigid_body_modes;
+        // Room for the rigid-body modes an `exclude` drops.
+        let want = |free: bool| {
+            let extra = if free && policy == RigidBodyModes::Exclude {
+                MAX_RIGID_BODY_MODES
+            } else {
+                0
+            };
+            (r + LOOKAHEAD + extra).min(n)
+        };
+        // The dense and the sparse eigenpairs are reduced alike: rigid-body
+        // modes counted and treated, then signed and truncated.
+        let mut found = 0;
+        let mut to_modal = |pairs: Eigenpairs| {
+            found = rigid::count(&pairs.values, scale);
+            let pairs = rigid::treat(pairs, found, policy);
+            if pairs.len() < r {
+                return Err(PlantError::TooMany {
+                    field: "modes",
+                    requested: r,
+                    available: pairs.len(),
+                    of: "elastic modes (the rigid-body modes excluded)",
+                });
+            }
+            let damping = self.modal_damping(&pairs);
+            reduce(&pairs, self.influence, outputs, r, &damping)
         };
         let (modal, static_state) = if n <= DENSE_EIGEN_LIMIT {
             let m = dense(self.mass.matrix());
             let k = dense(self.stiffness);
             let pairs =
-                eigh_generalized(k.as_ref(), m.as_ref(), want).map_err(PlantError::Modes)?;
+                eigh_generalized(k.as_ref(), m.as_ref(), want(true)).map_err(PlantError::Modes)?;
             // The dense solver's vectors are good to u·λ_max/gap only; a
             // few subspace steps bring them to working accuracy (see `refine`).
             let pairs = refine(k.as_ref(), m.as_ref(), &pairs, r)?;
-            let modal = to_modal(&pairs)?;
+            let modal = to_modal(pairs)?;
             let static_state = match load {
                 None => None,
                 Some((d, value)) => {
@@ -270,9 +317,15 @@ impl FeModelSpec<'_> {
         } else {
             let (m, k) = (self.mass.matrix(), self.stiffness);
             // Lanczos needs fewer pairs than the size; n > DENSE_EIGEN_LIMIT ≥ r + 2.
-            let pairs = eigsh_shift_invert(k, m, want.min(n - 1), &LanczosOptions::default())
+            // σ = 0 unless K is singular (a free structure), then σ < 0.
+            let held = SparseSymmetricSolver::new(k).is_ok_and(|f| f.is_positive_definite());
+            let options = LanczosOptions {
+                sigma: if held { 0.0 } else { rigid::shift(scale) },
+                ..LanczosOptions::default()
+            };
+            let pairs = eigsh_shift_invert(k, m, want(!held).min(n - 1), &options)
                 .map_err(PlantError::Modes)?;
-            let modal = to_modal(&pairs)?;
+            let modal = to_modal(pairs)?;
             let static_state = match load {
                 None => None,
                 Some((d, value)) => {
@@ -293,8 +346,10 @@ impl FeModelSpec<'_> {
             };
             (modal, static_state)
         };
+        let mut model = Model::reduced(ModelKind::FeModel, modal, labels, n);
+        model.rigid_body = RigidBodySummary::of(found, policy);
         Ok(BuiltModel {
-            model: Model::reduced(ModelKind::FeModel, modal, labels, n),
+            model,
             static_state,
         })
     }
@@ -311,6 +366,19 @@ impl FeModelSpec<'_> {
             }
         }
     }
+}
+
+/// tr A of a sparse matrix.
+fn trace(a: Sparse<'_>) -> f64 {
+    (0..a.ncols())
+        .map(|j| {
+            a.row_idx_of_col(j)
+                .zip(a.val_of_col(j))
+                .filter(|(i, _)| *i == j)
+                .map(|(_, v)| *v)
+                .sum::<f64>()
+        })
+        .sum()
 }
 
 /// e_d (n×1): a unit load at DOF d (0-based), scaled by the force after.

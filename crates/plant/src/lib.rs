@@ -44,6 +44,7 @@ mod modal;
 mod model;
 mod plant;
 mod plate;
+mod rigid;
 mod second_order;
 
 pub use beam::{Beam, FeModel, Patch, Support, Supports, MAX_ELEMENTS};
@@ -62,4 +63,7 @@ pub use plate::{
     Edge, Edges, Plate, PlateMatrices, PlatePatch, MAX_PLATE_ELEMENTS, MAX_PLATE_SITES,
 };
 pub use quell_linalg::StateSpace;
+pub use rigid::{
+    RigidBodyModes, RigidBodySummary, MAX_RIGID_BODY_MODES, RIGID_BODY_RTOL, SHIFT as RIGID_SHIFT,
+};
 pub use second_order::SecondOrderSystem;

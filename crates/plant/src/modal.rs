@@ -28,7 +28,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 use quell_linalg::Eigenpairs;
 
-use crate::{PlantError, Result, SecondOrderSystem};
+use crate::{rigid, PlantError, Result, SecondOrderSystem};
 
 /// Relative gap below which two eigenvalues count as one (degenerate) cluster.
 pub const CLUSTER_TOL: f64 = 1e-6;
@@ -109,8 +109,11 @@ pub(crate) fn check_modes(modes: usize, n: usize) -> Result<()> {
 /// beyond `modes` (the guards) converge more slowly and only their values
 /// matter (they show a cluster at the truncation).
 ///
-/// Errors: shapes, K not positive definite (a structure not held), or the
-/// small eigenproblem failing.
+/// A singular K (a structure no support holds) is shifted, K − σM with
+/// σ < 0 as the `rigid` module chooses it, and the values shifted back.
+///
+/// Errors: shapes, K − σM still not positive definite (K indefinite), or
+/// the small eigenproblem failing.
 pub fn refine(
     stiffness: MatRef<'_, f64>,
     mass: MatRef<'_, f64>,
@@ -142,11 +145,28 @@ pub fn refine(
     if count == 0 {
         return Ok(pairs.clone());
     }
-    let llt = stiffness
+    // A free structure's K is singular (its Cholesky factor may still come
+    // out, with rounding-sized pivots, and solve garbage): when the pairs
+    // show a rigid-body mode, the steps work on K − σM (σ < 0, see
+    // `rigid`), whose eigenvalues are λ − σ.
+    let trace = |a: MatRef<'_, f64>| (0..n).map(|i| a[(i, i)]).sum::<f64>();
+    let scale = rigid::lambda_scale(trace(stiffness), trace(mass));
+    let shifted: Mat<f64>;
+    let (k, sigma) = if rigid::count(&pairs.values, scale) > 0 {
+        let sigma = rigid::shift(scale);
+        shifted = stiffness - mass * sigma;
+        (shifted.as_ref(), sigma)
+    } else {
+        (stiffness, 0.0)
+    };
+    let llt = k
         .llt(Side::Lower)
         .map_err(|_| quell_linalg::LinalgError::NotPositiveDefinite { what: "stiffness" })?;
-    let k_columns = sparse_columns(stiffness);
+    let k_columns = sparse_columns(k);
     let mut current = pairs.clone();
+    for v in &mut current.values {
+        *v -= sigma;
+    }
     for _ in 0..SUBSPACE_STEPS {
         let next = subspace_step(&llt, &k_columns, mass, &current)?;
         let last = next.values[modes.clamp(1, count) - 1];
@@ -160,6 +180,9 @@ pub fn refine(
         if change <= SUBSPACE_TOL {
             break;
         }
+    }
+    for v in &mut current.values {
+        *v += sigma;
     }
     Ok(current)
 }
@@ -263,7 +286,7 @@ fn residual(a: &[Vec<(usize, f64)>], x: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
 /// cluster sits at the truncation, see the module docs).
 ///
 /// `pairs`: from [`quell_linalg::eigh_generalized`] (dense) or
-/// [`quell_linalg::lanczos`] (sparse), eigenvalues ascending and > 0,
+/// [`quell_linalg::lanczos`] (sparse), eigenvalues ascending and ≥ 0 (0: a kept rigid-body mode),
 /// vectors mass-normalised (trusted: M is not passed), possibly more pairs
 /// than `modes` — at least one more is needed to see a cluster.
 /// `influence`: n_free × L load patterns. `displacement_dofs`: indices into
@@ -313,11 +336,12 @@ pub fn reduce(
     }
     let lambda = &pairs.values;
     for (index, &value) in lambda.iter().enumerate() {
-        if !(value.is_finite() && value > 0.0) {
+        // 0 is a rigid-body mode kept by `rigid_body_modes: include`.
+        if !(value.is_finite() && value >= 0.0) {
             return Err(PlantError::Parameter {
                 field: "eigenvalues",
                 index,
-                rule: "must be finite and > 0 (else a rigid-body or unstable mode)",
+                rule: "must be finite and ≥ 0 (else an unstable mode)",
                 value,
             });
         }

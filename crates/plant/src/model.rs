@@ -13,6 +13,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 use serde::{Deserialize, Serialize};
 
+use crate::rigid::RigidBodySummary;
 use crate::{ModalModel, Plant, PlantError, Result, SecondOrderSystem, StateSpace};
 
 /// Most degrees of freedom a model may have in the controller's coordinates
@@ -90,6 +91,8 @@ pub struct Model {
     pub beam: Option<BeamLayout>,
     /// The plate's layout, for plates.
     pub plate: Option<PlateLayout>,
+    /// The rigid-body modes found, and how many the model excludes.
+    pub rigid_body: Option<RigidBodySummary>,
     /// What the reduction had to decide (a degenerate pair kept whole, …).
     pub warnings: Vec<String>,
 }
@@ -108,6 +111,10 @@ pub struct ModelSummary {
     /// Warnings of the model reduction.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    /// Rigid-body modes found (frequency 0) and how many were excluded from
+    /// the controlled model; absent for a structure held against rigid motion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<RigidBodySummary>,
 }
 
 /// A static point load: the structure at rest under it is an initial state.
@@ -167,6 +174,7 @@ impl Model {
             states: self.states(),
             natural_frequencies_hz: self.natural_frequencies_hz.clone(),
             warnings: self.warnings.clone(),
+            rigid_body_modes: self.rigid_body,
         }
     }
 
@@ -229,6 +237,7 @@ impl Model {
             mode_displacements,
             beam: None,
             plate: None,
+            rigid_body: None,
             warnings: Vec::new(),
         })
     }
@@ -257,6 +266,7 @@ impl Model {
             modal: true,
             beam: None,
             plate: None,
+            rigid_body: None,
             warnings: modal.warnings,
         }
     }

@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::fe::{FeDamping, FeModelSpec, MassMatrix};
 use crate::model::{BuiltModel, ModelKind, PlateLayout, PointLoad};
-use crate::{PlantError, Result};
+use crate::{PlantError, Result, RigidBodyModes};
 
 /// Most elements along either side of a plate.
 pub const MAX_PLATE_ELEMENTS: usize = 1000;
@@ -428,7 +428,9 @@ impl Plate {
     /// [`PlateLayout`]): the `modes` lowest modes by the FE model builder
     /// ([`FeModelSpec`]: dense up to its limit, else shift-invert Lanczos),
     /// damped by `damping_ratio`; with a `load` at a node, the static
-    /// deflection projected on the kept modes.
+    /// deflection projected on the kept modes. A plate no edge holds against
+    /// rigid motion (all free, or one simply supported edge) has rigid-body
+    /// modes, kept or excluded by `rigid_body_modes`.
     ///
     /// Errors name the field: the plate's, `modes`, `damping_ratio`,
     /// `static_load.node` (no such node, or one an edge holds), `static_load`.
@@ -437,6 +439,7 @@ impl Plate {
         modes: usize,
         damping_ratio: Vec<f64>,
         load: Option<PointLoad>,
+        rigid_body_modes: RigidBodyModes,
     ) -> Result<BuiltModel> {
         let fe = self.assemble()?;
         let influence = self.influence(&fe.free_dofs)?;
@@ -480,6 +483,7 @@ impl Plate {
             modes: Some(modes),
             displacement_dofs: Some(&displacement_dofs),
             static_load,
+            rigid_body_modes,
         }
         .build()?;
         let model = &mut built.model;

@@ -192,7 +192,10 @@ fn steel_cantilever_textbook_frequencies() {
 
 #[test]
 fn modes_are_orthonormal_and_signed() {
-    for supports in quell_test_support::BEAM_SUPPORTS {
+    let all = quell_test_support::BEAM_SUPPORTS
+        .iter()
+        .chain(&quell_test_support::FREE_BEAM_SUPPORTS);
+    for supports in all {
         for elements in [7, 20] {
             let (fe, m) = modal(&beam(supports, elements), 6);
             let phi = &m.shapes;
@@ -439,29 +442,30 @@ fn invalid_fields_are_refused_by_name() {
         assert!(b.validate().is_ok());
     }
 
-    for bad in [
-        "free-free",
-        "pinned-free",
-        "free-pinned",
-        "Clamped-free",
-        "clamped",
-        "clamped-free-free",
-        "",
-    ] {
+    for bad in ["Clamped-free", "clamped", "clamped-free-free", ""] {
         let e = bad.parse::<Supports>().unwrap_err();
         let text = e.to_string();
-        for ok in quell_test_support::BEAM_SUPPORTS {
+        for ok in quell_test_support::BEAM_SUPPORTS
+            .iter()
+            .chain(&quell_test_support::FREE_BEAM_SUPPORTS)
+        {
             assert!(text.contains(ok), "{text}");
         }
         assert_eq!(field_of(e), "supports");
     }
+    // Free ends are accepted: their rigid-body modes are the model's to treat.
     let mut b = beam("clamped-free", 4);
     b.supports = Supports {
         left: Support::Free,
         right: Support::Free,
     };
-    assert_eq!(field_of(b.validate().unwrap_err()), "supports");
-    for s in ["clamped-free", "free-clamped", "pinned-clamped"] {
+    assert!(b.validate().is_ok());
+    for s in [
+        "clamped-free",
+        "free-clamped",
+        "pinned-clamped",
+        "free-free",
+    ] {
         assert_eq!(s.parse::<Supports>().unwrap().to_string(), s);
     }
 }
@@ -709,8 +713,10 @@ fn reduce_checks_its_inputs_and_signs() {
         reduce(&pairs, f.as_ref(), &[4], 1, &one),
         Err(PlantError::IndexOutOfRange { index: 4, .. })
     ));
+    // λ = 0 is a rigid-body mode kept by `include`; below 0 is refused.
+    assert!(reduce(&unit_pairs(&[0.0, 2.0], 4), f.as_ref(), &[0], 1, &one).is_ok());
     assert!(matches!(
-        reduce(&unit_pairs(&[0.0, 2.0], 4), f.as_ref(), &[0], 1, &one),
+        reduce(&unit_pairs(&[-1.0, 2.0], 4), f.as_ref(), &[0], 1, &one),
         Err(PlantError::Parameter {
             field: "eigenvalues",
             index: 0,

@@ -88,6 +88,7 @@ fn build(
         modes,
         displacement_dofs: None,
         static_load: load,
+        rigid_body_modes: Default::default(),
     }
     .build()
 }
@@ -228,6 +229,7 @@ fn displacement_dofs_pick_rows_of_the_modes_in_their_order() {
         modes: Some(2),
         displacement_dofs: dofs,
         static_load: None,
+        rigid_body_modes: Default::default(),
     };
     let all = spec(None).build().unwrap().model;
     let some = spec(Some(&[5, 2])).build().unwrap().model;
@@ -251,6 +253,7 @@ fn every_refused_input_names_its_field() {
         modes: Some(2),
         displacement_dofs: None,
         static_load: None,
+        rigid_body_modes: Default::default(),
     };
     let refused = |spec: FeModelSpec<'_>| spec.build().unwrap_err().to_string();
 
@@ -303,6 +306,7 @@ fn every_refused_input_names_its_field() {
 
     let load = |at| FeModelSpec {
         static_load: Some(PointLoad { at, force: 1.0 }),
+        rigid_body_modes: Default::default(),
         ..base()
     };
     assert_eq!(

@@ -13,7 +13,7 @@
 use std::f64::consts::PI;
 
 use quell_linalg::lanczos::{eigsh_shift_invert, LanczosOptions};
-use quell_plant::{Edge, Edges, PlantError, Plate, PlatePatch, PointLoad};
+use quell_plant::{Edge, Edges, PlantError, Plate, PlatePatch, PointLoad, RigidBodyModes};
 
 fn plate(a: f64, b: f64, edges: Edges, elements: [usize; 2], nu: f64) -> Plate {
     Plate {
@@ -254,7 +254,12 @@ fn patch_load_is_the_virtual_work_of_the_moments() {
 fn model_is_a_plate_with_nodes_and_sites() {
     let p = plate(0.4, 0.3, cantilever(), [4, 3], 0.33);
     let built = p
-        .model(4, vec![0.01], Some(PointLoad { at: 19, force: 1.0 }))
+        .model(
+            4,
+            vec![0.01],
+            Some(PointLoad { at: 19, force: 1.0 }),
+            RigidBodyModes::Exclude,
+        )
         .unwrap();
     let m = &built.model;
     assert_eq!(m.kind, quell_plant::ModelKind::Plate);
@@ -291,7 +296,12 @@ fn bad_fields_are_named() {
     );
     p.elements = [4, 3];
     let e = p
-        .model(2, vec![0.01], Some(PointLoad { at: 5, force: 1.0 }))
+        .model(
+            2,
+            vec![0.01],
+            Some(PointLoad { at: 5, force: 1.0 }),
+            RigidBodyModes::Exclude,
+        )
         .unwrap_err();
     assert!(
         matches!(
@@ -304,7 +314,12 @@ fn bad_fields_are_named() {
         "{e}"
     );
     let e = p
-        .model(2, vec![0.01], Some(PointLoad { at: 20, force: 1.0 }))
+        .model(
+            2,
+            vec![0.01],
+            Some(PointLoad { at: 20, force: 1.0 }),
+            RigidBodyModes::Exclude,
+        )
         .unwrap_err();
     assert!(e.to_string().contains("0 … 19"), "{e}");
 }

@@ -329,7 +329,7 @@ fn every_wrong_beam_field_names_its_path_and_rule() {
         ),
     ]);
     let supports = "plant.beam.supports";
-    for bad in ["free-free", "pinned-free", "clamped", "Clamped-Free", ""] {
+    for bad in ["clamped", "Clamped-Free", "free-free-free", ""] {
         cases.push((
             Edit::Set(supports, json!(bad)),
             supports,

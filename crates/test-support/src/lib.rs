@@ -6,8 +6,8 @@
 //! * [`runner`]: a runner with a fixed seed, so CI runs the same cases every time.
 //! * [`run`]: runs a property whose value is its error in units of its
 //!   tolerance (≤ 1 passes), with shrinking, and prints the worst ratio.
-//! * [`BEAM_SUPPORTS`]: every support pair a beam accepts, for the tests
-//!   that try them all.
+//! * [`BEAM_SUPPORTS`] and [`FREE_BEAM_SUPPORTS`]: every support pair a
+//!   beam accepts, held and free, for the tests that try them all.
 #![allow(clippy::panic)]
 
 use std::cell::Cell;
@@ -58,8 +58,8 @@ where
     }
 }
 
-/// Every `supports` value a beam accepts (free-free and pinned-free are
-/// refused: rigid-body modes).
+/// Every `supports` value of a beam held against rigid motion (the free
+/// ones, with rigid-body modes, are [`FREE_BEAM_SUPPORTS`]).
 pub const BEAM_SUPPORTS: [&str; 6] = [
     "clamped-free",
     "free-clamped",
@@ -68,6 +68,9 @@ pub const BEAM_SUPPORTS: [&str; 6] = [
     "clamped-pinned",
     "pinned-clamped",
 ];
+
+/// The `supports` values that leave a beam rigid-body modes (two, one, one).
+pub const FREE_BEAM_SUPPORTS: [&str; 3] = ["free-free", "pinned-free", "free-pinned"];
 
 /// A study with many placements and cheap ones: a 2-DOF plant (two masses,
 /// coupled springs, light damping) with `patterns` candidate force patterns

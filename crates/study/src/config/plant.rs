@@ -145,8 +145,13 @@ fn beam_of(b: &BeamConfig) -> Result<(Beam, ModalDamping), ConfigError> {
 
 fn beam(b: &BeamConfig, load: Option<PointLoad>) -> Result<Built, ConfigError> {
     let (beam, damping) = beam_of(b)?;
-    beam.model(b.modes, &damping, load)
-        .map_err(|e| plant_error("plant.beam", e))
+    beam.model_with(
+        b.modes,
+        &damping,
+        load,
+        b.rigid_body_modes.unwrap_or_default(),
+    )
+    .map_err(|e| plant_error("plant.beam", e))
 }
 
 /// The plate of a config and its damping ratios, errors under `plant.plate`.
@@ -177,7 +182,12 @@ fn plate_of(p: &PlateConfig) -> Result<(Plate, Vec<f64>), ConfigError> {
 fn plate(p: &PlateConfig, load: Option<PointLoad>) -> Result<Built, ConfigError> {
     let (plate, ratios) = plate_of(p)?;
     plate
-        .model(p.modes, ratios, load)
+        .model(
+            p.modes,
+            ratios,
+            load,
+            p.rigid_body_modes.unwrap_or_default(),
+        )
         .map_err(|e| plant_error("plant.plate", e))
 }
 
@@ -306,6 +316,7 @@ fn fe_model(
         modes: f.modes,
         displacement_dofs: f.displacement_dofs.as_deref(),
         static_load,
+        rigid_body_modes: f.rigid_body_modes.unwrap_or_default(),
     }
     .build()
     .map_err(|e| plant_error(root, e))
@@ -472,6 +483,12 @@ impl PlantConfig {
     /// chain's or second-order plant's own, an FE model's (dense, so at most
     /// [`MAX_DOF`] DOFs).
     pub fn export(&self, base: &Path) -> Result<Exported, ConfigError> {
+        let rigid_body_modes = match self {
+            PlantConfig::Beam(b) => b.rigid_body_modes,
+            PlantConfig::Plate(p) => p.rigid_body_modes,
+            PlantConfig::FeModel(f) => f.rigid_body_modes,
+            PlantConfig::Chain(_) | PlantConfig::SecondOrder(_) => None,
+        };
         let files = |damping: Option<String>, damping_ratio, modes, dofs| FeModelConfig {
             mass: "M.mtx".into(),
             stiffness: "K.mtx".into(),
@@ -480,6 +497,7 @@ impl PlantConfig {
             damping_ratio,
             modes,
             displacement_dofs: dofs,
+            rigid_body_modes,
         };
         match self {
             PlantConfig::Beam(b) => {

@@ -168,7 +168,7 @@ pub struct BeamConfig {
     pub youngs_modulus: f64,
     /// ρ (kg/m³).
     pub density: f64,
-    /// `clamped-free`, `pinned-pinned`, `clamped-clamped`, `clamped-pinned` (first word at x = 0).
+    /// `clamped-free`, `pinned-pinned`, `clamped-clamped`, `clamped-pinned`, `free-free`, `pinned-free`, … (first word at x = 0).
     pub supports: String,
     /// E, the number of elements (and of candidate patch sites).
     pub elements: usize,
@@ -178,6 +178,10 @@ pub struct BeamConfig {
     pub damping_ratio: DampingRatio,
     /// The piezoelectric patch.
     pub patch: PatchConfig,
+    /// `exclude` (default: the controlled model keeps the elastic modes) or
+    /// `include` the rigid-body modes of a structure no support holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<quell_plant::RigidBodyModes>,
 }
 
 /// A Kirchhoff plate built by quell: BFS elements, pin-force patch actuators, modal reduction.
@@ -206,6 +210,10 @@ pub struct PlateConfig {
     pub damping_ratio: DampingRatio,
     /// The piezoelectric patch.
     pub patch: PlatePatchConfig,
+    /// `exclude` (default: the controlled model keeps the elastic modes) or
+    /// `include` the rigid-body modes of a structure no support holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<quell_plant::RigidBodyModes>,
 }
 
 /// A plate's piezoelectric patch (the same at every site, covering its element).
@@ -259,6 +267,10 @@ pub struct FeModelConfig {
     /// The DOFs (1-based) whose displacements the criteria and plots use; absent: all.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub displacement_dofs: Option<Vec<usize>>,
+    /// `exclude` (default: the controlled model keeps the elastic modes) or
+    /// `include` the rigid-body modes of a structure no support holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<quell_plant::RigidBodyModes>,
 }
 
 /// ζ: one for every mode, or one per mode.
