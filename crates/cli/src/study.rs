@@ -178,10 +178,27 @@ pub fn write_outputs(
         );
     }
     let staging = Staging::new(out)?;
+    let sim = quell_report::simulate(study, results, quell_report::SHOWN_PLACEMENTS)?;
+    // Outputs sized for people: a model with many displacement outputs gets
+    // the largest in its CSVs, which results.json and stderr say.
+    let note = sim.written_outputs_note();
+    let noted;
+    let results = match note {
+        None => results,
+        Some(note) => {
+            eprintln!(
+                "note: the trajectory CSVs carry {} of the {} displacement outputs (the largest open-loop peaks; the criteria use all), listed in results.json model.written_outputs",
+                note.count, note.of
+            );
+            let mut r = results.clone();
+            r.model.written_outputs = Some(note);
+            noted = r;
+            &noted
+        }
+    };
     staging.write("results.json", serde_json::to_string_pretty(results)?)?;
     let table = results.table(TABLE_ROWS);
     staging.write("table.md", table.to_markdown())?;
-    let sim = quell_report::simulate(study, results, quell_report::SHOWN_PLACEMENTS)?;
     let csvs = quell_report::csv::write(&staging, &sim, results.config.output.trajectories)?;
     let figures = quell_report::figures::all(&sim, results)?;
     quell_report::figures::write(&staging, &figures)?;

@@ -138,3 +138,50 @@ fn export_model_then_study_is_the_same_study() {
         assert!((x - y).abs() <= 1e-9 * x.abs(), "{x} vs {y}");
     }
 }
+
+/// A plate with 208 displacement outputs: the CSVs carry the modal
+/// coordinates and the 64 outputs of largest open-loop peak, which
+/// results.json (`model.written_outputs`) and stderr say; J uses all 208.
+#[test]
+fn many_outputs_are_cut_to_64_in_the_csvs() {
+    let root = tempfile::tempdir().unwrap();
+    let example = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../docs/examples/cantilever-plate-greedy.json");
+    let mut config: Value = read_json(&example);
+    config["actuators"] = json!({"candidates": [1, 6, 97], "count": 1});
+    config["search"] = json!({"strategy": "exhaustive"});
+    let path = root.path().join("plate.json");
+    std::fs::write(&path, config.to_string()).unwrap();
+    let output = quell_in(
+        root.path(),
+        &["study", "--config", "plate.json", "--out", "out"],
+    );
+    assert!(output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("carry 64 of the 208 displacement outputs"),
+        "{stderr}"
+    );
+    let results = read_json(&root.path().join("out/results.json"));
+    let written = &results["model"]["written_outputs"];
+    assert_eq!(written["count"], 64);
+    assert_eq!(written["of"], 208);
+    let labels: Vec<String> = written["labels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap().to_string())
+        .collect();
+    let csv = std::fs::read_to_string(root.path().join("out/trajectories/open_loop.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    // t, 10 η, 10 η̇, then the 64 outputs.
+    assert_eq!(header.len(), 1 + 20 + 64);
+    let outputs: Vec<String> = header[21..]
+        .iter()
+        .map(|c| c.trim_end_matches("_open").to_string())
+        .collect();
+    assert_eq!(outputs, labels);
+    // J is the library's, over every output.
+    let library = library(&path);
+    assert_eq!(results["evaluated"], library["evaluated"]);
+}

@@ -56,7 +56,7 @@ pub use modal::{
 };
 pub use model::{
     check_dofs, check_mode_count, BeamLayout, BuiltModel, Model, ModelKind, ModelSummary,
-    PlateLayout, PointLoad, MAX_DOF,
+    PlateLayout, PointLoad, WrittenOutputs, MAX_DOF, MAX_WRITTEN_OUTPUTS,
 };
 pub use plant::{check_placement, Plant};
 pub use plate::{

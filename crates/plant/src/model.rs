@@ -115,6 +115,27 @@ pub struct ModelSummary {
     /// the controlled model; absent for a structure held against rigid motion.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rigid_body_modes: Option<RigidBodySummary>,
+    /// With more than [`MAX_WRITTEN_OUTPUTS`] displacement outputs: the ones
+    /// the trajectory CSVs carry (the criteria still use all of them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub written_outputs: Option<WrittenOutputs>,
+}
+
+/// Most displacement outputs the trajectory CSVs and response figures carry.
+pub const MAX_WRITTEN_OUTPUTS: usize = 64;
+
+/// The displacement outputs written when there are more than
+/// [`MAX_WRITTEN_OUTPUTS`]: those with the largest open-loop peak |w|.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WrittenOutputs {
+    /// How many are written.
+    pub count: usize,
+    /// Of how many displacement outputs.
+    pub of: usize,
+    /// How they were chosen, in words.
+    pub rule: String,
+    /// Their labels, in output order.
+    pub labels: Vec<String>,
 }
 
 /// A static point load: the structure at rest under it is an initial state.
@@ -175,6 +196,7 @@ impl Model {
             natural_frequencies_hz: self.natural_frequencies_hz.clone(),
             warnings: self.warnings.clone(),
             rigid_body_modes: self.rigid_body,
+            written_outputs: None,
         }
     }
 

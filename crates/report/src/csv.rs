@@ -92,7 +92,9 @@ fn table(sim: &Simulation, run: &Trajectory, suffix: &str) -> String {
     } else {
         0
     };
-    let outputs: &[String] = if sim.modal { &sim.labels } else { &[] };
+    // Modal models add the displacement outputs, at most MAX_WRITTEN_OUTPUTS.
+    let written: &[usize] = if sim.modal { &sim.written_outputs } else { &[] };
+    let outputs: Vec<String> = written.iter().map(|&i| sim.labels[i].clone()).collect();
     let names = if sim.modal {
         ("eta", "etadot")
     } else {
@@ -104,7 +106,7 @@ fn table(sim: &Simulation, run: &Trajectory, suffix: &str) -> String {
         .map(|i| run.states.col(i).iter().copied().collect())
         .collect();
     values.extend((0..inputs).map(|j| run.forces.col(j).iter().copied().collect()));
-    values.extend((0..outputs.len()).map(|i| {
+    values.extend(written.iter().map(|&i| {
         (0..rows)
             .map(|k| output_at(&sim.displacement, run, i, k))
             .collect()
@@ -113,7 +115,7 @@ fn table(sim: &Simulation, run: &Trajectory, suffix: &str) -> String {
 
     // ~12 bytes per number.
     let mut out = String::with_capacity((rows + 1) * (1 + values.len()) * 12);
-    out.push_str(&columns(sim.dof, inputs, names, suffix, outputs).join(","));
+    out.push_str(&columns(sim.dof, inputs, names, suffix, &outputs).join(","));
     out.push('\n');
     for k in 0..rows {
         let t: f64 = format!("{:.9e}", k as f64 * sim.dt)

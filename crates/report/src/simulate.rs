@@ -1,6 +1,7 @@
 //! The transients behind the CSV files and the response figures.
 
 use quell_sim::{trajectory, Trajectory};
+use quell_study::model::{WrittenOutputs, MAX_WRITTEN_OUTPUTS};
 use quell_study::results::{placement_label, EvaluatedPlacement};
 use quell_study::{Study, StudyResults};
 
@@ -45,6 +46,10 @@ pub struct Simulation {
     /// are at most [`SHOWN_OUTPUTS`], else the one with the largest
     /// uncontrolled peak.
     pub shown_outputs: Vec<usize>,
+    /// The outputs the trajectory CSVs carry (0-based, ascending): every
+    /// one when there are at most [`MAX_WRITTEN_OUTPUTS`], else the
+    /// [`MAX_WRITTEN_OUTPUTS`] with the largest uncontrolled peak.
+    pub written_outputs: Vec<usize>,
     /// N, samples per transient.
     pub samples: usize,
     /// One per placement shown, best first (see [`shown_placements`]).
@@ -110,11 +115,20 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
     }
     let model = study.model();
     let displacement = study.validated().output.clone();
-    let shown_outputs = match responses.first() {
-        Some(r) if displacement.nrows() > SHOWN_OUTPUTS => {
-            vec![largest_peak(&displacement, &r.uncontrolled)]
-        }
-        _ => (0..displacement.nrows()).collect(),
+    let all: Vec<usize> = (0..displacement.nrows()).collect();
+    let peaks = match responses.first() {
+        Some(r) if displacement.nrows() > SHOWN_OUTPUTS => peaks(&displacement, &r.uncontrolled),
+        _ => Vec::new(),
+    };
+    let shown_outputs = if peaks.is_empty() {
+        all.clone()
+    } else {
+        largest(&peaks, 1)
+    };
+    let written_outputs = if peaks.is_empty() || all.len() <= MAX_WRITTEN_OUTPUTS {
+        all
+    } else {
+        largest(&peaks, MAX_WRITTEN_OUTPUTS)
     };
     Ok(Simulation {
         dt: study.config().control.dt,
@@ -130,6 +144,7 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
         masses: model.kind == quell_study::ModelKind::Chain,
         displacement,
         shown_outputs,
+        written_outputs,
         samples,
         responses,
         structure: crate::structure::Structure::of(model, &study.validated().candidates),
@@ -144,16 +159,51 @@ pub fn output_at(c: &faer::Mat<f64>, t: &Trajectory, i: usize, k: usize) -> f64 
     (0..c.ncols()).map(|j| c[(i, j)] * t.states[(k, j)]).sum()
 }
 
-/// The output whose uncontrolled |w| peaks highest (the first on ties).
-fn largest_peak(c: &faer::Mat<f64>, open: &Trajectory) -> usize {
-    let mut best = (0, -1.0);
-    for i in 0..c.nrows() {
-        let peak = (0..open.states.nrows())
-            .map(|k| output_at(c, open, i, k).abs())
-            .fold(0.0, f64::max);
-        if peak > best.1 {
-            best = (i, peak);
-        }
+/// Each output's uncontrolled peak |w|.
+fn peaks(c: &faer::Mat<f64>, open: &Trajectory) -> Vec<f64> {
+    (0..c.nrows())
+        .map(|i| {
+            (0..open.states.nrows())
+                .map(|k| output_at(c, open, i, k).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}
+
+/// The `count` outputs of largest peak (the first on ties), ascending.
+fn largest(peaks: &[f64], count: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..peaks.len()).collect();
+    order.sort_by(|&a, &b| peaks[b].total_cmp(&peaks[a]).then(a.cmp(&b)));
+    order.truncate(count);
+    order.sort_unstable();
+    order
+}
+
+impl Simulation {
+    /// What results.json says of the written outputs: `None` when all are.
+    pub fn written_outputs_note(&self) -> Option<WrittenOutputs> {
+        (self.written_outputs.len() < self.labels.len()).then(|| WrittenOutputs {
+            count: self.written_outputs.len(),
+            of: self.labels.len(),
+            rule:
+                "the displacement outputs with the largest open-loop peak |w|; the criteria use all"
+                    .to_string(),
+            labels: self
+                .written_outputs
+                .iter()
+                .map(|&i| self.labels[i].clone())
+                .collect(),
+        })
     }
-    best.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::largest;
+
+    #[test]
+    fn largest_keeps_output_order_and_breaks_ties_by_index() {
+        assert_eq!(largest(&[1.0, 5.0, 3.0, 5.0, 0.5], 3), [1, 2, 3]);
+        assert_eq!(largest(&[2.0, 2.0, 2.0], 2), [0, 1]);
+    }
 }

@@ -3,4 +3,6 @@
 //! displacement map D, labels, modes, beam layout), built from the config by
 //! [`PlantConfig::build`](crate::config::PlantConfig::build).
 
-pub use quell_plant::{BeamLayout, Model, ModelKind, ModelSummary, PlateLayout};
+pub use quell_plant::{
+    BeamLayout, Model, ModelKind, ModelSummary, PlateLayout, WrittenOutputs, MAX_WRITTEN_OUTPUTS,
+};
