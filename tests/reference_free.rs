@@ -81,10 +81,7 @@ fn rotor_exports_give_the_published_first_elastic_frequency() {
         let rigid = summary.rigid_body_modes.unwrap();
         assert_eq!((rigid.found, rigid.excluded), (6, 6), "{which}");
         let json = serde_json::to_value(&summary).unwrap();
-        assert_eq!(
-            json["rigid_body_modes"],
-            json!({"found": 6, "excluded": 6})
-        );
+        assert_eq!(json["rigid_body_modes"], json!({"found": 6, "excluded": 6}));
     }
 }
 
