@@ -23,6 +23,9 @@
 //! * [`Beam`]: an Euler–Bernoulli beam by Hermite finite elements ([`FeModel`])
 //!   with a piezoelectric patch on any element; [`reduce`] turns any FE model
 //!   into a modal [`SecondOrderSystem`] ([`ModalModel`]).
+//! * [`Plate`]: a rectangular Kirchhoff plate by Bogner–Fox–Schmit elements
+//!   with a piezoelectric patch on any element, reduced through
+//!   [`fe::FeModelSpec`].
 //! * [`Model`]: the structure a controller sees, whatever the kind — a
 //!   [`SecondOrderSystem`] in physical or modal coordinates, the displacement
 //!   outputs D, modes, labels — built by [`Model::physical`] (chains,
@@ -41,6 +44,8 @@ mod modal;
 mod model;
 mod perturb;
 mod plant;
+mod plate;
+mod rigid;
 mod second_order;
 mod sensing;
 
@@ -53,9 +58,15 @@ pub use modal::{
 };
 pub use model::{
     check_dofs, check_mode_count, BeamLayout, BuiltModel, Model, ModelKind, ModelSummary,
-    PointLoad, MAX_DOF,
+    PlateLayout, PointLoad, WrittenOutputs, MAX_DOF, MAX_WRITTEN_OUTPUTS,
 };
 pub use plant::{check_placement, Plant};
+pub use plate::{
+    Edge, Edges, Plate, PlateMatrices, PlatePatch, MAX_PLATE_ELEMENTS, MAX_PLATE_SITES,
+};
 pub use quell_linalg::StateSpace;
+pub use rigid::{
+    RigidBodyModes, RigidBodySummary, MAX_RIGID_BODY_MODES, RIGID_BODY_RTOL, SHIFT as RIGID_SHIFT,
+};
 pub use second_order::SecondOrderSystem;
 pub use sensing::SensorKind;

@@ -13,6 +13,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 use serde::{Deserialize, Serialize};
 
+use crate::rigid::RigidBodySummary;
 use crate::{ModalModel, Plant, PlantError, Result, SecondOrderSystem, StateSpace};
 
 /// Most degrees of freedom a model may have in the controller's coordinates
@@ -32,6 +33,8 @@ pub enum ModelKind {
     Beam,
     /// `plant.fe_model`.
     FeModel,
+    /// `plant.plate`.
+    Plate,
 }
 
 /// A beam's layout, for drawings.
@@ -44,6 +47,21 @@ pub struct BeamLayout {
     /// The supports at x = 0 and x = L, e.g. `clamped-free`.
     pub supports: String,
     /// The node of each displacement output (the nodes no support holds).
+    pub displacement_nodes: Vec<usize>,
+}
+
+/// A plate's layout, for drawings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlateLayout {
+    /// a (m), along x.
+    pub length_x: f64,
+    /// b (m), along y.
+    pub length_y: f64,
+    /// [nx, ny]: element (i, j) is location j·nx + i + 1.
+    pub elements: [usize; 2],
+    /// The edges x0, x1, y0, y1 as the config names them (`clamped`, …).
+    pub edges: [String; 4],
+    /// The node (j·(nx + 1) + i) of each displacement output.
     pub displacement_nodes: Vec<usize>,
 }
 
@@ -71,6 +89,10 @@ pub struct Model {
     pub mode_displacements: Mat<f64>,
     /// The beam's layout, for beams.
     pub beam: Option<BeamLayout>,
+    /// The plate's layout, for plates.
+    pub plate: Option<PlateLayout>,
+    /// The rigid-body modes found, and how many the model excludes.
+    pub rigid_body: Option<RigidBodySummary>,
     /// What the reduction had to decide (a degenerate pair kept whole, …).
     pub warnings: Vec<String>,
 }
@@ -78,7 +100,7 @@ pub struct Model {
 /// What results.json says of the model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelSummary {
-    /// `chain`, `second_order`, `beam` or `fe_model`.
+    /// `chain`, `second_order`, `beam`, `fe_model` or `plate`.
     pub kind: ModelKind,
     /// Degrees of freedom of the structure (before reduction).
     pub dofs: usize,
@@ -89,6 +111,31 @@ pub struct ModelSummary {
     /// Warnings of the model reduction.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    /// Rigid-body modes found (frequency 0) and how many were excluded from
+    /// the controlled model; absent for a structure held against rigid motion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<RigidBodySummary>,
+    /// With more than [`MAX_WRITTEN_OUTPUTS`] displacement outputs: the ones
+    /// the trajectory CSVs carry (the criteria still use all of them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub written_outputs: Option<WrittenOutputs>,
+}
+
+/// Most displacement outputs the trajectory CSVs and response figures carry.
+pub const MAX_WRITTEN_OUTPUTS: usize = 64;
+
+/// The displacement outputs written when there are more than
+/// [`MAX_WRITTEN_OUTPUTS`]: those with the largest open-loop peak |w|.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WrittenOutputs {
+    /// How many are written.
+    pub count: usize,
+    /// Of how many displacement outputs.
+    pub of: usize,
+    /// How they were chosen, in words.
+    pub rule: String,
+    /// Their labels, in output order.
+    pub labels: Vec<String>,
 }
 
 /// A static point load: the structure at rest under it is an initial state.
@@ -148,6 +195,8 @@ impl Model {
             states: self.states(),
             natural_frequencies_hz: self.natural_frequencies_hz.clone(),
             warnings: self.warnings.clone(),
+            rigid_body_modes: self.rigid_body,
+            written_outputs: None,
         }
     }
 
@@ -209,6 +258,8 @@ impl Model {
             modes,
             mode_displacements,
             beam: None,
+            plate: None,
+            rigid_body: None,
             warnings: Vec::new(),
         })
     }
@@ -236,6 +287,8 @@ impl Model {
             dofs,
             modal: true,
             beam: None,
+            plate: None,
+            rigid_body: None,
             warnings: modal.warnings,
         }
     }
@@ -255,10 +308,10 @@ impl Plant for Model {
         Ok(ss)
     }
 
-    /// A beam's inputs are its patches' voltages.
+    /// A beam's and a plate's inputs are their patches' voltages.
     fn input_unit(&self) -> &'static str {
         match self.kind {
-            ModelKind::Beam => "V",
+            ModelKind::Beam | ModelKind::Plate => "V",
             _ => "N",
         }
     }
@@ -353,13 +406,20 @@ mod tests {
             ModelKind::SecondOrder,
             ModelKind::Beam,
             ModelKind::FeModel,
+            ModelKind::Plate,
         ]
         .iter()
         .map(|k| serde_json::to_string(k).unwrap())
         .collect();
         assert_eq!(
             names,
-            ["\"chain\"", "\"second_order\"", "\"beam\"", "\"fe_model\""]
+            [
+                "\"chain\"",
+                "\"second_order\"",
+                "\"beam\"",
+                "\"fe_model\"",
+                "\"plate\""
+            ]
         );
     }
 

@@ -147,6 +147,8 @@ pub enum PlantConfig {
     Beam(BeamConfig),
     /// M, K, F (and C) from Matrix Market files; locations are the columns of F.
     FeModel(FeModelConfig),
+    /// A rectangular Kirchhoff plate with piezoelectric patches; locations are its elements.
+    Plate(PlateConfig),
 }
 
 /// A spring–damper chain.
@@ -189,7 +191,7 @@ pub struct BeamConfig {
     pub youngs_modulus: f64,
     /// ρ (kg/m³).
     pub density: f64,
-    /// `clamped-free`, `pinned-pinned`, `clamped-clamped`, `clamped-pinned` (first word at x = 0).
+    /// `clamped-free`, `pinned-pinned`, `clamped-clamped`, `clamped-pinned`, `free-free`, `pinned-free`, … (first word at x = 0).
     pub supports: String,
     /// E, the number of elements (and of candidate patch sites).
     pub elements: usize,
@@ -199,6 +201,56 @@ pub struct BeamConfig {
     pub damping_ratio: DampingRatio,
     /// The piezoelectric patch.
     pub patch: PatchConfig,
+    /// `exclude` (default: the controlled model keeps the elastic modes) or
+    /// `include` the rigid-body modes of a structure no support holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<quell_plant::RigidBodyModes>,
+}
+
+/// A Kirchhoff plate built by quell: BFS elements, pin-force patch actuators, modal reduction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateConfig {
+    /// a (m), along x.
+    pub length_x: f64,
+    /// b (m), along y.
+    pub length_y: f64,
+    /// h (m).
+    pub thickness: f64,
+    /// E (Pa).
+    pub youngs_modulus: f64,
+    /// ν.
+    pub poisson_ratio: f64,
+    /// ρ (kg/m³).
+    pub density: f64,
+    /// `clamped`, `simply_supported` or `free` for each of x0, x1, y0, y1.
+    pub edges: quell_plant::Edges,
+    /// [nx, ny]: the element grid (and the patch sites).
+    pub elements: [usize; 2],
+    /// r, the modes kept.
+    pub modes: usize,
+    /// ζ of every kept mode, or one per mode.
+    pub damping_ratio: DampingRatio,
+    /// The piezoelectric patch.
+    pub patch: PlatePatchConfig,
+    /// `exclude` (default: the controlled model keeps the elastic modes) or
+    /// `include` the rigid-body modes of a structure no support holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<quell_plant::RigidBodyModes>,
+}
+
+/// A plate's piezoelectric patch (the same at every site, covering its element).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatePatchConfig {
+    /// E_p (Pa).
+    pub youngs_modulus: f64,
+    /// ν_p.
+    pub poisson_ratio: f64,
+    /// d₃₁ (m/V).
+    pub d31: f64,
+    /// t_p (m).
+    pub thickness: f64,
 }
 
 /// A piezoelectric patch (the same at every site).
@@ -238,6 +290,10 @@ pub struct FeModelConfig {
     /// The DOFs (1-based) whose displacements the criteria and plots use; absent: all.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub displacement_dofs: Option<Vec<usize>>,
+    /// `exclude` (default: the controlled model keeps the elastic modes) or
+    /// `include` the rigid-body modes of a structure no support holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body_modes: Option<quell_plant::RigidBodyModes>,
 }
 
 /// ζ: one for every mode, or one per mode.
