@@ -551,6 +551,7 @@ fn validation_plant(
         PlantConfig::SecondOrder(_) => return Err(full("a second_order plant")),
         PlantConfig::FeModel(f) if f.modes.is_none() => return Err(full("an unreduced fe_model")),
         PlantConfig::Beam(b) => (b.modes, plant.clone()),
+        PlantConfig::Plate(p) => (p.modes, plant.clone()),
         PlantConfig::FeModel(f) => (f.modes.unwrap_or(dofs), plant.clone()),
     };
     let big = match v.modes {
@@ -566,7 +567,7 @@ fn validation_plant(
             _ => {
                 return Err(ConfigError::new(
                     "validation.modes",
-                    "\"all\" is for an fe_model; give a beam's number of modes",
+                    "\"all\" is for an fe_model; give a beam's or a plate's number of modes",
                 ))
             }
         },
@@ -597,6 +598,11 @@ fn validation_plant(
             b.modes = big;
             b.damping_ratio = extend(&b.damping_ratio);
             PlantConfig::Beam(b)
+        }
+        PlantConfig::Plate(mut p) => {
+            p.modes = big;
+            p.damping_ratio = extend(&p.damping_ratio);
+            PlantConfig::Plate(p)
         }
         PlantConfig::FeModel(mut f) => {
             f.modes = Some(big);
