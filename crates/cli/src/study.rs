@@ -199,7 +199,10 @@ pub fn write_outputs(
                 results.samples
             );
             if let Some(c) = &results.search.certificate {
-                println!("{}", quell_study::format::optimality(c));
+                println!(
+                    "{}",
+                    quell_study::format::optimality(c.proved_optimal, c.gap)
+                );
             }
         }
         println!(

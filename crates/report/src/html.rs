@@ -381,7 +381,7 @@ pub fn outcome_summary(results: &StudyResults) -> String {
             "optimality",
             &escape(&format!(
                 "{} (by the {} bound: the best J {limit} {bound}; {} bound evaluations)",
-                optimality(c),
+                optimality(c.proved_optimal, c.gap),
                 c.kind,
                 s.bound_evaluations
             )),

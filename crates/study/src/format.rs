@@ -28,11 +28,12 @@ pub fn gain_label(k: &[Vec<f64>]) -> String {
 /// optimal", "within 3.2 % of optimal" (two significant digits of the gap,
 /// rounded up so the words never claim more than is proved), or, with no
 /// finite gap, "not proved optimal".
-pub fn optimality(c: &crate::results::Certificate) -> String {
-    if c.proved_optimal {
+/// `proved` and `gap` are `search.certificate`'s `proved_optimal` and `gap`.
+pub fn optimality(proved: bool, gap: Option<f64>) -> String {
+    if proved {
         return "proved optimal".to_string();
     }
-    match c.gap {
+    match gap {
         Some(g) if g.is_finite() && g > 0.0 => {
             let pct = 100.0 * g;
             let mag = pct.log10().floor() as i32;

@@ -276,10 +276,19 @@ impl Study {
         self.run_seeded(strategy, None, observer, Proof::After)
     }
 
+    /// An exhaustive search (or a shard's slice of one), proved when it finished.
+    pub(crate) fn run_exhaustive(
+        &self,
+        strategy: &mut dyn Strategy,
+        observer: Option<&mut dyn Observer>,
+    ) -> Result<StudyResults> {
+        self.run_seeded(strategy, None, observer, Proof::Exhaustive)
+    }
+
     /// The search, then its certificate (`proof`): exhaustive search's own
     /// when it finished, else one branch-and-bound pass after it (criteria
     /// with a bound).
-    pub(crate) fn run_seeded(
+    fn run_seeded(
         &self,
         strategy: &mut dyn Strategy,
         seed: Option<u64>,

@@ -226,12 +226,7 @@ impl Study {
         let space = self.space();
         let (mut results, seed) = match &self.config().search.strategy {
             SearchConfig::Exhaustive(_) => (
-                self.run_seeded(
-                    &mut shard::exhaustive(space, shard)?,
-                    None,
-                    observer,
-                    crate::pipeline::Proof::Exhaustive,
-                )?,
+                self.run_exhaustive(&mut shard::exhaustive(space, shard)?, observer)?,
                 None,
             ),
             SearchConfig::Random(p) => (
