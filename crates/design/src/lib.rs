@@ -40,7 +40,7 @@ pub mod validation;
 pub use designer::{design, Designer, Evaluation, PlacementDesign};
 pub use error::{DesignError, Result};
 pub use estimator::{Estimator, LqgLoop, Sensors};
-pub use robust::{RobustStatistic, RobustStats, Uncertainty};
 pub use modal_bound::ModalBound;
+pub use robust::{RobustStatistic, RobustStats, Uncertainty};
 pub use spec::{DesignSpec, DesignSpecBuilder};
 pub use validation::{Validated, Validation};
