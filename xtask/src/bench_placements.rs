@@ -52,10 +52,10 @@ fn measure(args: &Args) -> Result<bool, Box<dyn std::error::Error>> {
     let config = quell_test_support::force_patterns_config(args.patterns);
     let start = Instant::now();
     let study = Study::from_json(&config)?;
-    let results = study.run(None)?;
+    let mut results = study.run(None)?;
     let searched = start.elapsed();
     let out = tempfile::tempdir()?;
-    quell_cli::study::write_outputs(&study, &results, &out.path().join("study"), true)?;
+    quell_cli::study::write_outputs(&study, &mut results, &out.path().join("study"), true)?;
     let total = start.elapsed();
     let rss = peak_rss_kb();
     let best = results.best.as_ref().ok_or("no feasible placement")?;

@@ -47,8 +47,9 @@ pub fn run(args: &Args) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let mut merged = merged;
     let outcome =
-        crate::study::write_outputs(&study, &merged, &args.out, args.quiet).map(|_| merged);
+        crate::study::write_outputs(&study, &mut merged, &args.out, args.quiet).map(|_| merged);
     crate::study::finish(outcome)
 }
 

@@ -78,8 +78,8 @@ pub fn run(args: &Args, default_out: &Path) -> ExitCode {
         let mut progress = SearchProgress::new(&study, !args.quiet);
         let results = study.run(Some(&mut progress));
         progress.finish();
-        let results = results?;
-        write_outputs(&study, &results, &out, args.quiet)?;
+        let mut results = results?;
+        write_outputs(&study, &mut results, &out, args.quiet)?;
         Ok(results)
     })();
     finish(outcome)
@@ -189,10 +189,12 @@ pub(crate) fn finish(outcome: Result<StudyResults, Box<dyn std::error::Error>>) 
 
 /// Writes every output of a finished study into `out` atomically
 /// (results.json, table.md, trajectories, figures, report.html); prints the
-/// table unless `quiet`. Shared by `study` and `merge`.
+/// table unless `quiet`. Shared by `study`, `merge` and the Python package.
+/// `results` gains what the writing decided (`model.written_outputs`), so
+/// that it stays equal to the results.json written.
 pub fn write_outputs(
     study: &Study,
-    results: &StudyResults,
+    results: &mut StudyResults,
     out: &Path,
     quiet: bool,
 ) -> Result<PathBuf, Box<dyn std::error::Error>> {
@@ -208,21 +210,14 @@ pub fn write_outputs(
     let sim = quell_report::simulate(study, results, quell_report::SHOWN_PLACEMENTS)?;
     // Outputs sized for people: a model with many displacement outputs gets
     // the largest in its CSVs, which results.json and stderr say.
-    let note = sim.written_outputs_note();
-    let noted;
-    let results = match note {
-        None => results,
-        Some(note) => {
-            eprintln!(
-                "note: the trajectory CSVs carry {} of the {} displacement outputs (the largest open-loop peaks; the criteria use all), listed in results.json model.written_outputs",
-                note.count, note.of
-            );
-            let mut r = results.clone();
-            r.model.written_outputs = Some(note);
-            noted = r;
-            &noted
-        }
-    };
+    if let Some(note) = sim.written_outputs_note() {
+        eprintln!(
+            "note: the trajectory CSVs carry {} of the {} displacement outputs (the largest open-loop peaks; the criteria use all), listed in results.json model.written_outputs",
+            note.count, note.of
+        );
+        results.model.written_outputs = Some(note);
+    }
+    let results = &*results;
     staging.write("results.json", serde_json::to_string_pretty(results)?)?;
     let table = results.table(TABLE_ROWS);
     staging.write("table.md", table.to_markdown())?;

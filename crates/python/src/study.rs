@@ -109,10 +109,10 @@ fn run<'py>(
         watch.finish();
         Ok(results)
     })?;
-    let results = failure.check(Ok(ran))?.map_err(|e| from_study(py, &e))?;
+    let mut results = failure.check(Ok(ran))?.map_err(|e| from_study(py, &e))?;
     if let Some(out) = out {
         detached(py, || {
-            write_outputs(study, &results, &out, true)
+            write_outputs(study, &mut results, &out, true)
                 .map(|_| ())
                 .map_err(|e| QuellError::new_err(e.to_string()))
         })?;

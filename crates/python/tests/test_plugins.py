@@ -192,4 +192,6 @@ def test_the_gil_is_released_while_a_study_runs():
         time.sleep(0)
     thread.join()
     assert results[0]["search"]["unique_evaluations"] == 60
-    assert ticks > 1000
+    # With the GIL held for the whole run this loop would get a tick or two
+    # (before and after); on a loaded 2-core machine it got 801 of them.
+    assert ticks > 100

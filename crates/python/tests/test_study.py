@@ -27,9 +27,13 @@ def test_every_example_is_covered():
 
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
 def test_run_study_equals_the_cli(quell_cli, config, tmp_path):
-    # results.json has no timing fields: the whole file must agree.
+    # results.json has no timing fields: the whole file must agree, but for
+    # `model.written_outputs`, which says which outputs the written CSVs
+    # carry (a model of more than 64 outputs): without `out` none are written.
     expected = cli_results(quell_cli, config, tmp_path / "cli")
-    assert quell.run_study(config) == expected
+    unwritten = json.loads(json.dumps(expected))
+    unwritten["model"].pop("written_outputs", None)
+    assert quell.run_study(config) == unwritten
     assert quell.run_study(str(config), out=tmp_path / "py") == expected
     written = json.loads((tmp_path / "py" / "results.json").read_text())
     assert written == expected
