@@ -204,8 +204,7 @@ impl Beam {
     /// sign), 1 ≤ elements ≤ [`MAX_ELEMENTS`] (≥ 2 when both ends hold w),
     /// accepted supports. The error names the field as the config spells it.
     pub fn validate(&self) -> Result<()> {
-        const POSITIVE: &str = "must be finite and > 0";
-        for (field, value) in [
+        crate::error::check_positive(&[
             ("length", self.length),
             ("width", self.width),
             ("thickness", self.thickness),
@@ -214,15 +213,7 @@ impl Beam {
             ("patch.youngs_modulus", self.patch.youngs_modulus),
             ("patch.thickness", self.patch.thickness),
             ("patch.width", self.patch.width),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(PlantError::Value {
-                    field,
-                    rule: POSITIVE,
-                    value,
-                });
-            }
-        }
+        ])?;
         if !(self.patch.d31.is_finite() && self.patch.d31 != 0.0) {
             return Err(PlantError::Value {
                 field: "patch.d31",

@@ -237,3 +237,19 @@ pub enum PlantError {
 
 /// Result alias of this crate.
 pub type Result<T, E = PlantError> = std::result::Result<T, E>;
+
+/// `Err` naming the first of `fields` (as the config spells it) that is not
+/// finite and > 0: the one rule every structure's dimensions and materials share.
+pub(crate) fn check_positive(fields: &[(&'static str, f64)]) -> Result<()> {
+    match fields
+        .iter()
+        .find(|(_, value)| !(value.is_finite() && *value > 0.0))
+    {
+        Some(&(field, value)) => Err(PlantError::Value {
+            field,
+            rule: "must be finite and > 0",
+            value,
+        }),
+        None => Ok(()),
+    }
+}

@@ -239,8 +239,7 @@ fn element(hx: f64, hy: f64, nu: f64) -> Element {
 impl Plate {
     /// Checks every field; the error names it as the config spells it.
     pub fn validate(&self) -> Result<()> {
-        const POSITIVE: &str = "must be finite and > 0";
-        for (field, value) in [
+        crate::error::check_positive(&[
             ("length_x", self.length_x),
             ("length_y", self.length_y),
             ("thickness", self.thickness),
@@ -248,15 +247,7 @@ impl Plate {
             ("density", self.density),
             ("patch.youngs_modulus", self.patch.youngs_modulus),
             ("patch.thickness", self.patch.thickness),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(PlantError::Value {
-                    field,
-                    rule: POSITIVE,
-                    value,
-                });
-            }
-        }
+        ])?;
         for (field, value) in [
             ("poisson_ratio", self.poisson_ratio),
             ("patch.poisson_ratio", self.patch.poisson_ratio),
