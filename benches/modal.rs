@@ -1,19 +1,29 @@
-//! Modal reduction: the lowest modes of a 20 164-DOF membrane by sparse
-//! shift-invert Lanczos, and the dense generalized solver on an 80-DOF beam.
+//! Modal reduction: the lowest 20 modes by sparse shift-invert Lanczos of a
+//! 20 164-DOF membrane (`modal/membrane_20k`), of a 60 × 60 Bogner–Fox–Schmit
+//! plate (`modal/plate_60x60`, 14 400 DOFs, 36 couplings a row) and — with
+//! `QUELL_BENCH_BIG=1`, one iteration being ~10–30 s — of a 250 × 250 plate
+//! (`modal/plate_250x250`, 250 000 DOFs); and the dense generalized solver
+//! on an 80-DOF beam.
 //!
 //! `scripts/bench/eigsh.py` times SciPy's `eigsh(K, 20, M=M, sigma=0)` on
-//! the same membrane for comparison.
+//! the same membrane, or on the plates: `QUELL_BENCH_EXPORT=DIR` makes this
+//! bench write each plate's K and M with quell's Matrix Market writer and
+//! quell's eigenvalues and residuals (`DIR/plate_NxN/`), which
+//! `eigsh.py --mtx DIR/plate_NxN` reads, times and compares.
 
 #![allow(missing_docs, clippy::expect_used)]
 
 use std::f64::consts::PI;
 use std::hint::black_box;
-use std::time::Duration;
+use std::path::Path;
+use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::{SparseColMat, Triplet};
-use faer::Mat;
-use quell::linalg::{eigh_generalized, eigsh_shift_invert, LanczosOptions};
+use faer::{Accum, Mat, Par};
+use quell::linalg::{eigh_generalized, eigsh_shift_invert, Eigenpairs, LanczosOptions};
+use quell::plant::{Edge, Edges, Plate, PlatePatch};
 
 /// Interior nodes per side: 142² = 20 164 DOFs.
 const SIDE: usize = 142;
@@ -115,6 +125,112 @@ fn beam_80() -> (Mat<f64>, Mat<f64>) {
     (k, m)
 }
 
+/// The aluminium plate (0.4 × 0.3 × 0.002 m), simply supported on
+/// all edges, `ne` × `ne` elements: K and M on the free DOFs.
+fn plate(ne: usize) -> (Sp, Sp) {
+    let p = Plate {
+        length_x: 0.4,
+        length_y: 0.3,
+        thickness: 0.002,
+        youngs_modulus: 70e9,
+        poisson_ratio: 0.33,
+        density: 2700.0,
+        edges: Edges::all(Edge::SimplySupported),
+        elements: [ne, ne],
+        patch: PlatePatch {
+            youngs_modulus: 63e9,
+            poisson_ratio: 0.3,
+            d31: -1.71e-10,
+            thickness: 0.0005,
+        },
+    };
+    let fe = p.assemble().expect("valid plate");
+    (fe.stiffness, fe.mass)
+}
+
+/// The exact ω²_mn = π⁴((m/a)² + (n/b)²)² D/ρh of the plate above, lowest `count`.
+fn navier(count: usize) -> Vec<f64> {
+    let d = 70e9 * 0.002f64.powi(3) / (12.0 * (1.0 - 0.33f64.powi(2)));
+    let scale = d / (2700.0 * 0.002);
+    let mut all: Vec<f64> = (1..=count)
+        .flat_map(|m| (1..=count).map(move |n| (m as f64, n as f64)))
+        .map(|(m, n)| (PI.powi(4) * ((m / 0.4).powi(2) + (n / 0.3).powi(2)).powi(2)) * scale)
+        .collect();
+    all.sort_by(f64::total_cmp);
+    all.truncate(count);
+    all
+}
+
+/// ‖Kφ − λMφ‖₂ / (‖K‖₁ + λ‖M‖₁) of every pair (φ mass-normalised).
+fn residuals(k: &Sp, m: &Sp, e: &Eigenpairs) -> Vec<f64> {
+    let norm1 = |a: &Sp| {
+        (0..a.ncols())
+            .map(|j| a.val_of_col(j).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let (nk, nm) = (norm1(k), norm1(m));
+    let product = |a: &Sp| {
+        let mut y = Mat::zeros(a.nrows(), e.vectors.ncols());
+        sparse_dense_matmul(
+            y.as_mut(),
+            Accum::Replace,
+            a.as_ref(),
+            e.vectors.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        y
+    };
+    let (kphi, mphi) = (product(k), product(m));
+    e.values
+        .iter()
+        .enumerate()
+        .map(|(c, &l)| {
+            let r: f64 = (0..k.nrows())
+                .map(|i| (kphi[(i, c)] - l * mphi[(i, c)]).powi(2))
+                .sum();
+            r.sqrt() / ((nk + l * nm) * e.vectors.col(c).norm_l2())
+        })
+        .collect()
+}
+
+/// Solves the plate once, untimed: checks the eigenvalues against Navier's
+/// (the discretisation error of BFS elements, O(h⁴), from above), prints the
+/// time and residuals, and with `QUELL_BENCH_EXPORT=DIR` writes K, M and
+/// quell's results for `scripts/bench/eigsh.py --mtx`.
+fn check_plate(name: &str, k: &Sp, m: &Sp, opts: &LanczosOptions, h4_tol: f64) {
+    let t = Instant::now();
+    let e = eigsh_shift_invert(k.as_ref(), m.as_ref(), MODES, opts).expect("converges");
+    let seconds = t.elapsed().as_secs_f64();
+    let res = residuals(k, m, &e);
+    let worst = res.iter().copied().fold(0.0, f64::max);
+    for (g, w) in e.values.iter().zip(navier(MODES)) {
+        assert!(
+            *g >= w * (1.0 - 1e-12) && *g <= w * (1.0 + h4_tol),
+            "{name}: {g} vs {w}"
+        );
+    }
+    assert!(worst <= 1e-10, "{name}: residual {worst:e}");
+    eprintln!(
+        "{name}: n = {}, untimed run {seconds:.2} s, worst relative residual {worst:.1e}",
+        k.nrows()
+    );
+    if let Some(dir) = std::env::var_os("QUELL_BENCH_EXPORT") {
+        let dir = Path::new(&dir).join(name);
+        std::fs::create_dir_all(&dir).expect("export dir");
+        quell::mtx::write_sparse(&dir.join("K.mtx"), k.as_ref(), true).expect("K.mtx");
+        quell::mtx::write_sparse(&dir.join("M.mtx"), m.as_ref(), true).expect("M.mtx");
+        let json = format!(
+            "{{\"dofs\": {}, \"seconds\": {seconds}, \"eigenvalues\": {:?}, \"residuals\": {:?}}}\n",
+            k.nrows(),
+            e.values,
+            res
+        );
+        std::fs::write(dir.join("quell.json"), json).expect("quell.json");
+        eprintln!("{name}: K, M and quell.json written to {}", dir.display());
+    }
+}
+
 fn modal(c: &mut Criterion) {
     let (k, m) = membrane(SIDE);
     let opts = LanczosOptions::default();
@@ -132,6 +248,28 @@ fn modal(c: &mut Criterion) {
                 .values[0]
         })
     });
+    // 60 × 60 elements: h⁴ error of the 20th mode ~2e-6.
+    let (kp, mp) = plate(60);
+    check_plate("plate_60x60", &kp, &mp, &opts, 1e-4);
+    g.bench_function("plate_60x60", |b| {
+        b.iter(|| {
+            eigsh_shift_invert(black_box(kp.as_ref()), mp.as_ref(), MODES, &opts)
+                .expect("converges")
+                .values[0]
+        })
+    });
+    if std::env::var_os("QUELL_BENCH_BIG").is_some_and(|v| v == "1") {
+        let (kp, mp) = plate(250);
+        check_plate("plate_250x250", &kp, &mp, &opts, 1e-6);
+        g.sample_size(10).measurement_time(Duration::from_secs(60));
+        g.bench_function("plate_250x250", |b| {
+            b.iter(|| {
+                eigsh_shift_invert(black_box(kp.as_ref()), mp.as_ref(), MODES, &opts)
+                    .expect("converges")
+                    .values[0]
+            })
+        });
+    }
     let (kb, mb) = beam_80();
     g.sample_size(50).measurement_time(Duration::from_secs(3));
     g.bench_function("dense_beam_80", |b| {

@@ -1,6 +1,9 @@
 #!/usr/bin/env python3
-"""SciPy's shift-invert Lanczos on the membrane of `cargo bench --bench modal`
-(`modal/membrane_20k`), for the comparison with quell's eigsh_shift_invert.
+"""SciPy's shift-invert Lanczos on the matrices of `cargo bench --bench modal`,
+for the comparison with quell's eigsh_shift_invert: the membrane
+(`modal/membrane_20k`, built here), or with --mtx DIR a plate
+(`modal/plate_60x60`, `modal/plate_250x250`) whose K.mtx and M.mtx the bench
+wrote with quell's Matrix Market writer (QUELL_BENCH_EXPORT=DIR).
 
 The bilinear membrane on the unit square, clamped on its boundary, with
 SIDE x SIDE interior nodes (h = 1/(SIDE+1)): with the 1-D linear-element
@@ -16,7 +19,14 @@ SuperLU of K - sigma M; the factorisation is inside the call, as it is in
 quell's), once untimed then --reps times; checks the eigenvalues against the
 analytical ones; prints one JSON object (median, min, max error) on stdout.
 
-    target/reference-venv/bin/python scripts/bench/eigsh.py [--side 142] [--reps 7]
+    target/ref-venv/bin/python scripts/bench/eigsh.py [--side 142] [--reps 7]
+
+With --mtx DIR: reads DIR/K.mtx, DIR/M.mtx (scipy.io.mmread) and quell's
+DIR/quell.json (eigenvalues and residuals from the bench), times eigsh
+likewise, and reports the largest relative difference of the eigenvalues
+from quell's and SciPy's own residuals |K x - lambda M x| / (|K|_1 + lambda
+|M|_1) |x|. Peak memory: run under /usr/bin/time -v (--reps 1 for a single
+solve).
 """
 
 from __future__ import annotations
@@ -27,8 +37,11 @@ import platform
 import statistics
 import time
 
+import pathlib
+
 import numpy as np
 import scipy
+import scipy.io
 import scipy.sparse as sp
 from scipy.sparse.linalg import eigsh
 
@@ -54,22 +67,37 @@ def main() -> None:
     ap.add_argument("--side", type=int, default=142)
     ap.add_argument("--modes", type=int, default=20)
     ap.add_argument("--reps", type=int, default=7)
+    ap.add_argument("--mtx", type=pathlib.Path, help="a folder with K.mtx, M.mtx, quell.json")
     args = ap.parse_args()
-    k1, m1 = bar(args.side)
-    k = sp.csc_matrix(sp.kron(k1, m1) + sp.kron(m1, k1))
-    m = sp.csc_matrix(sp.kron(m1, m1))
-    want = analytical(args.side, args.modes)
+    quell = None
+    if args.mtx is None:
+        k1, m1 = bar(args.side)
+        k = sp.csc_matrix(sp.kron(k1, m1) + sp.kron(m1, k1))
+        m = sp.csc_matrix(sp.kron(m1, m1))
+        want = analytical(args.side, args.modes)
+    else:
+        k = sp.csc_matrix(scipy.io.mmread(args.mtx / "K.mtx"))
+        m = sp.csc_matrix(scipy.io.mmread(args.mtx / "M.mtx"))
+        quell = json.loads((args.mtx / "quell.json").read_text())
+        want = np.array(quell["eigenvalues"][: args.modes])
 
-    def run() -> np.ndarray:
-        vals = eigsh(k, k=args.modes, M=m, sigma=0, which="LM")[0]
-        return np.sort(vals)
+    def run() -> tuple[np.ndarray, np.ndarray]:
+        vals, vecs = eigsh(k, k=args.modes, M=m, sigma=0, which="LM")
+        order = np.argsort(vals)
+        return vals[order], vecs[:, order]
 
-    vals = run()
+    t0 = time.perf_counter()
+    vals, vecs = run()
+    first = time.perf_counter() - t0
     rel_err = float(np.max(np.abs(vals - want) / want))
     if rel_err > 1e-8:
-        raise SystemExit(f"SciPy eigenvalues off the analytical ones by {rel_err:e}")
-    times = []
-    for _ in range(args.reps):
+        raise SystemExit(f"SciPy eigenvalues off the reference ones by {rel_err:e}")
+    norm1 = lambda a: float(abs(a).sum(axis=0).max())  # noqa: E731
+    res = np.linalg.norm(k @ vecs - (m @ vecs) * vals, axis=0) / (
+        (norm1(k) + vals * norm1(m)) * np.linalg.norm(vecs, axis=0)
+    )
+    times = [first] if args.reps <= 1 else []
+    for _ in range(args.reps if args.reps > 1 else 0):
         t0 = time.perf_counter()
         run()
         times.append(time.perf_counter() - t0)
@@ -77,11 +105,15 @@ def main() -> None:
         json.dumps(
             {
                 "dofs": k.shape[0],
+                "nnz": int(k.nnz),
                 "modes": args.modes,
                 "median_ms": 1e3 * statistics.median(times),
                 "min_ms": 1e3 * min(times),
-                "reps": args.reps,
-                "max_rel_error_vs_analytical": rel_err,
+                "reps": len(times),
+                ("max_rel_diff_vs_quell" if quell else "max_rel_error_vs_analytical"): rel_err,
+                "scipy_worst_residual": float(res.max()),
+                "quell_worst_residual": max(quell["residuals"]) if quell else None,
+                "quell_seconds_untimed_run": quell["seconds"] if quell else None,
                 "scipy": scipy.__version__,
                 "numpy": np.__version__,
                 "python": platform.python_version(),

@@ -59,7 +59,9 @@ pub struct LanczosOptions {
     /// Default 300.
     pub max_restarts: usize,
     /// Size of the Krylov basis (including the residual block); default
-    /// min(n, max(2·count + 20, count + 2·BLOCK + 4)). Must be at least
+    /// min(n, max(2·count + 28, count + 2·BLOCK + 4)): for 20 modes of a
+    /// 250 000-DOF plate, 68 converges in one cycle where 60 needed a
+    /// restart and two more solves (docs/performance.md). Must be at least
     /// count + 2·[`BLOCK`] (or ≥ n, then the whole space is used).
     pub krylov_dim: Option<usize>,
 }
@@ -126,7 +128,7 @@ pub fn eigsh_shift_invert(
         });
     }
     let p_max = match krylov_dim {
-        None => (2 * count + 20).max(count + 2 * BLOCK + 4).min(n),
+        None => (2 * count + 28).max(count + 2 * BLOCK + 4).min(n),
         Some(d) if d >= n => n,
         Some(d) if d >= count + 2 * BLOCK => d,
         Some(d) => {
