@@ -18,6 +18,7 @@ use faer::{Mat, MatRef};
 use quell_linalg::lanczos::{eigsh_shift_invert, LanczosOptions, SparseSymmetricSolver};
 use quell_linalg::{eigh_generalized, Eigenpairs};
 
+use crate::condense::Condensation;
 use crate::modal::check_ratios;
 use crate::model::{
     check_dofs, check_mode_count, not_held, one_based, project, static_solve, BuiltModel, Model,
@@ -40,18 +41,23 @@ const LOOKAHEAD: usize = 2;
 /// A sparse matrix in compressed columns, full storage (both triangles).
 pub type Sparse<'a> = SparseColMatRef<'a, usize, f64>;
 
-/// A mass matrix checked square and positive definite, once: the check is
-/// a sparse factorisation, and a reader wants it (naming its file) before
-/// the other matrices are read.
-#[derive(Debug, Clone, Copy)]
+/// A mass matrix checked square and positive definite, once — or positive
+/// definite on its DOFs with mass, the others having none at all (zero rows
+/// and columns: massless rotations of a lumped mass matrix), which the model
+/// condenses out statically ([`crate::condense`]). The check is a sparse
+/// factorisation, and a reader wants it (naming its file) before the other
+/// matrices are read.
+#[derive(Debug, Clone)]
 pub struct MassMatrix<'a> {
     mass: Sparse<'a>,
+    massless: Vec<usize>,
 }
 
 impl<'a> MassMatrix<'a> {
-    /// Checks M (field `mass`): square, not empty, positive definite. The
-    /// eigensolvers would fail without naming M, and Lanczos does not see an
-    /// indefinite or singular M among the modes it does not compute.
+    /// Checks M (field `mass`): square, not empty, positive definite on the
+    /// DOFs that have mass, every other DOF without any. The eigensolvers
+    /// would fail without naming M, and Lanczos does not see an indefinite
+    /// or singular M among the modes it does not compute.
     pub fn new(mass: Sparse<'a>) -> Result<Self> {
         let (rows, cols) = (mass.nrows(), mass.ncols());
         if rows == 0 || rows != cols {
@@ -60,16 +66,32 @@ impl<'a> MassMatrix<'a> {
                 rule: format!("must be square and not empty, got {rows}×{cols}"),
             });
         }
-        let definite = SparseSymmetricSolver::new(mass).is_ok_and(|f| f.is_positive_definite());
-        if !definite {
+        let massless = crate::condense::massless_dofs(mass);
+        if massless.len() == rows {
             return Err(PlantError::Matrix {
                 field: "mass",
-                rule: "must be positive definite (every motion has kinetic energy); a singular M \
-                       (e.g. massless rotations of a lumped mass matrix) must be condensed out first"
+                rule: "is zero: no DOF has mass".into(),
+            });
+        }
+        let definite =
+            |m: Sparse<'_>| SparseSymmetricSolver::new(m).is_ok_and(|f| f.is_positive_definite());
+        let ok = if massless.is_empty() {
+            definite(mass)
+        } else {
+            let (kept, at) = crate::condense::with_mass(rows, &massless);
+            definite(crate::condense::submatrix(mass, &at, &kept).as_ref())
+        };
+        if !ok {
+            return Err(PlantError::Matrix {
+                field: "mass",
+                rule: "must be positive definite (every motion has kinetic energy), or singular \
+                       only through DOFs with no mass at all (zero rows and columns, e.g. the \
+                       massless rotations of a lumped mass matrix, which are condensed out \
+                       statically); this M is singular or indefinite otherwise"
                     .into(),
             });
         }
-        Ok(Self { mass })
+        Ok(Self { mass, massless })
     }
 
     /// M.
@@ -80,6 +102,11 @@ impl<'a> MassMatrix<'a> {
     /// Its order n, the model's DOFs.
     pub fn dof(&self) -> usize {
         self.mass.nrows()
+    }
+
+    /// The DOFs (0-based, ascending) without any mass, condensed out statically.
+    pub fn massless(&self) -> &[usize] {
+        &self.massless
     }
 }
 
@@ -119,9 +146,59 @@ pub struct FeModelSpec<'a> {
     pub rigid_body_modes: RigidBodyModes,
 }
 
+/// The pencil the eigensolvers see: the file's matrices, or their static
+/// condensation onto the DOFs with mass (`lift` then maps its coordinates
+/// back to every DOF of the file).
+struct Pencil<'p> {
+    mass: Sparse<'p>,
+    stiffness: Sparse<'p>,
+    /// F in the pencil's coordinates (F̃ = LᵀF when condensed).
+    influence: MatRef<'p, f64>,
+    damping: FeDamping<'p>,
+    lift: Option<&'p Condensation>,
+}
+
+impl Pencil<'_> {
+    fn dof(&self) -> usize {
+        self.mass.nrows()
+    }
+
+    /// λₛ = tr K / tr M of the pencil.
+    fn scale(&self) -> f64 {
+        rigid::lambda_scale(trace(self.stiffness), trace(self.mass))
+    }
+
+    /// Eigenvectors on every DOF of the file (n rows): lifted when condensed.
+    fn lifted(&self, pairs: Eigenpairs) -> Result<Eigenpairs> {
+        match self.lift {
+            None => Ok(pairs),
+            Some(c) => Ok(Eigenpairs {
+                vectors: c.lift(pairs.vectors.as_ref())?,
+                values: pairs.values,
+            }),
+        }
+    }
+
+    /// Mode shapes on the pencil's coordinates from shapes on the file's DOFs.
+    fn own_rows(&self, shapes: &Mat<f64>) -> Mat<f64> {
+        match self.lift {
+            None => shapes.clone(),
+            Some(c) => Mat::from_fn(c.kept().len(), shapes.ncols(), |i, j| {
+                shapes[(c.kept()[i], j)]
+            }),
+        }
+    }
+}
+
 impl FeModelSpec<'_> {
     /// Builds the model (kind `fe_model`, output labels `x<DOF>`) and the
     /// static deflection.
+    ///
+    /// A mass matrix with massless DOFs is condensed statically first
+    /// ([`crate::condense`]): the model's coordinates are the DOFs with
+    /// mass, its outputs keep the file's numbering (default: the DOFs with
+    /// mass; a massless one is recovered statically, q_s = −K_ss⁻¹K_sm q_m),
+    /// and `condensed_dofs` lists the others.
     ///
     /// Errors name the field: shapes (`stiffness`, `influence`, `damping`),
     /// `displacement_dofs`, `static_load.node`, `modes`, `mass` (too many
@@ -130,18 +207,81 @@ impl FeModelSpec<'_> {
     pub fn build(&self) -> Result<BuiltModel> {
         let n = self.mass.dof();
         self.check_shapes(n)?;
-        let outputs = self.outputs(n)?;
+        let massless = self.mass.massless();
+        let outputs = self.outputs(n, massless)?;
         let labels: Vec<String> = outputs.iter().map(|d| format!("x{}", d + 1)).collect();
         let load = match self.static_load {
             None => None,
-            Some(l) => Some((
-                one_based("static_load.node", None, l.at, n, "DOF")?,
-                l.force,
-            )),
+            Some(l) => {
+                Some(unit(n, one_based("static_load.node", None, l.at, n, "DOF")?) * l.force)
+            }
         };
+        if massless.is_empty() {
+            let pencil = Pencil {
+                mass: self.mass.matrix(),
+                stiffness: self.stiffness,
+                influence: self.influence,
+                damping: self.damping.clone(),
+                lift: None,
+            };
+            return self.solve(&pencil, &outputs, labels, load);
+        }
+        let c = Condensation::new(self.stiffness, massless)?;
+        if self.influence.nrows() == n && c.loads_massless(self.influence) {
+            if let Some(&d) = outputs.iter().find(|&&d| c.coordinate(d).is_none()) {
+                return Err(PlantError::Matrix {
+                    field: "displacement_dofs",
+                    rule: format!(
+                        "DOF {} has no mass and the influence loads massless DOFs, so its \
+                         displacement would follow the input directly (q_s = K_ss⁻¹(F_s u − \
+                         K_sm q_m)), which an output of quell's models cannot: choose DOFs with mass",
+                        d + 1
+                    ),
+                });
+            }
+        }
+        let condensed_damping;
+        let damping = match &self.damping {
+            FeDamping::Ratios(z) => FeDamping::Ratios(z.clone()),
+            FeDamping::Matrix(cm) => {
+                if c.touches_massless(*cm) {
+                    return Err(PlantError::Matrix {
+                        field: "damping",
+                        rule: "damps a massless DOF (a nonzero row or column where M has none): \
+                               such a DOF moves by first-order dynamics and cannot be condensed \
+                               statically; give it mass, or damping_ratio"
+                            .into(),
+                    });
+                }
+                condensed_damping = c.restrict(*cm);
+                FeDamping::Matrix(condensed_damping.as_ref())
+            }
+        };
+        let (m, k) = (c.restrict(self.mass.matrix()), c.stiffness(self.stiffness)?);
+        let f = c.influence(self.influence)?;
+        let load = load.map(|f| c.influence(f.as_ref())).transpose()?;
+        let pencil = Pencil {
+            mass: m.as_ref(),
+            stiffness: k.as_ref(),
+            influence: f.as_ref(),
+            damping,
+            lift: Some(&c),
+        };
+        let mut built = self.solve(&pencil, &outputs, labels, load)?;
+        built.model.condensed_dofs = massless.iter().map(|d| d + 1).collect();
+        Ok(built)
+    }
+
+    fn solve(
+        &self,
+        pencil: &Pencil<'_>,
+        outputs: &[usize],
+        labels: Vec<String>,
+        load: Option<Mat<f64>>,
+    ) -> Result<BuiltModel> {
         match self.modes {
-            None => self.unreduced(n, &outputs, labels, load),
-            Some(r) => self.reduced(n, r, &outputs, labels, load),
+            None => self.unreduced(pencil, outputs, labels, load),
+            Some(r) => self.reduced(pencil, r, outputs, labels, load),
         }
     }
 
@@ -175,11 +315,14 @@ impl FeModelSpec<'_> {
         Ok(())
     }
 
-    /// The 0-based output DOFs.
-    fn outputs(&self, n: usize) -> Result<Vec<usize>> {
+    /// The 0-based output DOFs of the file: `displacement_dofs`, else every
+    /// DOF with mass (every DOF of a model without massless ones).
+    fn outputs(&self, n: usize, massless: &[usize]) -> Result<Vec<usize>> {
         const FIELD: &str = "displacement_dofs";
         let Some(list) = self.displacement_dofs else {
-            return Ok((0..n).collect());
+            return Ok((0..n)
+                .filter(|d| massless.binary_search(d).is_err())
+                .collect());
         };
         if list.is_empty() {
             return Err(PlantError::NoEntries {
@@ -205,11 +348,12 @@ impl FeModelSpec<'_> {
 
     fn unreduced(
         &self,
-        n: usize,
+        p: &Pencil<'_>,
         outputs: &[usize],
         labels: Vec<String>,
-        load: Option<(usize, f64)>,
+        load: Option<Mat<f64>>,
     ) -> Result<BuiltModel> {
+        let n = p.dof();
         check_dofs("mass", n)?;
         // A reader's symmetry check allows an exporter's rounding (entry-wise,
         // relative to the largest entry); the symmetric parts go on, so that
@@ -218,22 +362,35 @@ impl FeModelSpec<'_> {
             quell_linalg::symmetrise_in_place(a.as_mut());
             a
         };
-        let m = symmetric(dense(self.mass.matrix()));
-        let k = symmetric(dense(self.stiffness));
-        let c = match &self.damping {
+        let m = symmetric(dense(p.mass));
+        let k = symmetric(dense(p.stiffness));
+        let c = match &p.damping {
             FeDamping::Matrix(c) => symmetric(dense(*c)),
             FeDamping::Ratios(z) => modal_damping_matrix(m.as_ref(), k.as_ref(), z)?,
         };
-        let scale = rigid::lambda_scale(trace(self.stiffness), trace(self.mass.matrix()));
-        let system = SecondOrderSystem::new(m, c, k, self.influence.to_owned())?;
+        let scale = p.scale();
+        let system = SecondOrderSystem::new(m, c, k, p.influence.to_owned())?;
         let static_state = match load {
             None => None,
-            Some((d, value)) => Some(static_solve(system.stiffness(), unit(n, d) * value)?),
+            Some(f) => Some(static_solve(system.stiffness(), f)?),
         };
-        let displacement = Mat::from_fn(outputs.len(), n, |i, j| {
-            f64::from(u8::from(outputs[i] == j))
-        });
-        let mut model = Model::unreduced(ModelKind::FeModel, system, displacement, labels, n)?;
+        // Outputs are the file's DOFs: rows of the identity, or of L when condensed.
+        let displacement = match p.lift {
+            None => Mat::from_fn(outputs.len(), n, |i, j| {
+                f64::from(u8::from(outputs[i] == j))
+            }),
+            Some(c) => {
+                let all = c.lift(Mat::<f64>::identity(n, n).as_ref())?;
+                Mat::from_fn(outputs.len(), n, |i, j| all[(outputs[i], j)])
+            }
+        };
+        let mut model = Model::unreduced(
+            ModelKind::FeModel,
+            system,
+            displacement,
+            labels,
+            self.mass.dof(),
+        )?;
         // Physical coordinates keep every motion: a rigid-body mode can only
         // be included here (excluding needs the modal coordinates of `modes`).
         let omega_limit = rigid::RIGID_BODY_RTOL * scale.sqrt() / (2.0 * std::f64::consts::PI);
@@ -262,14 +419,15 @@ impl FeModelSpec<'_> {
 
     fn reduced(
         &self,
-        n: usize,
+        p: &Pencil<'_>,
         r: usize,
         outputs: &[usize],
         labels: Vec<String>,
-        load: Option<(usize, f64)>,
+        load: Option<Mat<f64>>,
     ) -> Result<BuiltModel> {
+        let n = p.dof();
         check_mode_count(r, Some(n))?;
-        let scale = rigid::lambda_scale(trace(self.stiffness), trace(self.mass.matrix()));
+        let scale = p.scale();
         let policy = self.rigid_body_modes;
         // Room for the rigid-body modes an `exclude` drops.
         let want = |free: bool| {
@@ -281,7 +439,7 @@ impl FeModelSpec<'_> {
             (r + LOOKAHEAD + extra).min(n)
         };
         // The dense and the sparse eigenpairs are reduced alike: rigid-body
-        // modes counted and treated, then signed and truncated.
+        // modes counted and treated, then (on the file's DOFs) signed and truncated.
         let mut found = 0;
         let mut to_modal = |pairs: Eigenpairs| {
             found = rigid::count(&pairs.values, scale);
@@ -294,12 +452,18 @@ impl FeModelSpec<'_> {
                     of: "elastic modes (the rigid-body modes excluded)",
                 });
             }
-            let damping = self.modal_damping(&pairs);
-            reduce(&pairs, self.influence, outputs, r, &damping)
+            let damping = modal_damping(&p.damping, &pairs);
+            // ΦᵀF on the file's DOFs is Φ_mᵀ F̃ (F̃ = LᵀF).
+            let influence = if p.lift.is_some() {
+                self.influence
+            } else {
+                p.influence
+            };
+            reduce(&p.lifted(pairs)?, influence, outputs, r, &damping)
         };
         let (modal, static_state) = if n <= DENSE_EIGEN_LIMIT {
-            let m = dense(self.mass.matrix());
-            let k = dense(self.stiffness);
+            let m = dense(p.mass);
+            let k = dense(p.stiffness);
             let pairs =
                 eigh_generalized(k.as_ref(), m.as_ref(), want(true)).map_err(PlantError::Modes)?;
             // The dense solver's vectors are good to u·λ_max/gap only; a
@@ -308,14 +472,14 @@ impl FeModelSpec<'_> {
             let modal = to_modal(pairs)?;
             let static_state = match load {
                 None => None,
-                Some((d, value)) => {
-                    let w = static_solve(k.as_ref(), unit(n, d) * value)?;
-                    Some(project(&modal.shapes, m.as_ref(), &w))
+                Some(f) => {
+                    let w = static_solve(k.as_ref(), f)?;
+                    Some(project(&p.own_rows(&modal.shapes), m.as_ref(), &w))
                 }
             };
             (modal, static_state)
         } else {
-            let (m, k) = (self.mass.matrix(), self.stiffness);
+            let (m, k) = (p.mass, p.stiffness);
             // Lanczos needs fewer pairs than the size; n > DENSE_EIGEN_LIMIT ≥ r + 2.
             // σ = 0 unless K is singular (a free structure), then σ < 0.
             let held = SparseSymmetricSolver::new(k).is_ok_and(|f| f.is_positive_definite());
@@ -328,7 +492,7 @@ impl FeModelSpec<'_> {
             let modal = to_modal(pairs)?;
             let static_state = match load {
                 None => None,
-                Some((d, value)) => {
+                Some(mut w) => {
                     let static_error = |error| PlantError::StaticDeflection {
                         field: "static_load",
                         error,
@@ -337,33 +501,32 @@ impl FeModelSpec<'_> {
                     if !solver.is_positive_definite() {
                         return Err(not_held());
                     }
-                    let mut w = unit(n, d) * value;
                     solver.solve_in_place(w.as_mut()).map_err(static_error)?;
                     let mw = sparse_times(m, &w);
-                    let eta = modal.shapes.transpose() * &mw;
+                    let eta = p.own_rows(&modal.shapes).transpose() * &mw;
                     Some((0..eta.nrows()).map(|i| eta[(i, 0)]).collect())
                 }
             };
             (modal, static_state)
         };
-        let mut model = Model::reduced(ModelKind::FeModel, modal, labels, n);
+        let mut model = Model::reduced(ModelKind::FeModel, modal, labels, self.mass.dof());
         model.rigid_body = RigidBodySummary::of(found, policy);
         Ok(BuiltModel {
             model,
             static_state,
         })
     }
+}
 
-    /// The modal damping of a reduced model: the ratios, or ΦᵀCΦ over the
-    /// modes the reduction will keep (a degenerate pair may add one, so the
-    /// projection covers every computed pair and the reduction trims it).
-    fn modal_damping(&self, pairs: &Eigenpairs) -> ModalDamping {
-        match &self.damping {
-            FeDamping::Ratios(z) => ModalDamping::Ratios(z.clone()),
-            FeDamping::Matrix(c) => {
-                let cphi = sparse_times(*c, &pairs.vectors);
-                ModalDamping::Projected(pairs.vectors.transpose() * &cphi)
-            }
+/// The modal damping of a reduced model: the ratios, or ΦᵀCΦ over the
+/// modes the reduction will keep (a degenerate pair may add one, so the
+/// projection covers every computed pair and the reduction trims it).
+fn modal_damping(damping: &FeDamping<'_>, pairs: &Eigenpairs) -> ModalDamping {
+    match damping {
+        FeDamping::Ratios(z) => ModalDamping::Ratios(z.clone()),
+        FeDamping::Matrix(c) => {
+            let cphi = sparse_times(*c, &pairs.vectors);
+            ModalDamping::Projected(pairs.vectors.transpose() * &cphi)
         }
     }
 }

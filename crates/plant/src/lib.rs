@@ -38,6 +38,7 @@
 
 mod beam;
 mod chain;
+pub mod condense;
 mod error;
 pub mod fe;
 mod modal;

@@ -93,6 +93,9 @@ pub struct Model {
     pub plate: Option<PlateLayout>,
     /// The rigid-body modes found, and how many the model excludes.
     pub rigid_body: Option<RigidBodySummary>,
+    /// The massless DOFs (1-based, the file's numbering) condensed out
+    /// statically; empty when M is positive definite.
+    pub condensed_dofs: Vec<usize>,
     /// What the reduction had to decide (a degenerate pair kept whole, …).
     pub warnings: Vec<String>,
 }
@@ -119,6 +122,10 @@ pub struct ModelSummary {
     /// the trajectory CSVs carry (the criteria still use all of them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub written_outputs: Option<WrittenOutputs>,
+    /// The DOFs (1-based) without mass that were condensed out statically
+    /// (K̃ = K_mm − K_ms K_ss⁻¹ K_sm); absent when M is positive definite.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub condensed_dofs: Vec<usize>,
 }
 
 /// Most displacement outputs the trajectory CSVs and response figures carry.
@@ -197,6 +204,7 @@ impl Model {
             warnings: self.warnings.clone(),
             rigid_body_modes: self.rigid_body,
             written_outputs: None,
+            condensed_dofs: self.condensed_dofs.clone(),
         }
     }
 
@@ -260,6 +268,7 @@ impl Model {
             beam: None,
             plate: None,
             rigid_body: None,
+            condensed_dofs: Vec::new(),
             warnings: Vec::new(),
         })
     }
@@ -289,6 +298,7 @@ impl Model {
             beam: None,
             plate: None,
             rigid_body: None,
+            condensed_dofs: Vec::new(),
             warnings: modal.warnings,
         }
     }

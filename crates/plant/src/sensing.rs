@@ -136,7 +136,8 @@ impl Model {
                 .map(Some)
                 .ok_or(PlantError::HeldNode { field, node: dof });
         }
-        if !self.modal {
+        // A condensed model's coordinates are not the file's DOFs: look its outputs up.
+        if !self.modal && self.condensed_dofs.is_empty() {
             one_based(field, Some(index), dof, self.coordinates(), "DOF")?;
             return Ok(None);
         }
@@ -150,8 +151,9 @@ impl Model {
             .ok_or_else(|| PlantError::Matrix {
                 field,
                 rule: format!(
-                    "DOF {dof} (entry {index}) is not a displacement output of the reduced model \
-                     (add it to displacement_dofs)"
+                    "DOF {dof} (entry {index}) is not a displacement output of the {} model \
+                     (add it to displacement_dofs)",
+                    if self.modal { "reduced" } else { "condensed" }
                 ),
             })
     }

@@ -366,8 +366,11 @@ fn every_refused_input_names_its_field() {
 
 #[test]
 fn a_mass_that_is_not_positive_definite_is_refused_by_name() {
+    // Singular, but not through a massless DOF (no zero row): refused. A
+    // zero row and column is a massless DOF, condensed (tests/reference_massless.rs).
     let mut m = Mat::<f64>::identity(3, 3);
-    m[(2, 2)] = 0.0;
+    m[(0, 1)] = 1.0;
+    m[(1, 0)] = 1.0;
     let ms = sparse(m.as_ref());
     let e = MassMatrix::new(ms.as_ref()).unwrap_err();
     assert!(

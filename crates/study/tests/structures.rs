@@ -970,8 +970,10 @@ fn bad_matrix_market_files_name_the_file_and_line() {
             vec!["M.mtx", "positive definite"],
         ),
         (
+            // Singular, but not through a massless DOF (no zero row).
             "M.mtx",
-            symmetric_mtx(3, &diagonal(&[1.0, 0.0, 1.0])),
+            "%%MatrixMarket matrix coordinate real symmetric\n3 3 4\n1 1 1\n2 1 1\n2 2 1\n3 3 1\n"
+                .into(),
             "plant.fe_model.mass",
             vec!["M.mtx", "positive definite"],
         ),
@@ -1085,7 +1087,8 @@ fn a_rounding_level_asymmetry_in_a_file_is_symmetrised() {
 
 /// Above `DENSE_EIGEN_LIMIT` DOFs the model goes to the sparse eigensolver,
 /// which would not see an indefinite or singular M among the highest modes:
-/// the file check must.
+/// the file check must. A DOF without any mass (a zero row and column) is
+/// not singular that way: it is condensed out statically.
 #[test]
 fn a_large_mass_matrix_that_is_not_positive_definite_is_refused() {
     let n = config::DENSE_EIGEN_LIMIT + 20;
@@ -1102,6 +1105,12 @@ fn a_large_mass_matrix_that_is_not_positive_definite_is_refused() {
         let mut v = fe_study();
         v["actuators"]["candidates"] = json!([1]);
         v["simulation"]["initial_state"] = json!({"static_load": {"node": 1, "force": 1.0}});
+        if last == 0.0 {
+            let s = study(&v.to_string(), dir.path()).unwrap();
+            assert_eq!(s.model().condensed_dofs, [n]);
+            assert_eq!(s.model().dofs, n);
+            continue;
+        }
         let e = study(&v.to_string(), dir.path()).err().unwrap();
         assert_eq!(e.path, "plant.fe_model.mass", "M[n, n] = {last}: {e}");
         assert!(
