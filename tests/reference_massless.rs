@@ -232,11 +232,9 @@ fn lumped_beam(e: usize) -> (Mat<f64>, Mat<f64>) {
                 }
             }
         }
-        for d in [dofs[0], dofs[2]] {
-            if let Some(i) = d {
-                m[(i, i)] += 0.5 * rho_a * l;
-                k[(i, i)] += 0.5 * 1e6 * rho_a * l;
-            }
+        for i in [dofs[0], dofs[2]].into_iter().flatten() {
+            m[(i, i)] += 0.5 * rho_a * l;
+            k[(i, i)] += 0.5 * 1e6 * rho_a * l;
         }
     }
     (k, m)

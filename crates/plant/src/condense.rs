@@ -49,12 +49,14 @@ pub(crate) fn massless_dofs(m: Sparse<'_>) -> Vec<usize> {
     (0..n).filter(|&j| !massive[j]).collect()
 }
 
-/// `a` on the DOFs `rows` × `cols` (0-based, ascending), entries kept as stored.
+/// `a` on the DOFs `rows` × `cols` (0-based, ascending), entries kept as
+/// stored; a failure (out of memory) names `field`.
 pub(crate) fn submatrix(
     a: Sparse<'_>,
     rows: &[Option<usize>],
     cols: &[usize],
-) -> SparseColMat<usize, f64> {
+    field: &'static str,
+) -> Result<SparseColMat<usize, f64>> {
     let nrows = rows.iter().flatten().count();
     let mut t = Vec::new();
     for (c, &j) in cols.iter().enumerate() {
@@ -64,8 +66,10 @@ pub(crate) fn submatrix(
             }
         }
     }
-    SparseColMat::try_new_from_triplets(nrows, cols.len(), &t)
-        .expect("indices are in range by construction")
+    SparseColMat::try_new_from_triplets(nrows, cols.len(), &t).map_err(|e| PlantError::Matrix {
+        field,
+        rule: format!("its part on the DOFs with(out) mass: {e:?}"),
+    })
 }
 
 /// Where each DOF of the file goes: its index among the DOFs with mass
@@ -118,7 +122,7 @@ impl Condensation {
         let n = k.nrows();
         let (kept, at_kept) = with_mass(n, massless);
         let at_massless = positions(n, massless);
-        let k_ss = submatrix(k, &at_massless, massless);
+        let k_ss = submatrix(k, &at_massless, massless, "stiffness")?;
         let refuse = |why: String| PlantError::Matrix {
             field: "stiffness",
             rule: format!(
@@ -135,8 +139,8 @@ impl Condensation {
         };
         Ok(Self {
             n,
-            k_sm: submatrix(k, &at_massless, &kept),
-            k_ms: submatrix(k, &at_kept, massless),
+            k_sm: submatrix(k, &at_massless, &kept, "stiffness")?,
+            k_ms: submatrix(k, &at_kept, massless, "stiffness")?,
             kept,
             massless: massless.to_vec(),
             at_kept,
@@ -160,9 +164,9 @@ impl Condensation {
         self.at_kept[dof]
     }
 
-    /// `a` (n × n) on the DOFs with mass.
-    pub fn restrict(&self, a: Sparse<'_>) -> SparseColMat<usize, f64> {
-        submatrix(a, &self.at_kept, &self.kept)
+    /// `a` (n × n, the matrix of `field`) on the DOFs with mass.
+    pub fn restrict(&self, a: Sparse<'_>, field: &'static str) -> Result<SparseColMat<usize, f64>> {
+        submatrix(a, &self.at_kept, &self.kept, field)
     }
 
     /// Whether a matrix of n rows has a nonzero entry in a massless DOF's row
@@ -224,7 +228,7 @@ impl Condensation {
     /// [`MAX_CONDENSED_ENTRIES`] stored entries.
     pub fn stiffness(&self, k: Sparse<'_>) -> Result<SparseColMat<usize, f64>> {
         let n_m = self.kept.len();
-        let k_mm = self.restrict(k);
+        let k_mm = self.restrict(k, "stiffness")?;
         let mut t: Vec<Triplet<usize, usize, f64>> = Vec::new();
         let mut start = 0;
         while start < n_m {

@@ -79,7 +79,7 @@ impl<'a> MassMatrix<'a> {
             definite(mass)
         } else {
             let (kept, at) = crate::condense::with_mass(rows, &massless);
-            definite(crate::condense::submatrix(mass, &at, &kept).as_ref())
+            definite(crate::condense::submatrix(mass, &at, &kept, "mass")?.as_ref())
         };
         if !ok {
             return Err(PlantError::Matrix {
@@ -253,11 +253,14 @@ impl FeModelSpec<'_> {
                             .into(),
                     });
                 }
-                condensed_damping = c.restrict(*cm);
+                condensed_damping = c.restrict(*cm, "damping")?;
                 FeDamping::Matrix(condensed_damping.as_ref())
             }
         };
-        let (m, k) = (c.restrict(self.mass.matrix()), c.stiffness(self.stiffness)?);
+        let (m, k) = (
+            c.restrict(self.mass.matrix(), "mass")?,
+            c.stiffness(self.stiffness)?,
+        );
         let f = c.influence(self.influence)?;
         let load = load.map(|f| c.influence(f.as_ref())).transpose()?;
         let pencil = Pencil {
