@@ -20,7 +20,7 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::SparseColMat;
 use faer::{linalg::solvers::Solve, Mat, Side};
 use quell::linalg::eigh_generalized;
 use quell::plant::fe::{FeDamping, FeModelSpec, MassMatrix};
@@ -241,15 +241,7 @@ fn lumped_beam(e: usize) -> (Mat<f64>, Mat<f64>) {
 }
 
 fn sparse(a: &Mat<f64>) -> SparseColMat<usize, f64> {
-    let mut t = Vec::new();
-    for j in 0..a.ncols() {
-        for i in 0..a.nrows() {
-            if a[(i, j)] != 0.0 {
-                t.push(Triplet::new(i, j, a[(i, j)]));
-            }
-        }
-    }
-    SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &t).unwrap()
+    quell_test_support::sparse(a.as_ref())
 }
 
 /// 450 DOFs with mass (> 400): the condensed model goes to Lanczos; its

@@ -300,15 +300,7 @@ mod tests {
     use super::*;
 
     fn sparse(a: &Mat<f64>) -> SparseColMat<usize, f64> {
-        let mut t = Vec::new();
-        for j in 0..a.ncols() {
-            for i in 0..a.nrows() {
-                if a[(i, j)] != 0.0 {
-                    t.push(Triplet::new(i, j, a[(i, j)]));
-                }
-            }
-        }
-        SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &t).unwrap()
+        quell_test_support::sparse(a.as_ref())
     }
 
     /// A 3-DOF chain whose middle DOF is massless: K̃ is the series spring,

@@ -7,24 +7,12 @@
 use std::f64::consts::PI;
 
 use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, Side};
 use quell_linalg::eigh_generalized;
 use quell_plant::fe::{FeDamping, FeModelSpec, MassMatrix, DENSE_EIGEN_LIMIT};
 use quell_plant::{BuiltModel, Chain, ModelKind, PlantError, PointLoad};
 
-/// The stored nonzeros of a dense matrix, full storage.
-fn sparse(a: MatRef<'_, f64>) -> SparseColMat<usize, f64> {
-    let mut t = Vec::new();
-    for j in 0..a.ncols() {
-        for i in 0..a.nrows() {
-            if a[(i, j)] != 0.0 {
-                t.push(Triplet::new(i, j, a[(i, j)]));
-            }
-        }
-    }
-    SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &t).unwrap()
-}
+use quell_test_support::sparse;
 
 /// A six-mass chain between walls, masses and springs all different (no
 /// degenerate modes), as dense (K, M).

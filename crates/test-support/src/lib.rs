@@ -127,3 +127,18 @@ pub fn cantilever_config(elements: usize, count: usize, criterion: &str) -> serd
         "search": {"strategy": "exhaustive"}
     })
 }
+
+/// The stored nonzeros of a dense matrix, full storage: the sparse M, K of
+/// the FE tests.
+pub fn sparse(a: faer::MatRef<'_, f64>) -> faer::sparse::SparseColMat<usize, f64> {
+    let mut t = Vec::new();
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            if a[(i, j)] != 0.0 {
+                t.push(faer::sparse::Triplet::new(i, j, a[(i, j)]));
+            }
+        }
+    }
+    faer::sparse::SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &t)
+        .unwrap_or_else(|e| panic!("a {}×{} matrix: {e:?}", a.nrows(), a.ncols()))
+}
