@@ -7,24 +7,12 @@
 use std::f64::consts::PI;
 
 use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, Side};
 use quell_linalg::eigh_generalized;
 use quell_plant::fe::{FeDamping, FeModelSpec, MassMatrix, DENSE_EIGEN_LIMIT};
 use quell_plant::{BuiltModel, Chain, ModelKind, PlantError, PointLoad};
 
-/// The stored nonzeros of a dense matrix, full storage.
-fn sparse(a: MatRef<'_, f64>) -> SparseColMat<usize, f64> {
-    let mut t = Vec::new();
-    for j in 0..a.ncols() {
-        for i in 0..a.nrows() {
-            if a[(i, j)] != 0.0 {
-                t.push(Triplet::new(i, j, a[(i, j)]));
-            }
-        }
-    }
-    SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &t).unwrap()
-}
+use quell_test_support::sparse;
 
 /// A six-mass chain between walls, masses and springs all different (no
 /// degenerate modes), as dense (K, M).
@@ -366,8 +354,11 @@ fn every_refused_input_names_its_field() {
 
 #[test]
 fn a_mass_that_is_not_positive_definite_is_refused_by_name() {
+    // Singular, but not through a massless DOF (no zero row): refused. A
+    // zero row and column is a massless DOF, condensed (tests/reference_massless.rs).
     let mut m = Mat::<f64>::identity(3, 3);
-    m[(2, 2)] = 0.0;
+    m[(0, 1)] = 1.0;
+    m[(1, 0)] = 1.0;
     let ms = sparse(m.as_ref());
     let e = MassMatrix::new(ms.as_ref()).unwrap_err();
     assert!(
