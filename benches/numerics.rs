@@ -6,9 +6,10 @@ mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use quell::linalg::{spectral_radius, zoh, Mat};
-use quell::lqr::{dare_with, DareOptions, Weights};
+use quell::lqr::{dare_with, dlqr_eigenvalues, dlqr_with, DareOptions, Weights};
 use quell::plant::Chain;
 use quell::sim::{fold, fold_entries, fold_naive, fold_outputs};
+use quell::study::Study;
 use std::hint::black_box;
 
 fn plants() -> Vec<(String, Chain)> {
@@ -153,12 +154,43 @@ fn closed_loop_spectral_radius(c: &mut Criterion) {
     g.finish();
 }
 
+/// The 24-state cantilever of `scripts/bench/python_quell.py` (12 modes of
+/// docs/examples/cantilever-one-patch.json, the patch on element 1, Q the
+/// energy weight, R = 1e-8): `dlqr` as `quell.dlqr` calls it (weights
+/// checked, the closed loop's eigenvalues returned), `dlqr_with` (weights
+/// checked once, ρ only, as a study designs) and `dare_with` (P alone).
+fn beam_dlqr(c: &mut Criterion) {
+    let mut config: serde_json::Value =
+        serde_json::from_str(include_str!("../docs/examples/cantilever-one-patch.json"))
+            .expect("the example is JSON");
+    config["plant"]["beam"]["modes"] = 12.into();
+    let study = Study::from_json(&config.to_string()).expect("valid config");
+    let d = study.design(&[1]).expect("one patch").discrete;
+    let (q, r) = (&study.validated().q, &study.validated().r);
+    let (a, b) = (d.a.as_ref(), d.b.as_ref());
+    assert_eq!(a.nrows(), 24);
+    let o = DareOptions::default();
+    let w = Weights::new(q.as_ref(), r.as_ref()).expect("valid weights");
+    let mut g = c.benchmark_group("dlqr");
+    g.bench_function("beam_24_eigenvalues", |bch| {
+        bch.iter(|| dlqr_eigenvalues(a, b, q.as_ref(), r.as_ref(), &o).map(|(_, e)| e.len()))
+    });
+    g.bench_function("beam_24_with", |bch| {
+        bch.iter(|| dlqr_with(a, b, &w, &o).map(|l| l.spectral_radius))
+    });
+    g.bench_function("beam_24_dare", |bch| {
+        bch.iter(|| dare_with(a, b, &w, &o).map(|s| s.iterations))
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     riccati,
     discretise,
     simulate,
     simulate_beam,
-    closed_loop_spectral_radius
+    closed_loop_spectral_radius,
+    beam_dlqr
 );
 criterion_main!(benches);

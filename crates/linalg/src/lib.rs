@@ -43,7 +43,8 @@ pub use generalized_eigen::{eigh_generalized, Eigenpairs};
 pub use lanczos::{eigsh_shift_invert, LanczosOptions, SparseSymmetricSolver};
 pub use lyapunov::{lyapunov_continuous, lyapunov_residual};
 pub use norm::{
-    asymmetry, is_finite, norm_1, norm_fro, norm_inf, spectral_radius, symmetrise_in_place,
+    asymmetry, eigenvalues, is_finite, norm_1, norm_fro, norm_inf, radius_of, spectral_radius,
+    symmetrise_in_place,
 };
 pub use state_space::{DiscreteStateSpace, StateSpace};
 pub use stein::{lyapunov_discrete, stein_residual, stein_transposed_slice};

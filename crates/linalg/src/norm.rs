@@ -144,6 +144,38 @@ pub fn spectral_radius(what: &'static str, a: MatRef<'_, f64>) -> Result<f64> {
     Ok(eig.iter().map(|z| z.re.hypot(z.im)).fold(0.0, f64::max))
 }
 
+/// The eigenvalues of a square matrix as (re, im) pairs, in no particular
+/// order: [`eigenvalues_small_in_place`] up to [`SMALL_MAX`], faer's general
+/// solver above (and if the small QR iteration does not converge), as in
+/// [`spectral_radius`]. Errors as for [`spectral_radius`].
+pub fn eigenvalues(what: &'static str, a: MatRef<'_, f64>) -> Result<Vec<(f64, f64)>> {
+    ensure_square(what, a)?;
+    ensure_finite(what, a)?;
+    let n = a.nrows();
+    if n <= SMALL_MAX {
+        let mut buf: Vec<f64> = Vec::with_capacity(n * n);
+        for j in 0..n {
+            buf.extend((0..n).map(|i| a[(i, j)]));
+        }
+        let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+        if eigenvalues_small_in_place(&mut buf, n, &mut re, &mut im) {
+            return Ok(re.into_iter().zip(im).collect());
+        }
+    }
+    let eig = a
+        .eigenvalues()
+        .map_err(|_| LinalgError::EigenNoConvergence { what })?;
+    Ok(eig.iter().map(|z| (z.re, z.im)).collect())
+}
+
+/// ρ from eigenvalues (re, im): maxᵢ hypot(reᵢ, imᵢ), 0 for none.
+pub fn radius_of(eigenvalues: &[(f64, f64)]) -> f64 {
+    eigenvalues
+        .iter()
+        .map(|(r, i)| r.hypot(*i))
+        .fold(0.0, f64::max)
+}
+
 /// ρ(a) by [`eigenvalues_small_in_place`] on an M×M stack buffer (n ≤ M);
 /// `None` if the QR iteration does not converge.
 fn small_spectral_radius<const M: usize>(a: MatRef<'_, f64>) -> Option<f64> {
@@ -185,6 +217,49 @@ mod tests {
         let a = mat![[0.9 * c, -0.9 * s], [0.9 * s, 0.9 * c]];
         let rho = spectral_radius("a", a.as_ref()).unwrap_or(f64::NAN);
         assert!((rho - 0.9).abs() < 1e-14, "{rho}");
+    }
+
+    /// Block-diagonal rotations r·R(θ) have eigenvalues r·e^{±iθ}: both
+    /// paths (the small QR at n = 8, faer's at n = 40) find all of them.
+    #[test]
+    fn eigenvalues_of_scaled_rotations() {
+        for blocks in [4usize, 20] {
+            let n = 2 * blocks;
+            let mut a = faer::Mat::<f64>::zeros(n, n);
+            let mut want = Vec::new();
+            for b in 0..blocks {
+                let (r, t) = (0.5 + 0.02 * b as f64, 0.1 * (1 + b) as f64);
+                let (s, c) = t.sin_cos();
+                let i = 2 * b;
+                a[(i, i)] = r * c;
+                a[(i, i + 1)] = -r * s;
+                a[(i + 1, i)] = r * s;
+                a[(i + 1, i + 1)] = r * c;
+                want.push((r * c, r * s));
+                want.push((r * c, -r * s));
+            }
+            let mut got = eigenvalues("a", a.as_ref()).unwrap_or_default();
+            assert_eq!(got.len(), n);
+            let key = |z: &(f64, f64)| {
+                (z.0 * 1e9).round() as i64 * 1_000_000_000 + (z.1 * 1e9).round() as i64
+            };
+            got.sort_by_key(key);
+            want.sort_by_key(key);
+            for (g, w) in got.iter().zip(&want) {
+                assert!(
+                    (g.0 - w.0).abs() < 1e-13 && (g.1 - w.1).abs() < 1e-13,
+                    "{g:?} vs {w:?}"
+                );
+            }
+            let rho = radius_of(&got);
+            assert!(
+                (rho - (0.5 + 0.02 * (blocks - 1) as f64)).abs() < 1e-13,
+                "{rho}"
+            );
+            let sr = spectral_radius("a", a.as_ref()).unwrap_or(f64::NAN);
+            assert!((rho - sr).abs() <= 1e-15, "{rho} vs {sr}");
+        }
+        assert!(eigenvalues("a", faer::Mat::<f64>::zeros(2, 3).as_ref()).is_err());
     }
 
     #[test]

@@ -48,12 +48,27 @@ impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
 
     #[inline(always)]
     fn gemm(&self, c: &mut Self::M, acc: bool, a: &Self::M, ta: Op, b: &Self::M, tb: Op) {
+        // op(a) = aᵀ read along rows would be strided, one scalar at a time:
+        // above 8 rows a copy of aᵀ keeps the loop on contiguous columns,
+        // with the same products summed in the same order.
+        let mut at = [[0.0; N]; N];
+        let a = if ta == Op::T && N > 8 {
+            for (j, col) in a.iter().enumerate() {
+                for (i, x) in col.iter().enumerate() {
+                    at[i][j] = *x;
+                }
+            }
+            &at
+        } else {
+            a
+        };
         let mut out = if acc { *c } else { [[0.0; N]; N] };
+        let strided = ta == Op::T && N <= 8;
         for j in 0..N {
             for p in 0..N {
                 let bpj = if tb == Op::N { b[j][p] } else { b[p][j] };
                 for i in 0..N {
-                    let aip = if ta == Op::N { a[p][i] } else { a[i][p] };
+                    let aip = if strided { a[i][p] } else { a[p][i] };
                     out[j][i] = mul_add::<FUSED>(aip, bpj, out[j][i]);
                 }
             }
@@ -127,10 +142,25 @@ impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
             }
             let inv = 1.0 / pivot;
             for i in k + 1..N {
-                let l = w[k][i] * inv;
-                w[k][i] = l;
-                for j in k + 1..N {
-                    w[j][i] = mul_add::<FUSED>(-l, w[j][k], w[j][i]);
+                w[k][i] *= inv;
+            }
+            // Column by column: contiguous, vectorised above 8 rows (below,
+            // row by row unrolls better); each entry gets the same single
+            // update in either order.
+            let (left, right) = w.split_at_mut(k + 1);
+            let lk = &left[k];
+            if N > 8 {
+                for col in right.iter_mut() {
+                    let ukj = col[k];
+                    for i in k + 1..N {
+                        col[i] = mul_add::<FUSED>(-lk[i], ukj, col[i]);
+                    }
+                }
+            } else {
+                for i in k + 1..N {
+                    for col in right.iter_mut() {
+                        col[i] = mul_add::<FUSED>(-lk[i], col[k], col[i]);
+                    }
                 }
             }
         }

@@ -20,7 +20,8 @@
 //! semidefiniteness of P, and the spectral radius of A − BK.
 //!
 //! Entry points: [`dlqr`]`(A, B, Q, R, options)` (MATLAB's `dlqr` on faer
-//! views), [`dlqr_with`] (weights validated once for many solves) and
+//! views), [`dlqr_eigenvalues`] (the same with λ(A − BK), python-control's
+//! `E`), [`dlqr_with`] (weights validated once for many solves) and
 //! [`dlqr_discrete`] (the [`quell_linalg::DiscreteStateSpace`] of a
 //! zero-order hold); [`dare`] / [`dare_with`] for P alone. The steady-state
 //! Kalman filter L, P_e of (A, C, W, V) is the dual problem, solved and
@@ -34,6 +35,6 @@ pub mod riccati;
 pub use error::{LqrError, Result};
 pub use kalman::{kalman, kalman_with, Kalman};
 pub use riccati::{
-    check_weight, dare, dare_with, dlqr, dlqr_discrete, dlqr_with, riccati_residual, DareOptions,
-    DareSolution, Dlqr, Weights,
+    check_weight, dare, dare_with, dlqr, dlqr_discrete, dlqr_eigenvalues, dlqr_with,
+    riccati_residual, DareOptions, DareSolution, Dlqr, Weights,
 };

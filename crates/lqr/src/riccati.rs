@@ -27,7 +27,7 @@ use quell_linalg::dense::{
 
 use crate::doubling::doubling;
 use quell_linalg::{
-    asymmetry, norm_fro, spectral_radius, stein_transposed_slice, DiscreteStateSpace,
+    asymmetry, norm_fro, radius_of, spectral_radius, stein_transposed_slice, DiscreteStateSpace,
 };
 
 use crate::{LqrError, Result};
@@ -424,6 +424,34 @@ pub fn dlqr_with(
     weights: &Weights,
     options: &DareOptions,
 ) -> Result<Dlqr> {
+    certified(a, b, weights, options, None)
+}
+
+/// [`dlqr`] with the closed loop's eigenvalues λᵢ(A − BK) as (re, im)
+/// pairs (in no particular order; python-control's `E`): the stability
+/// certificate computes them anyway, so they cost nothing more than ρ.
+pub fn dlqr_eigenvalues(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    options: &DareOptions,
+) -> Result<(Dlqr, Vec<(f64, f64)>)> {
+    let mut eigenvalues = Vec::new();
+    let lqr = certified(a, b, &Weights::new(q, r)?, options, Some(&mut eigenvalues))?;
+    Ok((lqr, eigenvalues))
+}
+
+/// The certified design: the DARE, K, A − BK and ρ(A − BK) < 1 −
+/// `stability_margin`; with `eigenvalues`, ρ comes from all of them, kept
+/// there (else from [`spectral_radius`], which keeps none and allocates nothing).
+fn certified(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    weights: &Weights,
+    options: &DareOptions,
+    eigenvalues: Option<&mut Vec<(f64, f64)>>,
+) -> Result<Dlqr> {
     let sol = dare_with(a, b, weights, options)?;
     // On column-major buffers: faer's operators allocate and dispatch more
     // than the 4×4 arithmetic costs.
@@ -436,7 +464,13 @@ pub fn dlqr_with(
         m,
     );
     let closed_loop = from_col_major(&phi, n, n);
-    let rho = spectral_radius("A − BK", closed_loop.as_ref())?;
+    let rho = match eigenvalues {
+        Some(out) => {
+            *out = quell_linalg::eigenvalues("A − BK", closed_loop.as_ref())?;
+            radius_of(out)
+        }
+        None => spectral_radius("A − BK", closed_loop.as_ref())?,
+    };
     if rho.is_nan() || rho >= 1.0 - options.stability_margin {
         return Err(LqrError::Unstable {
             spectral_radius: rho,
@@ -562,6 +596,61 @@ mod tests {
             let k_want = b0 * p_want * a0 / (r0 + b0 * b0 * p_want);
             assert!((d.k[(0, 0)] / k_want - 1.0).abs() < 1e-13);
             assert!(d.spectral_radius < 1.0);
+        }
+    }
+
+    /// λ(A − BK) handed back by the certificate: the gain of [`dlqr`], all n
+    /// eigenvalues, those of faer's independent solver, ρ as certified; for
+    /// n = 1 the closed-form a − bk. n = 24 takes the small QR, n = 40 faer.
+    #[test]
+    fn eigenvalues_come_with_the_certified_gain() {
+        let o = DareOptions::default();
+        let d = dlqr_eigenvalues(
+            mat![[1.2]].as_ref(),
+            mat![[0.5]].as_ref(),
+            mat![[2.0]].as_ref(),
+            mat![[0.1]].as_ref(),
+            &o,
+        )
+        .unwrap();
+        let want = 1.2 - 0.5 * d.0.k[(0, 0)];
+        assert_eq!(d.1, vec![(want, 0.0)]);
+        for n in [24usize, 40] {
+            // Lightly damped rotations coupled along a chain, one input at the end.
+            let mut a = Mat::<f64>::zeros(n, n);
+            for blk in 0..n / 2 {
+                let (s, c) = (0.05 * (1 + blk) as f64).sin_cos();
+                let i = 2 * blk;
+                a[(i, i)] = 0.999 * c;
+                a[(i + 1, i + 1)] = 0.999 * c;
+                a[(i, i + 1)] = -0.999 * s;
+                a[(i + 1, i)] = 0.999 * s;
+                if i + 2 < n {
+                    a[(i, i + 2)] = 0.01;
+                }
+            }
+            let mut b = Mat::<f64>::zeros(n, 1);
+            b[(n - 1, 0)] = 1.0;
+            let (q, r) = (Mat::<f64>::identity(n, n), mat![[0.01]]);
+            let plain = dlqr(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &o).unwrap();
+            let (lqr, eig) =
+                dlqr_eigenvalues(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &o).unwrap();
+            assert_eq!(lqr.k, plain.k);
+            assert_eq!(lqr.p, plain.p);
+            assert!((lqr.spectral_radius - plain.spectral_radius).abs() <= 1e-15);
+            assert_eq!(lqr.spectral_radius, radius_of(&eig));
+            let faer_eig = lqr.closed_loop.as_ref().eigenvalues().unwrap();
+            let mut want: Vec<(f64, f64)> = faer_eig.iter().map(|z| (z.re, z.im)).collect();
+            assert_eq!(eig.len(), n);
+            // Each eigenvalue matched to (and removed from) faer's nearest.
+            for g in &eig {
+                let dist = |w: &(f64, f64)| (g.0 - w.0).hypot(g.1 - w.1);
+                let nearest = (0..want.len())
+                    .min_by(|&i, &j| dist(&want[i]).total_cmp(&dist(&want[j])))
+                    .unwrap();
+                assert!(dist(&want[nearest]) < 1e-10, "n = {n}: {g:?}");
+                want.swap_remove(nearest);
+            }
         }
     }
 
