@@ -151,13 +151,12 @@ pub struct InvalidConfig {
 
 /// The study of a config file; file names inside it are relative to its folder.
 pub fn load_file(path: &Path) -> Result<Study, InvalidConfig> {
-    match std::fs::read_to_string(path) {
-        Err(e) => Err(InvalidConfig {
-            path: ".".into(),
-            message: format!("cannot read config {}: {e}", path.display()),
-        }),
-        Ok(_) => Study::from_file(path).map_err(|e| InvalidConfig::of(path, e)),
-    }
+    // Read once: the text read here is the one validated.
+    let text = std::fs::read_to_string(path).map_err(|e| InvalidConfig {
+        path: ".".into(),
+        message: format!("cannot read config {}: {e}", path.display()),
+    })?;
+    Study::from_json_in(&text, &Study::folder_of(path)).map_err(|e| InvalidConfig::of(path, e))
 }
 
 impl InvalidConfig {

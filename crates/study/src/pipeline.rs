@@ -150,10 +150,20 @@ impl Study {
     pub fn from_file(path: &Path) -> std::result::Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| ConfigError::new(".", format!("cannot read {}: {e}", path.display())))?;
-        let base: PathBuf = path
-            .parent()
-            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-        Self::in_folder(config::parse(&text)?, &base)
+        Self::from_json_in(&text, &Self::folder_of(path))
+    }
+
+    /// Parses and validates the JSON text of a config whose file names are
+    /// relative to `base` (e.g. a file's text read by the caller, and
+    /// [`Study::folder_of`] it).
+    pub fn from_json_in(text: &str, base: &Path) -> std::result::Result<Self, ConfigError> {
+        Self::in_folder(config::parse(text)?, base)
+    }
+
+    /// The folder the file names of the config file at `path` are relative to.
+    pub fn folder_of(path: &Path) -> PathBuf {
+        path.parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
     }
 
     /// The folder the config's file names are resolved against.

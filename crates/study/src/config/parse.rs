@@ -102,7 +102,13 @@ const OBJECTS: [&str; 17] = [
 
 fn require_objects(value: &serde_json::Value) -> Result<(), ConfigError> {
     for pointer in OBJECTS {
-        if let Some(v) = value.pointer(pointer) {
+        // `Value::pointer` unescapes each token into a new String; these
+        // tokens have nothing to unescape.
+        let found = pointer
+            .split('/')
+            .skip(1)
+            .try_fold(value, |v, key| v.get(key));
+        if let Some(v) = found {
             if !v.is_object() {
                 let path = if pointer.is_empty() {
                     ".".to_string()
