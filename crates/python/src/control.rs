@@ -9,7 +9,7 @@ use quell_lqr::DareOptions;
 
 use crate::arrays::{check_shape, matrix, to_numpy};
 use crate::detach::detached;
-use crate::error::{from_lqr, value_error, QuellError, RiccatiError};
+use crate::error::{from_lqr, value_error, QuellError};
 
 /// A real matrix returned to Python.
 type Matrix<'py> = Bound<'py, PyArray2<f64>>;
@@ -83,17 +83,19 @@ pub fn dlqr<'py>(
 ) -> PyResult<(Matrix<'py>, Matrix<'py>, Bound<'py, PyArray1<Complex64>>)> {
     let p = Problem::new(py, a, b, q, r)?;
     let (lqr, eig) = detached(py, || {
-        let lqr = quell_lqr::dlqr(
+        quell_lqr::dlqr_eigenvalues(
             p.a.as_ref(),
             p.b.as_ref(),
             p.q.as_ref(),
             p.r.as_ref(),
             &DareOptions::default(),
         )
-        .map_err(|e| from_lqr(&e))?;
-        let eig = eigenvalues(&lqr.closed_loop)?;
-        Ok((lqr, eig))
+        .map_err(|e| from_lqr(&e))
     })?;
+    let eig = eig
+        .into_iter()
+        .map(|(re, im)| Complex64::new(re, im))
+        .collect();
     Ok((
         to_numpy(py, lqr.k.as_ref()),
         to_numpy(py, lqr.p.as_ref()),
@@ -123,19 +125,4 @@ pub fn dare<'py>(
         .map_err(|e| from_lqr(&e))
     })?;
     Ok(to_numpy(py, sol.p.as_ref()))
-}
-
-/// The eigenvalues of a square matrix: quell's small dense solver up to its
-/// size, faer's above.
-fn eigenvalues(m: &Mat<f64>) -> PyResult<Vec<Complex64>> {
-    let failed = || RiccatiError::new_err("the closed loop's eigenvalues did not converge");
-    if m.nrows() <= quell_linalg::eigen::SMALL_MAX {
-        let eig = quell_linalg::eigen::eigenvalues_small(m.as_ref()).ok_or_else(failed)?;
-        return Ok(eig
-            .into_iter()
-            .map(|(re, im)| Complex64::new(re, im))
-            .collect());
-    }
-    let eig = m.as_ref().eigenvalues().map_err(|_| failed())?;
-    Ok(eig.iter().map(|z| Complex64::new(z.re, z.im)).collect())
 }

@@ -10,6 +10,7 @@
 //! * [`watch`]: Ctrl-C and failed callbacks stop a search between batches;
 //! * [`detach`]: Rust work runs with the GIL released, panics caught;
 //! * [`arrays`] and [`matrices`]: NumPy / SciPy arrays in, NumPy arrays out;
+//! * [`pyserde`]: results as Python objects, serde_json's data model, no JSON text;
 //! * `error`: `QuellError`, `ConfigError` (`.path`), `RiccatiError`.
 
 use pyo3::prelude::*;
@@ -21,6 +22,7 @@ pub mod design;
 pub mod detach;
 mod error;
 pub mod matrices;
+pub mod pyserde;
 pub mod strategy;
 pub mod study;
 pub mod watch;

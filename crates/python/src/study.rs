@@ -73,18 +73,16 @@ fn from_file_with(path: &Path, matrices: Matrices) -> Result<Study, InvalidConfi
         path: ".".into(),
         message: format!("cannot read config {}: {e}", path.display()),
     })?;
-    let base = path.parent().unwrap_or(Path::new("."));
     let text = matrices::name_arrays(text, &matrices);
     quell_study::config::parse(&text)
-        .and_then(|c| Study::with_matrices(c, base, &matrices))
+        .and_then(|c| Study::with_matrices(c, &Study::folder_of(path), &matrices))
         .map_err(|e| InvalidConfig::of(path, e))
 }
 
-/// results.json of a finished run as a dict (the CLI's file, parsed).
+/// results.json of a finished run as a dict: the CLI's file, parsed, built
+/// straight from the results' serialization (no JSON text in between).
 fn to_dict<'py>(py: Python<'py>, results: &StudyResults) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(results)
-        .map_err(|e| QuellError::new_err(format!("serialising results: {e}")))?;
-    py.import("json")?.call_method1("loads", (text,))
+    crate::pyserde::to_python(py, results)
 }
 
 /// Runs `study` (with `strategy`, else the config's search), writes the

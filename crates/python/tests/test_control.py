@@ -90,8 +90,16 @@ def test_lightly_damped_chains_match_scipy(n):
     q, r = np.eye(2 * n), np.array([[0.01]])
     x_ref, k_ref = scipy_lqr(a_ref, b_ref, q, r)
     assert rel(quell.dare(a_ref, b_ref, q, r), x_ref) < 1e-9
-    k, s, _ = quell.dlqr(a_ref, b_ref, q, r)
+    k, s, e = quell.dlqr(a_ref, b_ref, q, r)
     assert rel(k, k_ref) < 1e-9 and rel(s, x_ref) < 1e-9
+    # E is the certificate's eigenvalues of A − BK (quell's QR up to 32
+    # states): each within 1e-9 of one of NumPy's for SciPy's gain, one to one.
+    e_ref = list(np.linalg.eigvals(a_ref - b_ref @ k_ref))
+    assert e.dtype == np.complex128 and e.shape == (2 * n,)
+    for z in e:
+        nearest = min(range(len(e_ref)), key=lambda i: abs(e_ref[i] - z))
+        assert abs(e_ref[nearest] - z) < 1e-9, (z, e_ref[nearest])
+        e_ref.pop(nearest)
 
 
 def test_python_control_conventions():

@@ -33,7 +33,12 @@ def test_run_study_equals_the_cli(quell_cli, config, tmp_path):
     expected = cli_results(quell_cli, config, tmp_path / "cli")
     unwritten = json.loads(json.dumps(expected))
     unwritten["model"].pop("written_outputs", None)
-    assert quell.run_study(config) == unwritten
+    got = quell.run_study(config)
+    assert got == unwritten
+    # The dict is built from the results' serialization, not parsed from
+    # text: the same keys in the same order, and the same types (an int
+    # stays an int, a float a float, null None, lists lists).
+    assert json.dumps(got) == json.dumps(unwritten)
     assert quell.run_study(str(config), out=tmp_path / "py") == expected
     written = json.loads((tmp_path / "py" / "results.json").read_text())
     assert written == expected
