@@ -51,13 +51,9 @@ impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
         // op(a) = aᵀ read along rows would be strided, one scalar at a time:
         // above 8 rows a copy of aᵀ keeps the loop on contiguous columns,
         // with the same products summed in the same order.
-        let mut at = [[0.0; N]; N];
+        let at: Self::M;
         let a = if ta == Op::T && N > 8 {
-            for (j, col) in a.iter().enumerate() {
-                for (i, x) in col.iter().enumerate() {
-                    at[i][j] = *x;
-                }
-            }
+            at = std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]));
             &at
         } else {
             a
@@ -141,15 +137,14 @@ impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
                 order.swap(k, p);
             }
             let inv = 1.0 / pivot;
-            for i in k + 1..N {
-                w[k][i] *= inv;
-            }
-            // Column by column: contiguous, vectorised above 8 rows (below,
-            // row by row unrolls better); each entry gets the same single
-            // update in either order.
-            let (left, right) = w.split_at_mut(k + 1);
-            let lk = &left[k];
             if N > 8 {
+                // Column by column: contiguous and vectorised; each entry
+                // gets the same single update as row by row below.
+                for i in k + 1..N {
+                    w[k][i] *= inv;
+                }
+                let (left, right) = w.split_at_mut(k + 1);
+                let lk = &left[k];
                 for col in right.iter_mut() {
                     let ukj = col[k];
                     for i in k + 1..N {
@@ -157,9 +152,12 @@ impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
                     }
                 }
             } else {
+                // Row by row, which unrolls best at these sizes.
                 for i in k + 1..N {
-                    for col in right.iter_mut() {
-                        col[i] = mul_add::<FUSED>(-lk[i], col[k], col[i]);
+                    let l = w[k][i] * inv;
+                    w[k][i] = l;
+                    for j in k + 1..N {
+                        w[j][i] = mul_add::<FUSED>(-l, w[j][k], w[j][i]);
                     }
                 }
             }
