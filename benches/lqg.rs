@@ -10,7 +10,8 @@
 //! * `placement/*` on the 2-of-40 beam (6 modes, 1 000 steps, as the robust
 //!   example): one placement's `Designer::evaluate` nominal, with 32
 //!   sampled plants (a robust study is 780 of these plus the 32 ZOHs once;
-//!   target: within 40×), and validated on 30 modes (target: within 10×).
+//!   target: within 40×), and validated on 30 modes (target: within 10×);
+//!   with a Kalman filter, nominal and validated on 30 modes.
 
 #![allow(missing_docs, clippy::expect_used)]
 
@@ -119,15 +120,29 @@ fn placement(c: &mut Criterion) {
                                    "damping_ratio_range": [0.005, 0.02], "actuator_gain_std": 0.05});
     robust["robust"] = json!("worst");
     let robust = study(&robust);
-    let mut validated = beam(40, all, 2, 0.2);
+    let mut validated = beam(40, all.clone(), 2, 0.2);
     validated["validation"] = json!({"modes": 30});
     validated["rank_by"] = json!("nominal");
     let validated = study(&validated);
+    // The same with collocated displacement sensors and a Kalman filter:
+    // the validation loop then has 2·30 + 12 states, coupled both ways.
+    let with_filter = |mut v: Value| {
+        v["sensors"] = json!({"collocated": "displacement"});
+        v["estimator"] = json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": 1e-3});
+        v
+    };
+    let nominal_lqg = study(&with_filter(beam(40, all.clone(), 2, 0.2)));
+    let mut validated_lqg = with_filter(beam(40, all, 2, 0.2));
+    validated_lqg["validation"] = json!({"modes": 30});
+    validated_lqg["rank_by"] = json!("nominal");
+    let validated_lqg = study(&validated_lqg);
     let mut g = c.benchmark_group("placement");
     for (name, s) in [
         ("nominal", &nominal),
         ("robust_32", &robust),
         ("validated_30", &validated),
+        ("nominal_lqg", &nominal_lqg),
+        ("validated_30_lqg", &validated_lqg),
     ] {
         let d = s.designer();
         g.bench_function(name, |b| {

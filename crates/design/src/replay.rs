@@ -67,24 +67,43 @@ pub(crate) fn transient_cost(
     samples: usize,
 ) -> Result<(f64, Vec<OutputStats>)> {
     let total = phi.nrows();
-    let widen = |c: MatRef<'_, f64>| {
-        Mat::from_fn(c.nrows(), total, |i, j| {
-            if j < c.ncols() {
-                c[(i, j)]
-            } else {
-                0.0
-            }
-        })
-    };
-    let c = widen(c);
-    let extra: Vec<Mat<f64>> = extra.iter().map(|e| widen(*e)).collect();
+    let c = widen(c, total);
+    let extra: Vec<Mat<f64>> = extra.iter().map(|e| widen(*e, total)).collect();
     let mut blocks = vec![c.as_ref(), gain];
     blocks.extend(extra.iter().map(|e| e.as_ref()));
     let s = quell_sim::output_stats(phi, &blocks, z0, samples)
         .map_err(quell_criterion::CriterionError::from)?;
+    let j = score(ranked, s[0], s[1], phi, gain, c.as_ref(), z0, samples)?;
+    Ok((j, s[2..].to_vec()))
+}
+
+/// `c` (over the leading states) with zero columns up to `total`.
+pub(crate) fn widen(c: MatRef<'_, f64>, total: usize) -> Mat<f64> {
+    Mat::from_fn(c.nrows(), total, |i, j| {
+        if j < c.ncols() {
+            c[(i, j)]
+        } else {
+            0.0
+        }
+    })
+}
+
+/// The ranked criterion (one of the transient) from the statistics of the
+/// loop Φ's displacements `c` (Φ's width) and inputs u = −G z.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn score(
+    ranked: &dyn Criterion,
+    displacement: OutputStats,
+    input: OutputStats,
+    phi: MatRef<'_, f64>,
+    gain: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    z0: &[f64],
+    samples: usize,
+) -> Result<f64> {
     let transient = Transient {
-        displacement: s[0],
-        input: s[1],
+        displacement,
+        input,
     };
     let empty = Mat::<f64>::zeros(0, 0);
     let design = Design {
@@ -95,8 +114,8 @@ pub(crate) fn transient_cost(
         continuous_b: empty.as_ref(),
         initial_state: z0,
         samples,
-        displacements: c.as_ref(),
+        displacements: c,
         noise: None,
     };
-    Ok((ranked.of_transient(&transient, &design)?, s[2..].to_vec()))
+    Ok(ranked.of_transient(&transient, &design)?)
 }

@@ -21,6 +21,9 @@
 //!   (the displacements C x and the inputs K x of a closed loop) from one
 //!   simulation, by the same row kernel; block 0's sums are
 //!   [`fold_outputs`]' to the bit.
+//! * [`coupled_output_stats`]: the same statistics of a small loop coupled
+//!   to many decoupled 2×2 modes (a controller on a model with more modes),
+//!   without forming the mostly-zero dense loop.
 //! * [`trajectory`]: the states and the actuator forces at every sample, for
 //!   plots and CSV output.
 //!
@@ -33,6 +36,7 @@
 
 mod columns;
 mod compiled;
+mod coupled;
 mod double_double;
 mod error;
 mod fold;
@@ -41,6 +45,7 @@ mod rows;
 mod stats;
 mod trajectory;
 
+pub use coupled::{coupled_output_stats, CoupledLoop, CoupledOutput};
 pub use error::{Result, SimError};
 pub use fold::{fold, fold_entries, fold_naive, fold_outputs, samples};
 pub use stats::{output_stats, OutputStats, MAX_OUTPUT_BLOCKS};
