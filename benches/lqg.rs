@@ -88,6 +88,38 @@ fn lqg(c: &mut Criterion) {
             .expect("sim")
         })
     });
+    // The same loop in error coordinates [x; e], e = x − x̂: block
+    // triangular, e(0) = x(0), u = −K x̂ = −[K −K] [x; e].
+    let bk = &d_full.discrete.b * &d_full.lqr.k;
+    let fk = d_full.lqr.closed_loop.clone();
+    let est = l.kalman.estimator.clone();
+    let phi_e = quell::linalg::Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => fk[(i, j)],
+        (true, false) => bk[(i, j - n)],
+        (false, true) => 0.0,
+        (false, false) => est[(i - n, j - n)],
+    });
+    let k = &d_full.lqr.k;
+    let gain_e = quell::linalg::Mat::from_fn(k.nrows(), 2 * n, |i, j| {
+        if j < n {
+            k[(i, j)]
+        } else {
+            -k[(i, j - n)]
+        }
+    });
+    let mut e0 = x0.clone();
+    e0.extend_from_slice(&x0);
+    g.bench_function("error_24", |b| {
+        b.iter(|| {
+            quell::sim::output_stats(
+                black_box(phi_e.as_ref()),
+                &[c_lqg.as_ref(), gain_e.as_ref()],
+                &e0,
+                samples,
+            )
+            .expect("sim")
+        })
+    });
     let a = d_full.discrete.a.clone();
     let bm = d_full.discrete.b.clone();
     let (q, r) = (full.validated().q.clone(), full.validated().r.clone());

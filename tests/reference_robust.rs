@@ -127,3 +127,35 @@ fn robust_statistics_match_numpy() {
         }
     }
 }
+
+/// `quell study --shard I/N` then `quell merge` of a robust study (the
+/// library's `run_shard`, each part through its JSON, and `merge`): the merged results keep
+/// `uncertainty.drawn` and are the one-process run's, for 1 to 3 shards
+/// (3 does not divide the beam's 6 placements evenly, the chain's 3 once).
+#[test]
+fn shards_of_a_robust_study_merge_to_the_one_run() {
+    for (name, config) in cases() {
+        let study = Study::from_json(&config.to_string()).unwrap();
+        let one = serde_json::to_value(study.run(None).unwrap()).unwrap();
+        assert!(
+            one["uncertainty"]["drawn"].as_array().unwrap().len() == 8,
+            "{name}"
+        );
+        for shards in 1..=3 {
+            let parts = (0..shards)
+                .map(|i| {
+                    let shard = quell::search::Shard::new(i, shards).unwrap();
+                    let part = study.run_shard(shard, None).unwrap();
+                    // As `quell merge` reads it: from its results.json.
+                    serde_json::from_str(&serde_json::to_string(&part).unwrap()).unwrap()
+                })
+                .collect();
+            let merged = serde_json::to_value(study.merge(parts).unwrap()).unwrap();
+            assert_eq!(
+                merged["uncertainty"], one["uncertainty"],
+                "{name}, {shards} shards: the draws"
+            );
+            assert_eq!(merged, one, "{name}, {shards} shards");
+        }
+    }
+}

@@ -333,7 +333,10 @@ fn chains<S: Simd, const N: usize>(buffer: &[S::f64s]) -> impl Iterator<Item = &
 }
 
 /// Σ_{j<used} row[j]·xⱼ on whole rows (row[0]·x₀ at least, 0 when used = 0
-/// since the row is then zero).
+/// since the row is then zero): [`output_of`]'s arithmetic, splatting only
+/// the `used` coefficients (`row.map(splat)` was an out-of-line call
+/// building all N splats per row and block: at N = 24 most of the LQG
+/// loop's time, docs/performance.md).
 #[inline(always)]
 fn output<S: Simd, const N: usize>(
     simd: S,
@@ -341,7 +344,13 @@ fn output<S: Simd, const N: usize>(
     chain: &[S::f64s; N],
     used: usize,
 ) -> S::f64s {
-    output_of::<S, N>(simd, &row.map(|v| simd.splat_f64s(v)), chain, used)
+    let mut y = simd.mul_f64s(simd.splat_f64s(row[0]), chain[0]);
+    for j in 1..N {
+        if j < used {
+            y = simd.mul_add_e_f64s(simd.splat_f64s(row[j]), chain[j], y);
+        }
+    }
+    y
 }
 
 /// [`output`] of a row given as splats.
