@@ -355,13 +355,8 @@ mod tests {
                 )
                 .unwrap();
                 for (b, (g, w)) in got.iter().zip(&want).enumerate() {
-                    let close = |g: f64, w: f64| (g - w).abs() <= 1e-12 * w.abs().max(1e-300);
-                    assert!(
-                        close(g.sum_abs, w.sum_abs)
-                            && close(g.sum_squares, w.sum_squares)
-                            && close(g.max_abs, w.max_abs),
-                        "n {n}, q {q}, s {s}, {steps} steps, block {b}: {g:?} vs {w:?}"
-                    );
+                    let case = format!("n {n}, q {q}, s {s}, {steps} steps, block {b}");
+                    crate::stats::tests::close(*g, *w, &case);
                 }
             }
         }

@@ -199,7 +199,7 @@ impl Accumulate for Stacked {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::fold::tests::{moved_back, outputs_naive, rotations, shapes};
     use crate::fold::{fold_naive, fold_outputs};
@@ -223,7 +223,8 @@ mod tests {
         }
     }
 
-    fn close(got: OutputStats, want: OutputStats, case: &str) {
+    /// Every statistic within 1e-12 relative.
+    pub(crate) fn close(got: OutputStats, want: OutputStats, case: &str) {
         let rel = |g: f64, w: f64| (g - w).abs() <= 1e-12 * w.abs();
         assert!(
             rel(got.sum_abs, want.sum_abs)
