@@ -10,7 +10,8 @@
 //! * `placement/*` on the 2-of-40 beam (6 modes, 1 000 steps, as the robust
 //!   example): one placement's `Designer::evaluate` nominal, with 32
 //!   sampled plants (a robust study is 780 of these plus the 32 ZOHs once;
-//!   target: within 40×), and validated on 30 modes (target: within 10×).
+//!   target: within 40×), and validated on 30 modes (target: within 10×);
+//!   with a Kalman filter, nominal and validated on 30 modes.
 
 #![allow(missing_docs, clippy::expect_used)]
 
@@ -87,6 +88,38 @@ fn lqg(c: &mut Criterion) {
             .expect("sim")
         })
     });
+    // The same loop in error coordinates [x; e], e = x − x̂: block
+    // triangular, e(0) = x(0), u = −K x̂ = −[K −K] [x; e].
+    let bk = &d_full.discrete.b * &d_full.lqr.k;
+    let fk = d_full.lqr.closed_loop.clone();
+    let est = l.kalman.estimator.clone();
+    let phi_e = quell::linalg::Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => fk[(i, j)],
+        (true, false) => bk[(i, j - n)],
+        (false, true) => 0.0,
+        (false, false) => est[(i - n, j - n)],
+    });
+    let k = &d_full.lqr.k;
+    let gain_e = quell::linalg::Mat::from_fn(k.nrows(), 2 * n, |i, j| {
+        if j < n {
+            k[(i, j)]
+        } else {
+            -k[(i, j - n)]
+        }
+    });
+    let mut e0 = x0.clone();
+    e0.extend_from_slice(&x0);
+    g.bench_function("error_24", |b| {
+        b.iter(|| {
+            quell::sim::output_stats(
+                black_box(phi_e.as_ref()),
+                &[c_lqg.as_ref(), gain_e.as_ref()],
+                &e0,
+                samples,
+            )
+            .expect("sim")
+        })
+    });
     let a = d_full.discrete.a.clone();
     let bm = d_full.discrete.b.clone();
     let (q, r) = (full.validated().q.clone(), full.validated().r.clone());
@@ -119,15 +152,29 @@ fn placement(c: &mut Criterion) {
                                    "damping_ratio_range": [0.005, 0.02], "actuator_gain_std": 0.05});
     robust["robust"] = json!("worst");
     let robust = study(&robust);
-    let mut validated = beam(40, all, 2, 0.2);
+    let mut validated = beam(40, all.clone(), 2, 0.2);
     validated["validation"] = json!({"modes": 30});
     validated["rank_by"] = json!("nominal");
     let validated = study(&validated);
+    // The same with collocated displacement sensors and a Kalman filter:
+    // the validation loop then has 2·30 + 12 states, coupled both ways.
+    let with_filter = |mut v: Value| {
+        v["sensors"] = json!({"collocated": "displacement"});
+        v["estimator"] = json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": 1e-3});
+        v
+    };
+    let nominal_lqg = study(&with_filter(beam(40, all.clone(), 2, 0.2)));
+    let mut validated_lqg = with_filter(beam(40, all, 2, 0.2));
+    validated_lqg["validation"] = json!({"modes": 30});
+    validated_lqg["rank_by"] = json!("nominal");
+    let validated_lqg = study(&validated_lqg);
     let mut g = c.benchmark_group("placement");
     for (name, s) in [
         ("nominal", &nominal),
         ("robust_32", &robust),
         ("validated_30", &validated),
+        ("nominal_lqg", &nominal_lqg),
+        ("validated_30_lqg", &validated_lqg),
     ] {
         let d = s.designer();
         g.bench_function(name, |b| {
