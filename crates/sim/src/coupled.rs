@@ -43,8 +43,8 @@ pub struct CoupledOutput<'a> {
 /// Per output block, over k = 0 … N−1 (N = `steps`) of the
 /// [`CoupledLoop`] from x(0), z(0): Σₖ Σᵢ |yᵢ(k)|, Σₖ Σᵢ yᵢ(k)² and
 /// maxₖ maxᵢ |yᵢ(k)| — what [`crate::output_stats`] gives of the dense loop
-/// on [x; z], to rounding (tested to 1e-12 relative), at n² + 2q·(r + s + 2)
-/// + n·s multiply–adds per step instead of (n + 2q)², the outputs by one
+/// on [x; z], to rounding (tested to 1e-12 relative), at
+/// n² + 2q·(r + s + 2) + n·s multiply–adds per step instead of (n + 2q)², the outputs by one
 /// matrix product per block and chunk of samples.
 ///
 /// Fails with [`SimError::Dimension`] when the sizes do not fit together
