@@ -113,60 +113,29 @@ pub fn robustness(results: &StudyResults) -> Option<String> {
             _ => {}
         }
     }
-    out.push_str("<table class=\"robust\">\n<tr><th>placement</th><th>nominal</th><th>mean</th><th>worst</th><th>90 % quantile</th><th>stable</th><th>spread</th></tr>\n");
-    let top = ok
-        .iter()
-        .filter_map(|e| e.robust.and_then(|r| r.worst.or(r.quantile_90)))
-        .fold(0.0f64, f64::max);
+    out.push_str("<table class=\"robust\">\n<tr><th>placement</th><th>nominal</th><th>mean</th><th>worst</th><th>90 % quantile</th><th>stable</th></tr>\n");
     for e in ok {
         let Some(r) = e.robust else { continue };
         let _ = writeln!(
             out,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0} %</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0} %</td></tr>",
             placement_label(&e.locations),
             sig3(r.nominal),
             num(r.mean),
-            r.worst.map_or("<strong>unstable sample</strong>".into(), sig3),
+            r.worst
+                .map_or("<strong>unstable sample</strong>".into(), sig3),
             num(r.quantile_90),
-            100.0 * r.stable_fraction,
-            spread_bar(r.nominal, r.mean, r.worst, top)
+            100.0 * r.stable_fraction
         );
     }
     for e in failed {
         let _ = writeln!(
             out,
-            "<tr><td>{}</td><td colspan=\"6\">{}</td></tr>",
+            "<tr><td>{}</td><td colspan=\"5\">{}</td></tr>",
             placement_label(&e.locations),
             escape(e.error.as_deref().unwrap_or_default())
         );
     }
     out.push_str("</table>\n");
     Some(out)
-}
-
-/// An inline bar of the spread: nominal (circle), mean (tick) and worst
-/// (bar end) on a common scale 0 … `top`.
-fn spread_bar(nominal: f64, mean: Option<f64>, worst: Option<f64>, top: f64) -> String {
-    if top.is_nan() || top <= 0.0 {
-        return String::new();
-    }
-    let x = |v: f64| 4.0 + 192.0 * (v / top).clamp(0.0, 1.0);
-    let mut svg = String::from("<svg width=\"200\" height=\"14\" viewBox=\"0 0 200 14\">");
-    let end = worst.map_or(200.0, x);
-    let _ = write!(
-        svg,
-        "<line x1=\"{:.1}\" y1=\"7\" x2=\"{end:.1}\" y2=\"7\" stroke=\"{}\" stroke-width=\"4\"/>",
-        x(nominal.min(mean.unwrap_or(nominal))),
-        if worst.is_some() { "#8ab" } else { "#c33" }
-    );
-    if let Some(m) = mean {
-        let _ = write!(svg, "<line x1=\"{0:.1}\" y1=\"2\" x2=\"{0:.1}\" y2=\"12\" stroke=\"#024\" stroke-width=\"2\"/>", x(m));
-    }
-    let _ = write!(
-        svg,
-        "<circle cx=\"{:.1}\" cy=\"7\" r=\"3.5\" fill=\"#d60\"/>",
-        x(nominal)
-    );
-    svg.push_str("</svg>");
-    svg
 }

@@ -9,6 +9,7 @@
 //! * `figures/convergence.svg` (GA only): best-so-far and mean cost per generation.
 //! * `figures/pareto-<name>.svg` (one per extra criterion): J against that
 //!   criterion over the feasible placements, the Pareto front marked.
+//! * `figures/robust-spread.svg` (with `uncertainty`): see [`crate::spread`].
 //! * `figures/structure.svg`, `figures/modes.svg`, `figures/modal-input.svg`:
 //!   the structure (see [`crate::structure`]).
 //!
@@ -25,7 +26,7 @@ use quell_study::results::{placement_label, sig3, GenerationSummary};
 use quell_study::StudyResults;
 
 pub use crate::svg::Figure;
-use crate::svg::{axis_text, draw_svg, escape, hex, plot_err, FONT};
+use crate::svg::{axis_text, draw_svg, escape, hex, padded, plot_err, FONT};
 use crate::{output_at, ReportError, Response, Result, Simulation, CHART_PLACEMENTS};
 
 /// "mass M1" → "Mass M1".
@@ -369,23 +370,6 @@ pub fn pareto_file(name: &str) -> String {
 /// criterion, whether it is on the Pareto front.
 type TradeOff = (String, f64, f64, bool);
 
-/// An axis range over `values` with 8 % padding (±50 % of |v|, or ±1, when
-/// all are equal).
-fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-        (lo.min(v), hi.max(v))
-    });
-    if !lo.is_finite() {
-        (0.0, 1.0)
-    } else if hi > lo {
-        let pad = 0.08 * (hi - lo);
-        (lo - pad, hi + pad)
-    } else {
-        let pad = if lo == 0.0 { 1.0 } else { 0.5 * lo.abs() };
-        (lo - pad, lo + pad)
-    }
-}
-
 /// The ranking criterion J (x) against extra criterion `name` (y) over the
 /// feasible evaluated placements with both values; `None` if there are none.
 ///
@@ -642,7 +626,7 @@ pub fn convergence_figure(results: &StudyResults) -> Result<Option<Figure>> {
 }
 
 /// Every figure: J per placement, convergence (GA), the trade-offs (extra
-/// criteria only), the structure's (see
+/// criteria only), the robust spread (`uncertainty` only), the structure's (see
 /// [`crate::structure::figures`]: the beam drawing, mode shapes, modal input),
 /// then each placement's responses, mass by mass.
 pub fn all(sim: &Simulation, results: &StudyResults) -> Result<Vec<Figure>> {
@@ -650,6 +634,7 @@ pub fn all(sim: &Simulation, results: &StudyResults) -> Result<Vec<Figure>> {
     figures.extend(cost_figure(results)?);
     figures.extend(convergence_figure(results)?);
     figures.extend(pareto_figures(results)?);
+    figures.extend(crate::spread::spread_figure(results)?);
     figures.extend(crate::structure::figures(&sim.structure, results)?);
     for r in &sim.responses {
         for &output in &sim.shown_outputs {

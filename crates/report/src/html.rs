@@ -541,6 +541,7 @@ pub fn report(
     for f in figures.iter().filter(|f| {
         !f.file.starts_with("figures/response-")
             && !trade_off(f)
+            && f.file != crate::spread::FILE
             && !structure::FILES.contains(&f.file.as_str())
     }) {
         figure(&mut out, f);
@@ -552,6 +553,9 @@ pub fn report(
     if let Some(table) = crate::checks::robustness(results) {
         out.push_str("<h2>Robustness: J over the sampled plants</h2>\n");
         out.push_str(&table);
+        if let Some(f) = by_file(crate::spread::FILE) {
+            figure(&mut out, f);
+        }
     }
     if figures.iter().any(|f| trade_off(&f)) {
         out.push_str("<h2>Trade-offs</h2>\n");

@@ -27,6 +27,7 @@ pub mod csv;
 pub mod figures;
 pub mod html;
 mod simulate;
+pub mod spread;
 pub mod structure;
 mod svg;
 

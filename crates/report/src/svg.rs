@@ -1,7 +1,7 @@
 //! What every figure shares, below the modules that draw them: the
 //! [`Figure`] they return, the page frame ([`draw_svg`]), the font, the axis
-//! text, colours as `#rrggbb`, HTML escaping of hand-written SVG text and
-//! the mapping of plotters' errors.
+//! text, colours as `#rrggbb`, HTML escaping of hand-written SVG text,
+//! padded axis ranges and the mapping of plotters' errors.
 
 use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
@@ -63,5 +63,22 @@ pub(crate) fn plot_err<E: std::fmt::Display>(file: String) -> impl Fn(E) -> Repo
     move |e| ReportError::Plot {
         figure: file.clone(),
         message: e.to_string(),
+    }
+}
+
+/// An axis range over `values` with 8 % padding (±50 % of |v|, or ±1, when
+/// all are equal).
+pub(crate) fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if !lo.is_finite() {
+        (0.0, 1.0)
+    } else if hi > lo {
+        let pad = 0.08 * (hi - lo);
+        (lo - pad, hi + pad)
+    } else {
+        let pad = if lo == 0.0 { 1.0 } else { 0.5 * lo.abs() };
+        (lo - pad, lo + pad)
     }
 }

@@ -786,3 +786,70 @@ fn a_modal_models_csv_names_its_coordinates_and_adds_the_displacements() {
         }
     }
 }
+
+/// The robust spread figure of a small robust study: one row per feasible
+/// placement, its nominal circle where its nominal J is (the circles' x
+/// are one affine map of `robust.nominal`), a legend, and the figure in
+/// the report's robustness section.
+#[test]
+fn the_robust_spread_figure_places_each_placement_at_its_j() {
+    let study = cantilever_edited("cantilever-robust-2-of-40.json", |v| {
+        v["actuators"]["candidates"] = serde_json::json!([1, 2, 3, 10, 20, 40]);
+        v["uncertainty"]["samples"] = serde_json::json!(6);
+        v["simulation"]["horizon"] = serde_json::json!(0.05);
+    });
+    let (results, sim, figs) = run_with_figures(&study, 2);
+    let f = figure(&figs, quell_report::spread::FILE);
+    let nominal: Vec<(f64, f64)> = f
+        .svg
+        .lines()
+        .filter(|l| l.contains("<circle") && l.to_lowercase().contains("#dd6600"))
+        .map(|l| {
+            (
+                svg_attr(l, "cx").parse().unwrap(),
+                svg_attr(l, "cy").parse().unwrap(),
+            )
+        })
+        .collect();
+    let feasible: Vec<_> = results
+        .evaluated
+        .iter()
+        .filter(|e| e.cost.is_some())
+        .collect();
+    assert_eq!(nominal.len(), feasible.len(), "{}", f.svg);
+    // Best (as ranked) at the top: sorted by y, the rows are in rank order.
+    let mut ranked = feasible.clone();
+    ranked.sort_by(|a, b| results.by_rank(a, b));
+    let by_y = {
+        let mut rows = nominal.clone();
+        rows.sort_by(|a, b| a.1.total_cmp(&b.1));
+        rows
+    };
+    let j: Vec<f64> = ranked.iter().map(|e| e.robust.unwrap().nominal).collect();
+    // x = x0 + s·J for every row: fit on the first and last, check the rest.
+    let (x_a, x_b) = (by_y[0].0, by_y[by_y.len() - 1].0);
+    let (j_a, j_b) = (j[0], j[j.len() - 1]);
+    let s = (x_b - x_a) / (j_b - j_a);
+    for (row, jr) in by_y.iter().zip(&j) {
+        assert!(
+            (x_a + s * (jr - j_a) - row.0).abs() < 1.0,
+            "circle at x = {} for J = {jr}",
+            row.0
+        );
+    }
+    assert!(f.caption.contains("robustly best"));
+    for mark in [
+        "nominal J (circle)",
+        "mean (bar)",
+        "90 % quantile (triangle)",
+        "worst (square)",
+    ] {
+        assert!(
+            f.caption.contains(mark),
+            "the caption does not explain {mark}"
+        );
+    }
+    let page = html::report(&study, &results, &sim, &figs);
+    let section = &page[page.find("<h2>Robustness").unwrap()..];
+    assert!(section.contains("id=\"figures/robust-spread.svg\""));
+}
