@@ -99,15 +99,28 @@ fn every_example_runs_and_is_sane() {
             .iter()
             .filter(|f| f.file.starts_with("figures/pareto-"))
             .count();
+        // The robust spread is drawn exactly when the study is robust.
+        let spread = usize::from(results.config.robust.is_some());
+        assert_eq!(
+            figures
+                .iter()
+                .filter(|f| f.file == "figures/robust-spread.svg")
+                .count(),
+            spread,
+            "{name}"
+        );
         assert_eq!(
             figures.len(),
-            1 + usize::from(!results.search.history.is_empty()) + responses + structure + pareto,
+            1 + usize::from(!results.search.history.is_empty())
+                + responses
+                + structure
+                + pareto
+                + spread,
             "{name}"
         );
         let html = quell_report::html::report(&study, &results, &sim, &figures);
-        // Figures, plus the robustness table's inline spread bars.
-        let bars = html.matches("<svg width=\"200\" height=\"14\"").count();
-        assert_eq!(html.matches("<svg").count(), figures.len() + bars, "{name}");
+        // Every figure once, and no other inline drawing.
+        assert_eq!(html.matches("<svg").count(), figures.len(), "{name}");
         if results.config.validation.is_some() {
             assert!(html.contains("Spillover"), "{name}");
             for e in results.evaluated.iter().filter(|e| e.cost.is_some()) {
