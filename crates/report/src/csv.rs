@@ -19,6 +19,10 @@
 //! (beams, reduced FE models) the states are the modal coordinates, named
 //! `eta1…etar`, `etadot1…etadotr`, and the displacement outputs follow at
 //! the end: `w(node 3),…` (m; `w(node 3)_open,…` in open_loop.csv).
+//! Files stay proportionate whatever the model ([`crate::WrittenColumns`]):
+//! at most 64 displacement outputs, and a model in physical coordinates
+//! with more than 64 of them writes q and v of those it writes only
+//! (`t,q44,…,q107,v44,…,v107,u1`).
 //!
 //! Numbers carry the precision a transient computed in f64 supports: 10
 //! significant digits of the column's largest |value|. The error of a
@@ -59,9 +63,29 @@ fn columns(
     suffix: &str,
     outputs: &[String],
 ) -> Vec<String> {
+    let every: Vec<usize> = (0..dof).collect();
+    columns_of(&every, inputs, names, suffix, outputs)
+}
+
+/// Column names of the coordinates `coordinates` (0-based; named 1-based).
+fn columns_of(
+    coordinates: &[usize],
+    inputs: usize,
+    names: (&str, &str),
+    suffix: &str,
+    outputs: &[String],
+) -> Vec<String> {
     let mut cols = vec!["t".to_string()];
-    cols.extend((1..=dof).map(|i| format!("{}{i}{suffix}", names.0)));
-    cols.extend((1..=dof).map(|i| format!("{}{i}{suffix}", names.1)));
+    cols.extend(
+        coordinates
+            .iter()
+            .map(|i| format!("{}{}{suffix}", names.0, i + 1)),
+    );
+    cols.extend(
+        coordinates
+            .iter()
+            .map(|i| format!("{}{}{suffix}", names.1, i + 1)),
+    );
     cols.extend((1..=inputs).map(|j| format!("u{j}")));
     cols.extend(outputs.iter().map(|o| format!("{o}{suffix}")));
     cols
@@ -84,16 +108,15 @@ pub fn open_loop_csv(sim: &Simulation, open: &Trajectory) -> String {
 }
 
 /// t, the states, the forces of a controlled run (an open loop's are zero
-/// and left out) and, for modal models, the displacement outputs.
+/// and left out) and the displacement outputs, as [`Simulation::columns`]
+/// says (at most [`quell_study::model::MAX_WRITTEN_OUTPUTS`] outputs).
 fn table(sim: &Simulation, run: &Trajectory, suffix: &str) -> String {
-    let states = 2 * sim.dof;
     let inputs = if suffix.is_empty() {
         run.forces.ncols()
     } else {
         0
     };
-    // Modal models add the displacement outputs, at most MAX_WRITTEN_OUTPUTS.
-    let written: &[usize] = if sim.modal { &sim.written_outputs } else { &[] };
+    let (coordinates, written) = (&sim.columns.coordinates, &sim.columns.outputs);
     let outputs: Vec<String> = written.iter().map(|&i| sim.labels[i].clone()).collect();
     let names = if sim.modal {
         ("eta", "etadot")
@@ -102,8 +125,13 @@ fn table(sim: &Simulation, run: &Trajectory, suffix: &str) -> String {
     };
     let rows = run.states.nrows();
     // Column-major values, so that each column's peak sets its last place.
-    let mut values: Vec<Vec<f64>> = (0..states)
-        .map(|i| run.states.col(i).iter().copied().collect())
+    // q (η) of the coordinates, then their v (η̇), which sit n columns on.
+    let state_columns = coordinates
+        .iter()
+        .copied()
+        .chain(coordinates.iter().map(|&i| sim.dof + i));
+    let mut values: Vec<Vec<f64>> = state_columns
+        .map(|j| run.states.col(j).iter().copied().collect())
         .collect();
     values.extend((0..inputs).map(|j| run.forces.col(j).iter().copied().collect()));
     values.extend(written.iter().map(|&i| {
@@ -115,7 +143,7 @@ fn table(sim: &Simulation, run: &Trajectory, suffix: &str) -> String {
 
     // ~12 bytes per number.
     let mut out = String::with_capacity((rows + 1) * (1 + values.len()) * 12);
-    out.push_str(&columns(sim.dof, inputs, names, suffix, &outputs).join(","));
+    out.push_str(&columns_of(coordinates, inputs, names, suffix, &outputs).join(","));
     out.push('\n');
     for k in 0..rows {
         let t: f64 = format!("{:.9e}", k as f64 * sim.dt)

@@ -31,7 +31,9 @@ pub mod spread;
 pub mod structure;
 mod svg;
 
-pub use simulate::{output_at, shown_placements, simulate, Response, Simulation, SHOWN_OUTPUTS};
+pub use simulate::{
+    output_at, shown_placements, simulate, Response, Simulation, WrittenColumns, SHOWN_OUTPUTS,
+};
 
 /// Placements that get trajectories and response figures: all feasible ones
 /// when there are at most this many, else this many best (in the criterion's sense).

@@ -50,6 +50,8 @@ pub struct Simulation {
     /// one when there are at most [`MAX_WRITTEN_OUTPUTS`], else the
     /// [`MAX_WRITTEN_OUTPUTS`] with the largest uncontrolled peak.
     pub written_outputs: Vec<usize>,
+    /// What the trajectory CSVs carry of them ([`WrittenColumns`]).
+    pub columns: WrittenColumns,
     /// N, samples per transient.
     pub samples: usize,
     /// One per placement shown, best first (see [`shown_placements`]).
@@ -132,6 +134,12 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
     } else {
         largest(&peaks, MAX_WRITTEN_OUTPUTS)
     };
+    let columns = WrittenColumns::of(
+        model.modal,
+        model.coordinates(),
+        &displacement,
+        &written_outputs,
+    );
     Ok(Simulation {
         dt: study.config().control.dt,
         dof: model.coordinates(),
@@ -147,10 +155,79 @@ pub fn simulate(study: &Study, results: &StudyResults, limit: usize) -> Result<S
         displacement,
         shown_outputs,
         written_outputs,
+        columns,
         samples,
         responses,
         structure: crate::structure::Structure::of(model, &study.validated().candidates),
     })
+}
+
+/// The columns of the trajectory CSVs after t: the q and v (η, η̇) of
+/// `coordinates`, the forces, then `outputs` as D x by their labels.
+///
+/// A modal model's state is small: every modal coordinate, then the written
+/// displacement outputs. A model in physical coordinates *is* its
+/// displacements: up to [`MAX_WRITTEN_OUTPUTS`] coordinates every q and v
+/// (as always); above, only the coordinates its written outputs read — the
+/// same columns, values and names as in the full file, so that a script
+/// reading `q17` reads both —, and as labelled columns the written outputs
+/// that are not a single coordinate (massless DOFs of a condensed model).
+/// The forces, with x(0) and K in results.json, reproduce every coordinate.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WrittenColumns {
+    /// Coordinates (0-based, ascending) whose q and v (η, η̇) are written.
+    pub coordinates: Vec<usize>,
+    /// Displacement outputs (0-based, ascending) written as D x after the forces.
+    pub outputs: Vec<usize>,
+}
+
+impl WrittenColumns {
+    /// The columns for a model of `dof` coordinates (`modal` or physical)
+    /// whose outputs C = [D 0] are written as `written` says.
+    pub fn of(modal: bool, dof: usize, c: &faer::Mat<f64>, written: &[usize]) -> Self {
+        let every = (0..dof).collect();
+        if modal {
+            return Self {
+                coordinates: every,
+                outputs: written.to_vec(),
+            };
+        }
+        if dof <= MAX_WRITTEN_OUTPUTS {
+            return Self {
+                coordinates: every,
+                outputs: Vec::new(),
+            };
+        }
+        let (mut coordinates, mut outputs) = (Vec::new(), Vec::new());
+        for &i in written {
+            match single_coordinate(c, i, dof) {
+                Some(j) => coordinates.push(j),
+                None => outputs.push(i),
+            }
+        }
+        coordinates.sort_unstable();
+        coordinates.dedup();
+        Self {
+            coordinates,
+            outputs,
+        }
+    }
+}
+
+/// The coordinate j when output i reads it alone (row i of C is e_jᵀ).
+fn single_coordinate(c: &faer::Mat<f64>, i: usize, dof: usize) -> Option<usize> {
+    let mut found = None;
+    for j in 0..c.ncols() {
+        let v = c[(i, j)];
+        if v == 0.0 {
+            continue;
+        }
+        if v != 1.0 || found.is_some() || j >= dof {
+            return None;
+        }
+        found = Some(j);
+    }
+    found
 }
 
 /// The LQG loop's true states and applied inputs: z = [x; x̂] advanced by
@@ -235,7 +312,39 @@ impl Simulation {
 
 #[cfg(test)]
 mod tests {
-    use super::largest;
+    use super::{largest, WrittenColumns, MAX_WRITTEN_OUTPUTS};
+
+    #[test]
+    fn physical_models_above_64_coordinates_write_their_written_outputs_only() {
+        // C = [D 0] of n coordinates whose outputs are rows of the identity,
+        // but for output 2 (a lifted massless DOF: 0.5 q₃ + 0.5 q₄).
+        let c = |n: usize| {
+            faer::Mat::from_fn(4, 2 * n, |i, j| match (i, j) {
+                (2, 3 | 4) => 0.5,
+                (0, 9) | (1, 2) | (3, 7) => 1.0,
+                _ => 0.0,
+            })
+        };
+        let written = [0, 2, 3];
+        let n = MAX_WRITTEN_OUTPUTS + 1;
+        let thin = WrittenColumns::of(false, n, &c(n), &written);
+        assert_eq!(thin.coordinates, [7, 9]);
+        assert_eq!(thin.outputs, [2]);
+        // Up to 64 coordinates every q and v, as before; modal models keep
+        // every coordinate and add the written outputs.
+        let n = MAX_WRITTEN_OUTPUTS;
+        let every: Vec<usize> = (0..n).collect();
+        let full = WrittenColumns::of(false, n, &c(n), &written);
+        assert_eq!((full.coordinates, full.outputs), (every.clone(), vec![]));
+        let modal = WrittenColumns::of(true, n, &c(n), &written);
+        assert_eq!(
+            (modal.coordinates, modal.outputs),
+            (every, written.to_vec())
+        );
+        // A unit entry in the velocity half reads no coordinate's q alone.
+        let v = faer::Mat::from_fn(1, 2 * 70, |_, j| f64::from(u8::from(j == 75)));
+        assert_eq!(WrittenColumns::of(false, 70, &v, &[0]).outputs, [0]);
+    }
 
     #[test]
     fn largest_keeps_output_order_and_breaks_ties_by_index() {
