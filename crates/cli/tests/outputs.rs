@@ -169,6 +169,14 @@ fn a_100_dof_unreduced_model_writes_64_outputs_and_j_still_sums_all() {
     // The largest open-loop peaks: the middle of the first mode.
     assert_eq!(written["labels"], json!(names("x", 19..=82, "")));
 
+    // The report says what its figure plots and what the CSVs keep.
+    let html = std::fs::read_to_string(dir.join("all/report.html")).unwrap();
+    assert!(
+        html.contains("the largest open-loop peak of the 100 outputs")
+            && html.contains("The CSVs carry 64 of the 100 displacement outputs"),
+        "report.html"
+    );
+
     // The files: q and v of those 64 DOFs (the full file's names), the force.
     let mut head = vec!["t".to_string()];
     head.extend(names("q", 19..=82, ""));
@@ -191,8 +199,8 @@ fn a_100_dof_unreduced_model_writes_64_outputs_and_j_still_sums_all() {
     // J sums all 100 outputs: the three splits add up to it, and each
     // split's J is the sum of |q| over its own CSV.
     let splits: [Vec<usize>; 3] = [(19..=82).collect(), (1..=18).collect(), (83..=N).collect()];
-    let mut total = vec![0.0; 2];
-    let mut from_csv = vec![0.0; 2];
+    let mut total = [0.0; 2];
+    let mut from_csv = [0.0; 2];
     for (s, dofs) in splits.iter().enumerate() {
         let out = format!("split{s}");
         let stderr = run(dir, &config(Some(dofs.clone())), &out);

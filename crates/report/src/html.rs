@@ -566,12 +566,34 @@ pub fn report(
     }
     if !sim.responses.is_empty() {
         out.push_str("<h2>Time responses</h2>\n");
+        let outputs = sim.labels.len();
+        // Many outputs: say which one is plotted and what the CSVs keep.
+        let what = match sim.shown_outputs[..] {
+            [one] if outputs > 1 => format!(
+                "Displacement {} (the largest open-loop peak of the {outputs} outputs)",
+                escape(&sim.labels[one])
+            ),
+            _ => "Displacement of each mass".to_string(),
+        };
+        let csv = if sim.written_outputs.len() < outputs {
+            format!(
+                "The CSVs carry {} of the {outputs} displacement outputs, those of largest open-loop \
+                 peak (results.json <code>model.written_outputs</code>); J sums all of them.",
+                sim.written_outputs.len()
+            )
+        } else {
+            "Every sample is in the linked CSV.".to_string()
+        };
         let _ = writeln!(
             out,
-            "<p>Displacement of each mass from x(0), with the LQR controller (u = −Kx) and without (u = 0); \
-             {} of {} feasible placements, best first. Every sample is in the linked CSV.</p>",
+            "<p>{what} from x(0), with the LQR controller (u = −Kx) and without (u = 0); \
+             {} of {} feasible placements, best first. {csv}</p>",
             sim.responses.len(),
-            results.evaluated.iter().filter(|e| e.cost.is_some()).count()
+            results
+                .evaluated
+                .iter()
+                .filter(|e| e.cost.is_some())
+                .count()
         );
     }
     let with_csv = csv::count(sim, results.config.output.trajectories);

@@ -1,0 +1,119 @@
+//! The plate drawn from above (issue 20): every patch site at its element,
+//! row by row from (x0, y0), with the J of its placement; the best outlined;
+//! and mirror-symmetric sites of a plate symmetric about y = b/2 equally
+//! coloured, as their J are equal (tests/reference_plates.rs).
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use quell_report::{figures, simulate, SHOWN_PLACEMENTS};
+use quell_study::Study;
+
+/// A cantilever plate (clamped at x = 0) of 4 × 3 elements, one patch on
+/// any of its 12 sites, from its first mode.
+fn plate() -> Study {
+    let config = serde_json::json!({
+        "plant": {"plate": {
+            "length_x": 0.4, "length_y": 0.3, "thickness": 0.002,
+            "youngs_modulus": 70e9, "poisson_ratio": 0.33, "density": 2700,
+            "edges": {"x0": "clamped", "x1": "free", "y0": "free", "y1": "free"},
+            "elements": [4, 3], "modes": 4, "damping_ratio": 0.01,
+            "patch": {"youngs_modulus": 63e9, "poisson_ratio": 0.3, "d31": -1.71e-10, "thickness": 0.0005}
+        }},
+        "actuators": {"candidates": "all", "count": 1},
+        "control": {"dt": 2e-4, "q": "energy", "r": 1e-8},
+        "simulation": {"horizon": 0.05, "initial_state": {"mode": 1, "peak_displacement": 1e-3}},
+        "criterion": "sum_abs_displacement",
+        "search": {"strategy": "exhaustive"}
+    });
+    Study::from_json(&config.to_string()).unwrap()
+}
+
+/// The value of attribute `name` in an SVG element's line.
+fn attr<'a>(line: &'a str, name: &str) -> &'a str {
+    let start = line.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+    &line[start..start + line[start..].find('"').unwrap()]
+}
+
+#[test]
+fn the_plate_drawing_puts_each_site_at_its_element_with_its_j() {
+    let study = plate();
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
+    let figs = figures::all(&sim, &results).unwrap();
+    let svg = &figs
+        .iter()
+        .find(|f| f.file == "figures/structure.svg")
+        .unwrap()
+        .svg;
+    let cost = |loc: usize| {
+        results
+            .evaluated
+            .iter()
+            .find(|e| e.locations == [loc])
+            .unwrap()
+            .cost
+            .unwrap()
+    };
+    let sites: Vec<&str> = svg
+        .lines()
+        .filter(|l| l.contains("class=\"site\""))
+        .collect();
+    assert_eq!(sites.len(), 12);
+    let at = |loc: usize| {
+        let line = sites
+            .iter()
+            .find(|l| attr(l, "data-location") == loc.to_string())
+            .unwrap();
+        let num = |n: &str| attr(line, n).parse::<f64>().unwrap();
+        (num("x"), num("y"), attr(line, "fill").to_string(), *line)
+    };
+    for loc in 1..=12 {
+        // Location j·4 + i + 1 is element (i, j): x grows with i, y (up) with j.
+        let (i, j) = ((loc - 1) % 4, (loc - 1) / 4);
+        let (x, y, fill, line) = at(loc);
+        assert!(
+            line.contains(&format!(
+                "element ({i}, {j}): J = {}",
+                quell_study::results::sig3(cost(loc))
+            )),
+            "{line}"
+        );
+        if i > 0 {
+            assert!(x > at(loc - 1).0, "{loc} right of {}", loc - 1);
+        }
+        if j > 0 {
+            assert!(y < at(loc - 4).1, "{loc} above {}", loc - 4);
+        }
+        // The plate and its first mode are symmetric about y = b/2: row 0
+        // mirrors row 2, with the same J (to 1e-9), so the same colour.
+        if j == 0 {
+            let mirror = loc + 8;
+            let rel = (cost(loc) - cost(mirror)).abs() / cost(loc);
+            assert!(rel < 1e-9, "{loc} vs {mirror}: {rel:e}");
+            assert_eq!(fill, at(mirror).2, "{loc} vs {mirror}");
+        }
+    }
+    // The best (least J) outlined at its element, and only it.
+    let best = (1..=12)
+        .min_by(|&a, &b| cost(a).total_cmp(&cost(b)))
+        .unwrap();
+    assert_eq!(results.best.as_ref().unwrap().locations, [best]);
+    let outlines: Vec<&str> = svg
+        .lines()
+        .filter(|l| l.contains("class=\"best\""))
+        .collect();
+    assert_eq!(outlines.len(), 1);
+    let (x, y, _, _) = at(best);
+    let ox: f64 = attr(outlines[0], "x").parse().unwrap();
+    let oy: f64 = attr(outlines[0], "y").parse().unwrap();
+    assert!(
+        (ox + 1.0 - x).abs() < 0.01 && (oy + 1.0 - y).abs() < 0.01,
+        "{}",
+        outlines[0]
+    );
+    // Sites of different J get different colours: the best's is its own.
+    let worst = (1..=12)
+        .max_by(|&a, &b| cost(a).total_cmp(&cost(b)))
+        .unwrap();
+    assert_ne!(at(best).2, at(worst).2);
+}
