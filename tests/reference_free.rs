@@ -223,3 +223,20 @@ fn a_free_plate_has_the_free_free_beam_among_its_modes() {
     // 972 DOFs: the sparse path, shift-invert Lanczos at σ < 0.
     assert!(model.dofs > quell::plant::fe::DENSE_EIGEN_LIMIT);
 }
+
+/// A patch's pin-force moments do no work on a rigid motion (no curvature),
+/// so with the rigid-body modes included no patch can stabilise them: every
+/// placement is infeasible, with the LQR's reason (today the doubling's
+/// non-convergence, which does not name the rigid-body modes), none best.
+#[test]
+fn included_rigid_body_modes_no_patch_can_move_make_every_placement_infeasible() {
+    let study = beam("free-free", 20, "include");
+    let results = study.run(None).unwrap();
+    assert!(results.best.is_none());
+    assert_eq!(results.evaluated.len(), 2);
+    for e in &results.evaluated {
+        assert!(e.cost.is_none(), "{:?}", e.locations);
+        let error = e.error.as_deref().unwrap();
+        assert!(error.starts_with("LQR: "), "{:?}: {error}", e.locations);
+    }
+}
