@@ -1,7 +1,8 @@
 //! The plate drawn from above (issue 20): every patch site at its element,
 //! row by row from (x0, y0), with the J of its placement; the best outlined;
 //! and mirror-symmetric sites of a plate symmetric about y = b/2 equally
-//! coloured, as their J are equal (tests/reference_plates.rs).
+//! coloured, as their J are equal (tests/reference_plates.rs). And a
+//! plate's 208 outputs cut to 64 in the CSVs while J sums all of them.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -45,15 +46,13 @@ fn the_plate_drawing_puts_each_site_at_its_element_with_its_j() {
         .find(|f| f.file == "figures/structure.svg")
         .unwrap()
         .svg;
-    let cost = |loc: usize| {
-        results
-            .evaluated
-            .iter()
-            .find(|e| e.locations == [loc])
-            .unwrap()
-            .cost
-            .unwrap()
-    };
+    // J of each single-patch placement, by its location.
+    let costs: std::collections::HashMap<usize, f64> = results
+        .evaluated
+        .iter()
+        .map(|e| (e.locations[0], e.cost.unwrap()))
+        .collect();
+    let cost = |loc: usize| costs[&loc];
     let sites: Vec<&str> = svg
         .lines()
         .filter(|l| l.contains("class=\"site\""))
@@ -116,4 +115,67 @@ fn the_plate_drawing_puts_each_site_at_its_element_with_its_j() {
         .max_by(|&a, &b| cost(a).total_cmp(&cost(b)))
         .unwrap();
     assert_ne!(at(best).2, at(worst).2);
+}
+
+/// The 16 × 12 cantilever plate of docs/examples (208 displacement
+/// outputs): the CSVs' 64 outputs are those of largest open-loop peak
+/// max |w|, and J is Σₖ Σᵢ |wᵢ(k)| over all 208, both recomputed here from
+/// the transients (C x(k) summed naively, not by the criteria's pass).
+#[test]
+fn many_outputs_write_the_64_largest_and_j_sums_all_208() {
+    let mut config: serde_json::Value = serde_json::from_str(include_str!(
+        "../../../docs/examples/cantilever-plate-greedy.json"
+    ))
+    .unwrap();
+    config["actuators"] = serde_json::json!({"candidates": [1, 6, 97], "count": 1});
+    config["search"] = serde_json::json!({"strategy": "exhaustive"});
+    let study = Study::from_json(&config.to_string()).unwrap();
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
+    let c = &sim.displacement;
+    assert_eq!(c.nrows(), 208);
+    let w = |x: &faer::Mat<f64>, i: usize, k: usize| -> f64 {
+        (0..c.ncols()).map(|j| c[(i, j)] * x[(k, j)]).sum()
+    };
+    let open = &sim.responses[0].uncontrolled.states;
+    let peak: Vec<f64> = (0..208)
+        .map(|i| (0..sim.samples).fold(0.0_f64, |m, k| m.max(w(open, i, k).abs())))
+        .collect();
+    // 64 written, none with a smaller peak than one left out (mirror nodes
+    // of this symmetric plate tie to rounding, so either of a pair may go).
+    let top = sim.written_outputs.clone();
+    assert_eq!(top.len(), 64);
+    let least_written = top.iter().map(|&i| peak[i]).fold(f64::INFINITY, f64::min);
+    let most_left = (0..208)
+        .filter(|i| !top.contains(i))
+        .map(|i| peak[i])
+        .fold(0.0, f64::max);
+    assert!(
+        least_written >= most_left * (1.0 - 1e-9),
+        "{least_written} < {most_left}"
+    );
+    assert!(top.windows(2).all(|p| p[0] < p[1]), "output order");
+    assert_eq!(sim.columns.outputs, top);
+    assert_eq!(sim.columns.coordinates, (0..10).collect::<Vec<_>>());
+    for r in &sim.responses {
+        let x = &r.controlled.states;
+        let sum = |outputs: &mut dyn Iterator<Item = usize>| -> f64 {
+            outputs
+                .map(|i| (0..sim.samples).map(|k| w(x, i, k).abs()).sum::<f64>())
+                .sum()
+        };
+        let all = sum(&mut (0..208));
+        assert!(
+            (all - r.cost).abs() <= 1e-9 * r.cost,
+            "{}: {all} vs J {}",
+            r.label,
+            r.cost
+        );
+        let written = sum(&mut top.iter().copied());
+        assert!(
+            written < (1.0 - 1e-3) * r.cost,
+            "{}: the 64 alone {written}",
+            r.label
+        );
+    }
 }
