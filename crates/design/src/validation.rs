@@ -16,17 +16,21 @@
 //! `residual_share` = Σ|w_added| / (Σ|w_kept| + Σ|w_added|), the part of
 //! Σ|w| carried by the added modes' contributions, all from one simulation.
 //!
-//! With modal damping A_v is block diagonal, one 2×2 block per mode (checked
-//! entry by entry when the model is prepared; otherwise the dense loop is
-//! simulated). The added modes are then decoupled 2×2 recursions driven by
-//! u and, with a filter, seen through the sensors:
+//! With modal damping A_v is block diagonal, one 2×2 block per mode
+//! (checked entry by entry on the continuous A_v when the model is
+//! prepared). Each mode is then held by its own exact 2×2 ZOH — no dense
+//! exponential of 2N states — and the added modes are decoupled 2×2
+//! recursions driven by u and, with a filter, seen through the sensors:
 //! [`quell_sim::coupled_output_stats`] simulates the small loop (the kept
-//! modes, and x̂) with them at a fraction of the dense loop's cost. With
-//! full state the loop is block triangular as well (the controller reads
-//! only kept modes, which no added mode drives), so its spectral radius is
-//! max(ρ(A_kept − B_kept K), the added modes' own, fixed per study): no
-//! 2N × 2N eigensolve. With a filter the added modes feed back through the
-//! sensors, and ρ is that of the whole loop.
+//! modes, and x̂) with them at a fraction of the dense loop's cost, and no
+//! 2N × 2N matrix is formed per placement. With full state the loop is
+//! block triangular as well (the controller reads only kept modes, which no
+//! added mode drives), so its spectral radius is max(ρ(A_kept − B_kept K),
+//! the added modes' own, fixed per study): no 2N × 2N eigensolve. With a
+//! filter the added modes feed back through the sensors, and ρ is that of
+//! the whole loop, by the dense eigensolver: such a loop (and one whose
+//! damping couples the modes, simulated densely) has at most
+//! [`MAX_DENSE_STATES`] states.
 
 use faer::{Mat, MatRef};
 use quell_criterion::Criterion;
@@ -37,6 +41,13 @@ use quell_sim::{coupled_output_stats, CoupledLoop, CoupledOutput, OutputStats};
 use crate::estimator::{LqgLoop, Sensors};
 use crate::replay;
 use crate::{DesignError, Result};
+
+/// Most states of a validation loop handled as one dense matrix: the loop
+/// with a filter, whose ρ is a dense eigensolve (faer's, some 10 n³ flops),
+/// and any loop on a validation model whose damping couples its modes (a
+/// dense ZOH and simulation). Full-state loops on modally damped models
+/// have no such limit.
+pub const MAX_DENSE_STATES: usize = 1200;
 
 /// The structure with more modes, as the designer's caller builds it.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,63 +80,117 @@ pub struct Validated {
 /// A validation model discretised once.
 #[derive(Debug, Clone)]
 pub(crate) struct Prepared {
-    a: Mat<f64>,
+    /// B_v (2N × L, every location).
     b: Mat<f64>,
-    /// [D_v 0], [D_kept 0], [D_added 0] (outputs × 2N).
-    c: Mat<f64>,
-    kept: Mat<f64>,
-    added: Mat<f64>,
     sensors: Option<Sensors>,
     x0: Vec<f64>,
     /// N coordinates of the validation model, r of the nominal one.
     big: usize,
     small: usize,
-    /// The added modes' own 2×2 blocks when A_v is block diagonal by mode.
-    modes: Option<AddedModes>,
+    form: Form,
     pub(crate) rank: bool,
 }
 
-/// The added modes of a validation model whose A_v is block diagonal by
-/// mode: mode r + i is the pair of states (r + i, N + r + i).
+/// How the validation model's A_v is held.
 #[derive(Debug, Clone)]
-struct AddedModes {
+enum Form {
+    /// A_v dense (a damping that couples the modes): the dense loop.
+    Dense {
+        a: Mat<f64>,
+        /// [D_v 0], [D_kept 0], [D_added 0] (outputs × 2N).
+        c: Mat<f64>,
+        kept: Mat<f64>,
+        added: Mat<f64>,
+    },
+    /// A_v block diagonal by mode.
+    Modal(Modal),
+}
+
+/// A validation model whose A_v is block diagonal by mode: mode i is the
+/// pair of states (i, N + i).
+#[derive(Debug, Clone)]
+struct Modal {
+    /// The kept modes' blocks as one matrix (2r × 2r, x = [η; η̇]).
+    a_kept: Mat<f64>,
     /// Mode r + i's block of A_v, row-major.
     blocks: Vec<[f64; 4]>,
     /// ρ of all of them (of A_v's added block).
     spectral_radius: f64,
+    /// The displacements over the kept states (outputs × 2r).
+    c_kept: Mat<f64>,
+    /// The displacements over the added modes' pairs (outputs × 2q, pair i
+    /// = (η_{r+i}, η̇_{r+i})).
+    c_added: Mat<f64>,
 }
 
-impl AddedModes {
-    /// The blocks of A_v (2N × 2N, x_v = [η; η̇]) when every entry outside
-    /// the modes' own 2×2 blocks is zero, else `None`.
-    fn of(a: MatRef<'_, f64>, big: usize, small: usize) -> Result<Option<Self>> {
+impl Modal {
+    /// The per-mode ZOH of a block-diagonal continuous model at `dt`, and
+    /// B_v = Γ B_c; `None` when some entry couples two modes.
+    fn of(
+        m: &StateSpace,
+        (big, small): (usize, usize),
+        dt: f64,
+    ) -> Result<Option<(Self, Mat<f64>)>> {
         let mode = |s: usize| s % big;
+        let a = m.a.as_ref();
         let coupled =
             (0..2 * big).any(|j| (0..2 * big).any(|i| mode(i) != mode(j) && a[(i, j)] != 0.0));
         if coupled {
             return Ok(None);
         }
+        let locations = m.b.ncols();
+        let mut b = Mat::<f64>::zeros(2 * big, locations);
+        let mut a_kept = Mat::<f64>::zeros(2 * small, 2 * small);
+        let mut blocks = Vec::with_capacity(big - small);
         let mut rho = 0.0f64;
-        let blocks = (small..big)
-            .map(|m| {
-                let (p, v) = (m, big + m);
-                let block = [a[(p, p)], a[(p, v)], a[(v, p)], a[(v, v)]];
-                let b = Mat::from_fn(2, 2, |i, j| block[2 * i + j]);
-                rho = rho.max(spectral_radius("an added mode", b.as_ref())?);
-                Ok(block)
-            })
-            .collect::<Result<Vec<_>>>()?;
-        Ok(Some(Self {
-            blocks,
-            spectral_radius: rho,
-        }))
+        let identity = Mat::<f64>::identity(2, 2);
+        for i in 0..big {
+            let s = [i, big + i];
+            let block = Mat::from_fn(2, 2, |p, q| a[(s[p], s[q])]);
+            // The exact hold of this mode alone: e^{A_i dt} and ∫ e^{A_i t} dt.
+            let (phi, gamma) = zoh(block.as_ref(), identity.as_ref(), dt)?;
+            for l in 0..locations {
+                let (bp, bv) = (m.b[(s[0], l)], m.b[(s[1], l)]);
+                b[(s[0], l)] = gamma[(0, 0)] * bp + gamma[(0, 1)] * bv;
+                b[(s[1], l)] = gamma[(1, 0)] * bp + gamma[(1, 1)] * bv;
+            }
+            if i < small {
+                let k = [i, small + i];
+                for p in 0..2 {
+                    for q in 0..2 {
+                        a_kept[(k[p], k[q])] = phi[(p, q)];
+                    }
+                }
+            } else {
+                rho = rho.max(spectral_radius("an added mode", phi.as_ref())?);
+                blocks.push([phi[(0, 0)], phi[(0, 1)], phi[(1, 0)], phi[(1, 1)]]);
+            }
+        }
+        let outputs = m.c.nrows();
+        let c_kept = Mat::from_fn(outputs, 2 * small, |o, j| {
+            m.c[(o, if j < small { j } else { big + j - small })]
+        });
+        let c_added = Mat::from_fn(outputs, 2 * (big - small), |o, j| {
+            let i = small + j / 2;
+            m.c[(o, if j % 2 == 0 { i } else { big + i })]
+        });
+        Ok(Some((
+            Self {
+                a_kept,
+                blocks,
+                spectral_radius: rho,
+                c_kept,
+                c_added,
+            },
+            b,
+        )))
     }
 }
 
 impl Validation {
     /// Checks it against the nominal model (`states` = 2r, `locations`,
     /// its displacement outputs `outputs`) and discretises at `dt`; errors
-    /// name `validation`.
+    /// name `validation` (`validation.modes` for a model too large).
     pub(crate) fn prepare(
         self,
         states: usize,
@@ -133,6 +198,20 @@ impl Validation {
         outputs: usize,
         ranked: &dyn Criterion,
         dt: f64,
+    ) -> Result<Prepared> {
+        self.prepare_as(states, locations, outputs, ranked, dt, true)
+    }
+
+    /// [`Self::prepare`]; `modal`: whether a block-diagonal A_v may take
+    /// the modal form (the tests compare it with the dense one).
+    fn prepare_as(
+        self,
+        states: usize,
+        locations: usize,
+        outputs: usize,
+        ranked: &dyn Criterion,
+        dt: f64,
+        modal: bool,
     ) -> Result<Prepared> {
         let invalid = |rule: String| DesignError::Invalid {
             field: "validation",
@@ -169,26 +248,56 @@ impl Validation {
             )));
         }
         let (big, small) = (big2 / 2, small2 / 2);
-        let (a, gamma) = zoh(m.a.as_ref(), Mat::<f64>::identity(big2, big2).as_ref(), dt)?;
-        let b = &gamma * &m.b;
-        let split = |keep: bool| {
-            Mat::from_fn(m.c.nrows(), big2, |i, j| {
-                let mode = j % big;
-                if j < big && (mode < small) == keep {
-                    m.c[(i, j)]
-                } else {
-                    0.0
-                }
-            })
+        let too_large = |what: &str, loop_states: usize| DesignError::Invalid {
+            field: "validation.modes",
+            rule: format!(
+                "{what} is a dense {loop_states}-state loop, at most {MAX_DENSE_STATES} \
+                 (here {big} modes); validate on fewer modes"
+            ),
         };
-        let modes = AddedModes::of(a.as_ref(), big, small)?;
+        if self.sensors.is_some() && big2 + small2 > MAX_DENSE_STATES {
+            return Err(too_large(
+                "with a filter, the validation loop's spectral radius",
+                big2 + small2,
+            ));
+        }
+        let split = if modal {
+            Modal::of(m, (big, small), dt)?
+        } else {
+            None
+        };
+        let (form, b) = match split {
+            Some((modal, b)) => (Form::Modal(modal), b),
+            None => {
+                if big2 > MAX_DENSE_STATES {
+                    return Err(too_large(
+                        "a validation model whose damping couples its modes",
+                        big2,
+                    ));
+                }
+                let (a, gamma) = zoh(m.a.as_ref(), Mat::<f64>::identity(big2, big2).as_ref(), dt)?;
+                let split = |keep: bool| {
+                    Mat::from_fn(m.c.nrows(), big2, |i, j| {
+                        let mode = j % big;
+                        if j < big && (mode < small) == keep {
+                            m.c[(i, j)]
+                        } else {
+                            0.0
+                        }
+                    })
+                };
+                let form = Form::Dense {
+                    a,
+                    c: m.c.clone(),
+                    kept: split(true),
+                    added: split(false),
+                };
+                (form, &gamma * &m.b)
+            }
+        };
         Ok(Prepared {
-            modes,
-            kept: split(true),
-            added: split(false),
-            c: m.c.clone(),
-            a,
             b,
+            form,
             sensors: self.sensors,
             x0: self.initial_state,
             big,
@@ -216,8 +325,6 @@ impl Prepared {
     ) -> Result<Validated> {
         let (big, small) = (self.big, self.small);
         let n_v = 2 * big;
-        // State i of the nominal model is validation state sel(i).
-        let sel = |i: usize| if i < small { i } else { big + i - small };
         let m = locations.len();
         let b = Mat::from_fn(n_v, m, |i, j| self.b[(i, locations[j] - 1)]);
         let rows = match (&self.sensors, lqg) {
@@ -234,176 +341,66 @@ impl Prepared {
                 })
             }
         };
-        let (phi, gain) = replay::closed_loop(
-            self.a.as_ref(),
-            b.as_ref(),
-            k,
-            sel,
-            lqg.zip(rows.as_ref().map(|r| r.as_ref())),
-        );
-        let mut x0 = self.x0.clone();
-        x0.resize(phi.nrows(), 0.0);
-        let split = self.modes.as_ref().map(|modes| {
-            Split::of(
-                modes,
-                phi.as_ref(),
-                gain.as_ref(),
-                b.as_ref(),
-                lqg.zip(rows.as_ref()),
-                (big, small),
-            )
-        });
-        let rho = match (&split, &self.modes) {
-            // Block triangular: the kept loop's ρ and the added modes' own.
-            (Some(split), Some(modes)) if lqg.is_none() => {
-                spectral_radius("the validation loop", split.phi.as_ref())?
-                    .max(modes.spectral_radius)
+        let filter = lqg.zip(rows.as_ref());
+        match &self.form {
+            Form::Modal(modal) => {
+                let split = Split::of(modal, k, b.as_ref(), filter, (big, small));
+                self.validate_split(ranked, modal, &split, samples)
             }
-            _ => spectral_radius("the validation loop", phi.as_ref())?,
-        };
-        if rho.is_nan() || rho >= 1.0 {
-            return Ok(Validated {
-                stable: false,
-                spectral_radius: rho,
-                cost: None,
-                residual_share: None,
-            });
-        }
-        let c = replay::widen(self.c.as_ref(), phi.nrows());
-        let s = match (&split, &self.modes) {
-            (Some(split), Some(modes)) => split.stats(
-                modes,
-                [c.as_ref(), self.kept.as_ref(), self.added.as_ref()],
-                &x0,
-                samples,
-            )?,
-            _ => {
-                let kept = replay::widen(self.kept.as_ref(), phi.nrows());
-                let added = replay::widen(self.added.as_ref(), phi.nrows());
-                quell_sim::output_stats(
+            Form::Dense { a, c, kept, added } => {
+                // State i of the nominal model is validation state sel(i).
+                let sel = |i: usize| if i < small { i } else { big + i - small };
+                let (phi, gain) = replay::closed_loop(
+                    a.as_ref(),
+                    b.as_ref(),
+                    k,
+                    sel,
+                    filter.map(|(l, r)| (l, r.as_ref())),
+                );
+                let rho = spectral_radius("the validation loop", phi.as_ref())?;
+                if rho.is_nan() || rho >= 1.0 {
+                    return Ok(unstable(rho));
+                }
+                let mut x0 = self.x0.clone();
+                x0.resize(phi.nrows(), 0.0);
+                let (cost, s) = replay::transient_cost(
+                    ranked,
                     phi.as_ref(),
-                    &[c.as_ref(), gain.as_ref(), kept.as_ref(), added.as_ref()],
+                    gain.as_ref(),
+                    c.as_ref(),
+                    &[kept.as_ref(), added.as_ref()],
                     &x0,
                     samples,
-                )
-                .map_err(quell_criterion::CriterionError::from)?
+                )?;
+                Ok(stable(rho, cost, s[0], s[1]))
             }
-        };
-        let cost = replay::score(
-            ranked,
-            s[0],
-            s[1],
-            phi.as_ref(),
-            gain.as_ref(),
-            c.as_ref(),
-            &x0,
-            samples,
-        )?;
-        let whole = s[2].sum_abs + s[3].sum_abs;
-        Ok(Validated {
-            stable: true,
-            spectral_radius: rho,
-            cost: Some(cost),
-            residual_share: Some(if whole > 0.0 {
-                s[3].sum_abs / whole
-            } else {
-                0.0
-            }),
-        })
-    }
-}
-
-/// A validation loop (dense Φ on [x_v] or [x_v; x̂]) split into its core —
-/// the kept modes' states, then x̂ — and the added modes it drives through
-/// u and, with a filter, sees through the sensors.
-struct Split {
-    /// The core's states in the dense loop.
-    core: Vec<usize>,
-    /// The added modes' state pairs in the dense loop.
-    pairs: Vec<usize>,
-    /// Φ[core, core].
-    phi: Mat<f64>,
-    /// G[:, core] (u = −G z) and −B_v[pairs]: Φ[pairs, core] = −B_v[pairs] G[:, core].
-    drive: (Mat<f64>, Mat<f64>),
-    /// C_s,v[:, pairs] and [0; L]: Φ[core, pairs] = [0; L] C_s,v[:, pairs].
-    feedback: Option<(Mat<f64>, Mat<f64>)>,
-}
-
-impl Split {
-    /// The split of `phi` (its gain `gain`, the placement's B_v `b`, the
-    /// filter and its sensor rows on the validation model).
-    fn of(
-        modes: &AddedModes,
-        phi: MatRef<'_, f64>,
-        gain: MatRef<'_, f64>,
-        b: MatRef<'_, f64>,
-        lqg: Option<(&LqgLoop, &Mat<f64>)>,
-        (big, small): (usize, usize),
-    ) -> Self {
-        let n_v = 2 * big;
-        let mut core: Vec<usize> = (0..2 * small)
-            .map(|i| if i < small { i } else { big + i - small })
-            .collect();
-        core.extend(n_v..phi.nrows());
-        let pairs: Vec<usize> = (0..modes.blocks.len())
-            .flat_map(|i| [small + i, big + small + i])
-            .collect();
-        let pick = |m: MatRef<'_, f64>, rows: &[usize], cols: &[usize]| {
-            Mat::from_fn(rows.len(), cols.len(), |i, j| m[(rows[i], cols[j])])
-        };
-        let all_inputs: Vec<usize> = (0..gain.nrows()).collect();
-        let e = Mat::from_fn(gain.nrows(), core.len(), |i, j| gain[(i, core[j])]);
-        let f = -pick(b, &pairs, &all_inputs);
-        let feedback = lqg.map(|(l, rows)| {
-            let sensors: Vec<usize> = (0..rows.nrows()).collect();
-            let s = pick(rows.as_ref(), &sensors, &pairs);
-            let filter = &l.kalman.l;
-            let kept = 2 * small;
-            let t = Mat::from_fn(core.len(), sensors.len(), |i, j| {
-                if i < kept {
-                    0.0
-                } else {
-                    filter[(i - kept, j)]
-                }
-            });
-            (s, t)
-        });
-        Self {
-            phi: pick(phi, &core, &core),
-            core,
-            pairs,
-            drive: (e, f),
-            feedback,
         }
     }
 
-    /// The statistics of the displacements `c` (over the dense loop),
-    /// the inputs, the kept modes' part `kept` and the added modes' part
-    /// `added` of the displacements (both over the validation states).
-    fn stats(
+    /// The modal form's validation: ρ, then the coupled simulation.
+    fn validate_split(
         &self,
-        modes: &AddedModes,
-        [c, kept, added]: [MatRef<'_, f64>; 3],
-        z0: &[f64],
+        ranked: &dyn Criterion,
+        modal: &Modal,
+        split: &Split,
         samples: usize,
-    ) -> Result<Vec<OutputStats>> {
-        let part = |m: MatRef<'_, f64>, states: &[usize]| {
-            Mat::from_fn(m.nrows(), states.len(), |i, j| {
-                if states[j] < m.ncols() {
-                    m[(i, states[j])]
-                } else {
-                    0.0
-                }
-            })
+    ) -> Result<Validated> {
+        let rho = if split.feedback.is_none() {
+            // Block triangular: the kept loop's ρ and the added modes' own.
+            spectral_radius("the validation loop", split.phi.as_ref())?.max(modal.spectral_radius)
+        } else {
+            spectral_radius("the validation loop", split.dense(modal).as_ref())?
         };
-        let (c_core, c_modes) = (part(c, &self.core), part(c, &self.pairs));
-        let kept_core = part(kept, &self.core);
-        let added_modes = part(added, &self.pairs);
+        if rho.is_nan() || rho >= 1.0 {
+            return Ok(unstable(rho));
+        }
+        let core = split.phi.nrows();
+        let c_core = replay::widen(modal.c_kept.as_ref(), core);
         let system = CoupledLoop {
-            phi: self.phi.as_ref(),
-            modes: &modes.blocks,
-            drive: (self.drive.0.as_ref(), self.drive.1.as_ref()),
-            feedback: self
+            phi: split.phi.as_ref(),
+            modes: &modal.blocks,
+            drive: (split.drive.0.as_ref(), split.drive.1.as_ref()),
+            feedback: split
                 .feedback
                 .as_ref()
                 .map(|(s, t)| (s.as_ref(), t.as_ref())),
@@ -411,25 +408,169 @@ impl Split {
         let blocks = [
             CoupledOutput {
                 core: Some(c_core.as_ref()),
-                modes: Some(c_modes.as_ref()),
+                modes: Some(modal.c_added.as_ref()),
             },
             CoupledOutput {
-                core: Some(self.drive.0.as_ref()),
+                core: Some(split.drive.0.as_ref()),
                 modes: None,
             },
             CoupledOutput {
-                core: Some(kept_core.as_ref()),
+                core: Some(c_core.as_ref()),
                 modes: None,
             },
             CoupledOutput {
                 core: None,
-                modes: Some(added_modes.as_ref()),
+                modes: Some(modal.c_added.as_ref()),
             },
         ];
-        let x0: Vec<f64> = self.core.iter().map(|&i| z0[i]).collect();
-        let m0: Vec<f64> = self.pairs.iter().map(|&i| z0[i]).collect();
-        Ok(coupled_output_stats(&system, &blocks, &x0, &m0, samples)
-            .map_err(quell_criterion::CriterionError::from)?)
+        let (big, small) = (self.big, self.small);
+        let mut x0: Vec<f64> = (0..2 * small)
+            .map(|i| self.x0[if i < small { i } else { big + i - small }])
+            .collect();
+        x0.resize(core, 0.0);
+        let m0: Vec<f64> = (small..big)
+            .flat_map(|i| [self.x0[i], self.x0[big + i]])
+            .collect();
+        let s = coupled_output_stats(&system, &blocks, &x0, &m0, samples)
+            .map_err(quell_criterion::CriterionError::from)?;
+        // A ranked criterion of the transient reads the statistics only; the
+        // loop it would otherwise see is never formed (2N states).
+        let empty = Mat::<f64>::zeros(0, 0);
+        let cost = replay::score(
+            ranked,
+            s[0],
+            s[1],
+            empty.as_ref(),
+            empty.as_ref(),
+            empty.as_ref(),
+            &self.x0,
+            samples,
+        )?;
+        Ok(stable(rho, cost, s[2], s[3]))
+    }
+}
+
+/// An unstable validation loop's report.
+fn unstable(rho: f64) -> Validated {
+    Validated {
+        stable: false,
+        spectral_radius: rho,
+        cost: None,
+        residual_share: None,
+    }
+}
+
+/// A stable loop's report from J and the kept and added modes'
+/// displacement statistics.
+fn stable(rho: f64, cost: f64, kept: OutputStats, added: OutputStats) -> Validated {
+    let whole = kept.sum_abs + added.sum_abs;
+    Validated {
+        stable: true,
+        spectral_radius: rho,
+        cost: Some(cost),
+        residual_share: Some(if whole > 0.0 {
+            added.sum_abs / whole
+        } else {
+            0.0
+        }),
+    }
+}
+
+/// A placement's validation loop in the modal form: its core — the kept
+/// modes' states, then x̂ — and the added modes it drives through u and,
+/// with a filter, sees through the sensors. Nothing of size 2N × 2N.
+struct Split {
+    /// The core's loop matrix.
+    phi: Mat<f64>,
+    /// E (u = −E x_core) and F = −B_v[added pairs]: the modes' drive F E x_core.
+    drive: (Mat<f64>, Mat<f64>),
+    /// S = C_s,v[:, added pairs] and T = [0; L]: the core's feedback T S z.
+    feedback: Option<(Mat<f64>, Mat<f64>)>,
+}
+
+impl Split {
+    /// The split loop of gain `k`, the placement's B_v `b` (2N × m), the
+    /// filter and its sensor rows on the validation model.
+    fn of(
+        modal: &Modal,
+        k: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        lqg: Option<(&LqgLoop, &Mat<f64>)>,
+        (big, small): (usize, usize),
+    ) -> Self {
+        let (kept, m, n) = (2 * small, k.nrows(), k.ncols());
+        // Kept state i (of 2r) is validation state sel(i); pair j of the added.
+        let sel = |i: usize| if i < small { i } else { big + i - small };
+        let pair = |j: usize| {
+            let i = small + j / 2;
+            if j % 2 == 0 {
+                i
+            } else {
+                big + i
+            }
+        };
+        let q2 = 2 * (big - small);
+        let b_kept = Mat::from_fn(kept, m, |i, j| b[(sel(i), j)]);
+        let bk = &b_kept * k;
+        let f = Mat::from_fn(q2, m, |i, j| -b[(pair(i), j)]);
+        match lqg {
+            None => Self {
+                phi: &modal.a_kept - &bk,
+                drive: (k.to_owned(), f),
+                feedback: None,
+            },
+            Some((l, rows)) => {
+                let s_count = rows.nrows();
+                let c_kept = Mat::from_fn(s_count, kept, |i, j| rows[(i, sel(j))]);
+                let lc = &l.kalman.l * &c_kept;
+                let core = kept + n;
+                let phi = Mat::from_fn(core, core, |i, j| match (i < kept, j < kept) {
+                    (true, true) => modal.a_kept[(i, j)],
+                    (true, false) => -bk[(i, j - kept)],
+                    (false, true) => lc[(i - kept, j)],
+                    (false, false) => l.closed_loop[(i - kept + n, j - kept + n)],
+                });
+                let e = Mat::from_fn(
+                    m,
+                    core,
+                    |i, j| if j < kept { 0.0 } else { k[(i, j - kept)] },
+                );
+                let s = Mat::from_fn(s_count, q2, |i, j| rows[(i, pair(j))]);
+                let t = Mat::from_fn(core, s_count, |i, j| {
+                    if i < kept {
+                        0.0
+                    } else {
+                        l.kalman.l[(i - kept, j)]
+                    }
+                });
+                Self {
+                    phi,
+                    drive: (e, f),
+                    feedback: Some((s, t)),
+                }
+            }
+        }
+    }
+
+    /// The whole loop as one dense matrix on [core; modes] (a permutation
+    /// of the loop on [x_v; x̂]: the same eigenvalues).
+    fn dense(&self, modal: &Modal) -> Mat<f64> {
+        let (n, q2) = (self.phi.nrows(), 2 * modal.blocks.len());
+        let fe = &self.drive.1 * &self.drive.0;
+        let ts = self.feedback.as_ref().map(|(s, t)| t * s);
+        Mat::from_fn(n + q2, n + q2, |i, j| match (i < n, j < n) {
+            (true, true) => self.phi[(i, j)],
+            (true, false) => ts.as_ref().map_or(0.0, |m| m[(i, j - n)]),
+            (false, true) => fe[(i - n, j)],
+            (false, false) => {
+                let (a, b) = (i - n, j - n);
+                if a / 2 == b / 2 {
+                    modal.blocks[a / 2][2 * (a % 2) + b % 2]
+                } else {
+                    0.0
+                }
+            }
+        })
     }
 }
 
@@ -569,17 +710,23 @@ mod tests {
                     .close(a.as_ref(), bp.as_ref(), lqr.k.as_ref(), &place, &options)
                     .unwrap()
                 });
-                let split = Validation {
+                let validation = Validation {
                     model: full.clone(),
                     initial_state: x0_big.clone(),
                     sensors: lqg.then(|| Sensors::Fixed(sensors(big, big))),
                     rank: true,
-                }
-                .prepare(6, locations, 5, &SumAbsDisplacement, dt)
-                .unwrap();
-                assert!(split.modes.is_some(), "modal damping: block diagonal");
-                let mut dense = split.clone();
-                dense.modes = None;
+                };
+                let split = validation
+                    .clone()
+                    .prepare(6, locations, 5, &SumAbsDisplacement, dt)
+                    .unwrap();
+                assert!(
+                    matches!(split.form, Form::Modal(_)),
+                    "modal damping: block diagonal"
+                );
+                let dense = validation
+                    .prepare_as(6, locations, 5, &SumAbsDisplacement, dt, false)
+                    .unwrap();
                 let run = |p: &Prepared| {
                     p.validate(
                         &SumAbsDisplacement,

@@ -9,6 +9,12 @@
 //!   and [`refine`] up to [`DENSE_EIGEN_LIMIT`] DOFs, by
 //!   shift-invert Lanczos on the sparse matrices above; damping by ratios or
 //!   ΦᵀCΦ; [`reduce`] signs and truncates the modes.
+//! * Every mode (`modes` = the DOFs, at most [`MAX_ALL_MODES`]: a spillover
+//!   validation's `"all"`): nothing is truncated, so every pair of the dense
+//!   eigensolver is kept (Lanczos cannot give all n), refined only up to
+//!   [`DENSE_EIGEN_LIMIT`] DOFs as a truncated model is (a subspace step of
+//!   2 000 vectors costs some 100 GFlop and brings nothing when the
+//!   subspace is the whole space).
 //!
 //! A static load's deflection K⁻¹f is solved on the physical K (dense or
 //! sparse alike) and, for a reduced model, projected on the kept modes, ΦᵀMw.
@@ -33,6 +39,11 @@ pub const MAX_FE_DOF: usize = 2_000_000;
 /// FE models up to this size are reduced with the dense eigensolver, larger
 /// ones with shift-invert Lanczos on the sparse matrices.
 pub const DENSE_EIGEN_LIMIT: usize = 400;
+
+/// Most DOFs of a model of every mode (`modes` = the DOFs): the spillover
+/// validation's `"all"`, whose dense eigensolve of (K, M) takes a second or
+/// two at this size. The controlled model keeps [`MAX_DOF`](crate::MAX_DOF).
+pub const MAX_ALL_MODES: usize = 2000;
 
 /// Extra eigenpairs computed beyond `modes`, so that a degenerate pair at
 /// the truncation is seen (and kept whole) rather than split.
@@ -134,7 +145,8 @@ pub struct FeModelSpec<'a> {
     pub influence: MatRef<'a, f64>,
     /// Ratios or C.
     pub damping: FeDamping<'a>,
-    /// Modes to keep (1 … min([`MAX_DOF`](crate::MAX_DOF), n)), or `None` for the unreduced
+    /// Modes to keep (1 … min([`MAX_DOF`](crate::MAX_DOF), n), or n itself — every
+    /// mode — up to [`MAX_ALL_MODES`] DOFs), or `None` for the unreduced
     /// model (at most [`MAX_DOF`](crate::MAX_DOF) DOFs).
     pub modes: Option<usize>,
     /// The DOFs (1-based, distinct) whose displacements are the outputs, in
@@ -429,7 +441,19 @@ impl FeModelSpec<'_> {
         load: Option<Mat<f64>>,
     ) -> Result<BuiltModel> {
         let n = p.dof();
-        check_mode_count(r, Some(n))?;
+        // Every mode: no truncation, the dense eigensolver's n pairs.
+        let every = r == n;
+        if every && n > MAX_ALL_MODES {
+            return Err(PlantError::ModeCount {
+                field: "modes",
+                max: MAX_ALL_MODES,
+                dofs: Some(n),
+                got: r,
+            });
+        }
+        if !every {
+            check_mode_count(r, Some(n))?;
+        }
         let scale = p.scale();
         let policy = self.rigid_body_modes;
         // Room for the rigid-body modes an `exclude` drops.
@@ -464,14 +488,18 @@ impl FeModelSpec<'_> {
             };
             reduce(&p.lifted(pairs)?, influence, outputs, r, &damping)
         };
-        let (modal, static_state) = if n <= DENSE_EIGEN_LIMIT {
+        let (modal, static_state) = if n <= DENSE_EIGEN_LIMIT || every {
             let m = dense(p.mass);
             let k = dense(p.stiffness);
             let pairs =
                 eigh_generalized(k.as_ref(), m.as_ref(), want(true)).map_err(PlantError::Modes)?;
             // The dense solver's vectors are good to u·λ_max/gap only; a
             // few subspace steps bring them to working accuracy (see `refine`).
-            let pairs = refine(k.as_ref(), m.as_ref(), &pairs, r)?;
+            let pairs = if n <= DENSE_EIGEN_LIMIT {
+                refine(k.as_ref(), m.as_ref(), &pairs, r)?
+            } else {
+                pairs
+            };
             let modal = to_modal(pairs)?;
             let static_state = match load {
                 None => None,

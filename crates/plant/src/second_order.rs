@@ -61,13 +61,21 @@ impl SecondOrderSystem {
             });
         }
         check_finite("influence", influence.as_ref())?;
-        let llt = mass.llt(Side::Lower).map_err(|_| PlantError::Matrix {
-            field: "mass",
-            rule: "must be positive definite".into(),
-        })?;
-        let minv_k = llt.solve(&stiffness);
-        let minv_c = llt.solve(&damping);
-        let minv_f = llt.solve(&influence);
+        // A modal model's M = I: the factor and solves would return the
+        // right-hand sides bit for bit, at 2n³ flops each (16 GFlop at 2 000 modes).
+        let (minv_k, minv_c, minv_f) = if is_identity(mass.as_ref()) {
+            (stiffness.clone(), damping.clone(), influence.clone())
+        } else {
+            let llt = mass.llt(Side::Lower).map_err(|_| PlantError::Matrix {
+                field: "mass",
+                rule: "must be positive definite".into(),
+            })?;
+            (
+                llt.solve(&stiffness),
+                llt.solve(&damping),
+                llt.solve(&influence),
+            )
+        };
         // Finite M, K, C, F can still give an M⁻¹K (…) beyond double range
         // (a mass of 1e-320 kg): the state space would not be finite.
         for (field, name, m) in [
@@ -162,6 +170,11 @@ impl SecondOrderSystem {
         let c = Mat::from_fn(n, 2 * n, |i, j| f64::from(u8::from(i == j)));
         Ok(StateSpace { a, b, c })
     }
+}
+
+/// Whether `m` is exactly the identity.
+fn is_identity(m: MatRef<'_, f64>) -> bool {
+    (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)] == f64::from(u8::from(i == j))))
 }
 
 fn check_shape(field: &'static str, m: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<()> {

@@ -119,7 +119,8 @@ impl Study {
                     if field.starts_with("estimator")
                         || field.starts_with("uncertainty")
                         || field.starts_with("robust")
-                        || field == "validation" =>
+                        || field == "validation"
+                        || field == "validation.modes" =>
                 {
                     ConfigError::new(field, rule)
                 }

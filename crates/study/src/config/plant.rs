@@ -42,6 +42,20 @@ impl PlantConfig {
         matrices: &Matrices,
         load: Option<&StaticLoad>,
     ) -> Result<Built, ConfigError> {
+        self.build_as(base, matrices, load, Role::Controlled)
+    }
+
+    /// [`Self::build_with`] for the model `role` says: the controlled
+    /// model keeps at most [`MAX_DOF`] coordinates, a spillover
+    /// validation's may be every mode of an FE model up to
+    /// [`MAX_ALL_MODES`](quell_plant::fe::MAX_ALL_MODES) DOFs.
+    pub(crate) fn build_as(
+        &self,
+        base: &Path,
+        matrices: &Matrices,
+        load: Option<&StaticLoad>,
+        role: Role,
+    ) -> Result<Built, ConfigError> {
         let load = load.map(|l| PointLoad {
             at: l.node,
             force: l.force,
@@ -50,10 +64,19 @@ impl PlantConfig {
             PlantConfig::Chain(c) => chain(c, load),
             PlantConfig::SecondOrder(s) => second_order(s, load),
             PlantConfig::Beam(b) => beam(b, load),
-            PlantConfig::FeModel(f) => fe_model(f, base, matrices, load),
+            PlantConfig::FeModel(f) => fe_model(f, base, matrices, load, role),
             PlantConfig::Plate(p) => plate(p, load),
         }
     }
+}
+
+/// Which model of a study a plant config builds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Role {
+    /// The model the controller is designed on.
+    Controlled,
+    /// A spillover validation's model with more modes.
+    Validation,
 }
 
 fn chain(c: &ChainConfig, load: Option<PointLoad>) -> Result<Built, ConfigError> {
@@ -274,6 +297,7 @@ fn fe_model(
     base: &Path,
     matrices: &Matrices,
     static_load: Option<PointLoad>,
+    role: Role,
 ) -> Result<Built, ConfigError> {
     let root = "plant.fe_model";
     let mass = load(base, matrices, "mass", &f.mass)?;
@@ -282,6 +306,11 @@ fn fe_model(
     let m = mass.sparse()?;
     let m = MassMatrix::new(m.as_ref()).map_err(|e| mass.plant_error(e))?;
     let n = m.dof();
+    // The plant takes every mode up to MAX_ALL_MODES DOFs; a controller
+    // designed on them would not (a 4 000-state ZOH and Riccati solve).
+    if let (Role::Controlled, Some(modes)) = (role, f.modes) {
+        check_mode_count(modes, Some(n - m.massless().len())).map_err(|e| plant_error(root, e))?;
+    }
     let stiffness = load(base, matrices, "stiffness", &f.stiffness)?;
     stiffness.square(Some(n))?;
     stiffness.symmetric()?;

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use faer::Mat;
 
-use super::plant::{matrix, Built};
+use super::plant::{matrix, Built, Role};
 use super::schema::{
     CandidateItem, Candidates, Config, DampingRatio, Drawn, InitialState, LocationRange,
     PlantConfig, RankBy, RobustConfig, SearchConfig, StaticLoad, ValidationConfig, ValidationModes,
@@ -252,14 +252,18 @@ impl Config {
             }
             return Ok(None);
         };
-        let plant = validation_plant(&self.plant, v, model.dofs)?;
+        // The pencil's order: a massless DOF condensed out has no mode.
+        let dofs = model.dofs - model.condensed_dofs.len();
+        let plant = validation_plant(&self.plant, v, dofs)?;
         let at_modes = |e: ConfigError| {
             ConfigError::new("validation.modes", format!("the validation model: {e}"))
         };
         let Built {
             model: big,
             static_state,
-        } = plant.build_with(base, matrices, load).map_err(at_modes)?;
+        } = plant
+            .build_as(base, matrices, load, Role::Validation)
+            .map_err(at_modes)?;
         // The kept modes must be the validation model's first ones, signs
         // and all (the same eigenproblem, more pairs).
         let (r, outputs) = (model.coordinates(), model.mode_displacements.nrows());
@@ -526,8 +530,9 @@ fn initial_state(
     }
 }
 
-/// Most DOFs `"all"` takes (every mode of an FE model, in modal coordinates).
-pub const MAX_ALL_MODES: usize = quell_plant::MAX_DOF;
+/// Most DOFs `"all"` takes (every mode of an FE model, in modal
+/// coordinates; the DOFs with mass when some have none).
+pub use quell_plant::fe::MAX_ALL_MODES;
 
 /// The plant config of the validation model: the same structure with
 /// N modes (a per-mode damping list extended by its last ratio); `dofs`
