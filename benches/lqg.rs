@@ -11,7 +11,14 @@
 //!   example): one placement's `Designer::evaluate` nominal, with 32
 //!   sampled plants (a robust study is 780 of these plus the 32 ZOHs once;
 //!   target: within 40×), and validated on 30 modes (target: within 10×);
-//!   with a Kalman filter, nominal and validated on 30 modes.
+//!   with a Kalman filter, nominal and validated on 30 modes;
+//! * `placement/validated_all_2000` vs `placement/nominal_2000`: a 2 000-DOF
+//!   chain of springs and masses read as an `fe_model` (written with quell's
+//!   Matrix Market writer), 6 modes, 2 of 40 point forces, 1 000 steps,
+//!   validated on every mode (`"all"`: 2·2 000 states, full state);
+//!   `placement/validated_all_500_lqg` the same on a 500-DOF chain with
+//!   collocated displacement sensors and a filter, validated on every mode
+//!   (the dense ρ of a 1 012-state loop, near `MAX_DENSE_STATES`).
 
 #![allow(missing_docs, clippy::expect_used)]
 
@@ -158,16 +165,17 @@ fn placement(c: &mut Criterion) {
     let validated = study(&validated);
     // The same with collocated displacement sensors and a Kalman filter:
     // the validation loop then has 2·30 + 12 states, coupled both ways.
-    let with_filter = |mut v: Value| {
-        v["sensors"] = json!({"collocated": "displacement"});
-        v["estimator"] = json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": 1e-3});
-        v
-    };
     let nominal_lqg = study(&with_filter(beam(40, all.clone(), 2, 0.2)));
     let mut validated_lqg = with_filter(beam(40, all, 2, 0.2));
     validated_lqg["validation"] = json!({"modes": 30});
     validated_lqg["rank_by"] = json!("nominal");
     let validated_lqg = study(&validated_lqg);
+    let fe = fe_chain(2000, 40);
+    let nominal_2000 = fe_study(&fe, 2000, None);
+    let validated_all = fe_study(&fe, 2000, Some(json!("all")));
+    let fe_500 = fe_chain(500, 40);
+    let lqg_500 = with_filter(fe_study_config(500, Some(json!("all"))));
+    let validated_all_500_lqg = Study::from_json_in(&lqg_500.to_string(), &fe_500).expect("valid");
     let mut g = c.benchmark_group("placement");
     for (name, s) in [
         ("nominal", &nominal),
@@ -175,6 +183,9 @@ fn placement(c: &mut Criterion) {
         ("validated_30", &validated),
         ("nominal_lqg", &nominal_lqg),
         ("validated_30_lqg", &validated_lqg),
+        ("nominal_2000", &nominal_2000),
+        ("validated_all_2000", &validated_all),
+        ("validated_all_500_lqg", &validated_all_500_lqg),
     ] {
         let d = s.designer();
         g.bench_function(name, |b| {
@@ -182,6 +193,60 @@ fn placement(c: &mut Criterion) {
         });
     }
     g.finish();
+}
+
+/// A chain of n unit masses between walls, springs 1e7 N/m (ω from 5 to
+/// 6 300 rad/s), with point forces at `locations` evenly spaced DOFs,
+/// written as M.mtx, K.mtx, F.mtx under the bench's temporary folder.
+fn fe_chain(n: usize, locations: usize) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fe_chain_{n}"));
+    std::fs::create_dir_all(&dir).expect("bench folder");
+    let m = quell::linalg::Mat::from_fn(n, n, |i, j| f64::from(u8::from(i == j)));
+    let k = quell::linalg::Mat::from_fn(n, n, |i, j| match i.abs_diff(j) {
+        0 => 2e7,
+        1 => -1e7,
+        _ => 0.0,
+    });
+    let f = quell::linalg::Mat::from_fn(n, locations, |i, j| {
+        f64::from(u8::from(i == (2 * j + 1) * n / (2 * locations)))
+    });
+    quell::mtx::write_coordinate(&dir.join("M.mtx"), m.as_ref(), true).expect("M");
+    quell::mtx::write_coordinate(&dir.join("K.mtx"), k.as_ref(), true).expect("K");
+    quell::mtx::write_array(&dir.join("F.mtx"), f.as_ref()).expect("F");
+    dir
+}
+
+/// The n-mass chain's study: 6 modes, 2 of its 40 locations, 1 000 steps of 0.2 ms
+/// from a static deflection, 10 displacement outputs, validated on `modes`.
+fn fe_study_config(n: usize, modes: Option<Value>) -> Value {
+    let outputs: Vec<usize> = (1..=10).map(|i| i * n / 11).collect();
+    let mut v = json!({
+        "plant": {"fe_model": {
+            "mass": "M.mtx", "stiffness": "K.mtx", "influence": "F.mtx",
+            "damping_ratio": 0.01, "modes": 6, "displacement_dofs": outputs
+        }},
+        "actuators": {"candidates": "all", "count": 2},
+        "control": {"dt": 2e-4, "q": "energy", "r": 1e-6},
+        "simulation": {"horizon": 0.2, "initial_state": {"static_load": {"node": n / 3, "force": 1.0}}},
+        "criterion": "sum_abs_displacement",
+        "search": {"strategy": "exhaustive"}
+    });
+    if let Some(m) = modes {
+        v["validation"] = json!({"modes": m});
+        v["rank_by"] = json!("nominal");
+    }
+    v
+}
+
+fn fe_study(dir: &std::path::Path, n: usize, modes: Option<Value>) -> Study {
+    Study::from_json_in(&fe_study_config(n, modes).to_string(), dir).expect("valid bench config")
+}
+
+fn with_filter(mut v: Value) -> Value {
+    v["sensors"] = json!({"collocated": "displacement"});
+    v["estimator"] =
+        json!({"process_noise": {"force_std": 0.1, "at": "all"}, "measurement_noise_std": 1e-3});
+    v
 }
 
 criterion_group!(benches, lqg, placement);

@@ -113,6 +113,55 @@ fn a_bad_estimator_exits_2() {
     );
 }
 
+/// `validation.modes: "all"` on an FE model of more than 2 000 DOFs (a
+/// 2 001-mass chain written as Matrix Market files): exit 2, the JSON path
+/// and the limit on stderr, nothing written.
+#[test]
+fn validation_of_every_mode_beyond_2000_dofs_exits_2() {
+    let root = tempfile::tempdir().unwrap();
+    let n = 2001;
+    // M = I, K = 1000·tridiag(−1, 2, −1), F: point forces at DOFs 501 and 1501.
+    let mut m = format!("%%MatrixMarket matrix coordinate real symmetric\n{n} {n} {n}\n");
+    let mut k = format!(
+        "%%MatrixMarket matrix coordinate real symmetric\n{n} {n} {}\n",
+        2 * n - 1
+    );
+    for i in 1..=n {
+        m += &format!("{i} {i} 1\n");
+        k += &format!("{i} {i} 2000\n");
+        if i > 1 {
+            k += &format!("{i} {} -1000\n", i - 1);
+        }
+    }
+    let f = format!("%%MatrixMarket matrix coordinate real general\n{n} 2 2\n501 1 1\n1501 2 1\n");
+    for (name, text) in [("M.mtx", m), ("K.mtx", k), ("F.mtx", f)] {
+        std::fs::write(root.path().join(name), text).unwrap();
+    }
+    let config = root.path().join("all.json");
+    let v = json!({
+        "plant": {"fe_model": {"mass": "M.mtx", "stiffness": "K.mtx", "influence": "F.mtx",
+                               "damping_ratio": 0.01, "modes": 4}},
+        "actuators": {"candidates": "all", "count": 1},
+        "control": {"dt": 1e-3, "q": 1, "r": 1e-4},
+        "simulation": {"horizon": 0.05, "initial_state": {"static_load": {"node": 700, "force": 1.0}}},
+        "criterion": "sum_abs_displacement",
+        "search": {"strategy": "exhaustive"},
+        "validation": {"modes": "all"}
+    });
+    std::fs::write(&config, v.to_string()).unwrap();
+    let output = quell_in(
+        root.path(),
+        &["study", "--config", config.to_str().unwrap()],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("validation.modes") && stderr.contains("2000"),
+        "{stderr}"
+    );
+    assert!(!root.path().join("quell-study").exists());
+}
+
 #[test]
 fn export_model_then_study_is_the_same_study() {
     let root = tempfile::tempdir().unwrap();

@@ -80,6 +80,15 @@ pub fn coupled_output_stats(
     let mut xs = Mat::<f64>::zeros(n, CHUNK);
     let mut zs = Mat::<f64>::zeros(q2, CHUNK);
     let mut ys: Vec<Mat<f64>> = blocks.iter().map(|b| Mat::zeros(rows(b), CHUNK)).collect();
+    // Each block's modes part over its nonzero columns only: a displacement
+    // reads a mode's η and not its η̇, half the product (with 2 000 modes,
+    // most of the step's work).
+    let compact: Vec<Option<Compact>> = blocks
+        .iter()
+        .map(|b| b.modes.and_then(Compact::of))
+        .collect();
+    let widest = compact.iter().flatten().map(|c| c.columns.len()).max();
+    let mut gathered = Mat::<f64>::zeros(widest.unwrap_or(0), CHUNK);
     let mut stats = vec![OutputStats::default(); blocks.len()];
     let mut done = 0;
     while done < steps {
@@ -114,11 +123,29 @@ pub fn coupled_output_stats(
             }
         }
         let (xs_c, zs_c) = (xs.as_ref().subcols(0, count), zs.as_ref().subcols(0, count));
-        for ((block, y), stat) in blocks.iter().zip(&mut ys).zip(&mut stats) {
+        for (((block, y), stat), compact) in
+            blocks.iter().zip(&mut ys).zip(&mut stats).zip(&compact)
+        {
             let mut y = y.as_mut().subcols_mut(0, count);
             let mut first = true;
-            for (c, states) in [(block.core, xs_c), (block.modes, zs_c)] {
-                if let Some(c) = c {
+            let modes = match compact {
+                // Every column zero: no modes part.
+                Some(c) if c.columns.is_empty() => None,
+                Some(c) => {
+                    for (row, &j) in c.columns.iter().enumerate() {
+                        for k in 0..count {
+                            gathered[(row, k)] = zs[(j, k)];
+                        }
+                    }
+                    let rows = c.columns.len();
+                    let states = gathered.as_ref().subrows(0, rows).subcols(0, count);
+                    Some((c.matrix.as_ref(), states))
+                }
+                None => block.modes.map(|c| (c, zs_c)),
+            };
+            let core = block.core.map(|c| (c, xs_c));
+            for part in [core, modes] {
+                if let Some((c, states)) = part {
                     let accum = if first {
                         faer::Accum::Replace
                     } else {
@@ -148,6 +175,27 @@ pub fn coupled_output_stats(
         done += count;
     }
     Ok(stats)
+}
+
+/// An output block's modes part without its zero columns.
+struct Compact {
+    /// The nonzero columns, ascending.
+    columns: Vec<usize>,
+    /// C_z over them.
+    matrix: Mat<f64>,
+}
+
+impl Compact {
+    /// `None` when every column has a nonzero entry.
+    fn of(c: MatRef<'_, f64>) -> Option<Self> {
+        let columns: Vec<usize> = (0..c.ncols())
+            .filter(|&j| (0..c.nrows()).any(|i| c[(i, j)] != 0.0))
+            .collect();
+        (columns.len() < c.ncols()).then(|| Self {
+            matrix: Mat::from_fn(c.nrows(), columns.len(), |i, j| c[(i, columns[j])]),
+            columns,
+        })
+    }
 }
 
 /// y = A x for column-major m × (x.len()) A.
