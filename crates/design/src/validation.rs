@@ -385,17 +385,6 @@ impl Prepared {
         split: &Split,
         samples: usize,
     ) -> Result<Validated> {
-        let rho = if split.feedback.is_none() {
-            // Block triangular: the kept loop's ρ and the added modes' own.
-            spectral_radius("the validation loop", split.phi.as_ref())?.max(modal.spectral_radius)
-        } else {
-            spectral_radius("the validation loop", split.dense(modal).as_ref())?
-        };
-        if rho.is_nan() || rho >= 1.0 {
-            return Ok(unstable(rho));
-        }
-        let core = split.phi.nrows();
-        let c_core = replay::widen(modal.c_kept.as_ref(), core);
         let system = CoupledLoop {
             phi: split.phi.as_ref(),
             modes: &modal.blocks,
@@ -405,6 +394,18 @@ impl Prepared {
                 .as_ref()
                 .map(|(s, t)| (s.as_ref(), t.as_ref())),
         };
+        let rho = if split.feedback.is_none() {
+            // Block triangular: the kept loop's ρ and the added modes' own.
+            spectral_radius("the validation loop", split.phi.as_ref())?.max(modal.spectral_radius)
+        } else {
+            // The dense loop on [core; modes], a permutation of [x_v; x̂]'s.
+            spectral_radius("the validation loop", system.dense().as_ref())?
+        };
+        if rho.is_nan() || rho >= 1.0 {
+            return Ok(unstable(rho));
+        }
+        let core = split.phi.nrows();
+        let c_core = replay::widen(modal.c_kept.as_ref(), core);
         let blocks = [
             CoupledOutput {
                 core: Some(c_core.as_ref()),
@@ -550,27 +551,6 @@ impl Split {
                 }
             }
         }
-    }
-
-    /// The whole loop as one dense matrix on [core; modes] (a permutation
-    /// of the loop on [x_v; x̂]: the same eigenvalues).
-    fn dense(&self, modal: &Modal) -> Mat<f64> {
-        let (n, q2) = (self.phi.nrows(), 2 * modal.blocks.len());
-        let fe = &self.drive.1 * &self.drive.0;
-        let ts = self.feedback.as_ref().map(|(s, t)| t * s);
-        Mat::from_fn(n + q2, n + q2, |i, j| match (i < n, j < n) {
-            (true, true) => self.phi[(i, j)],
-            (true, false) => ts.as_ref().map_or(0.0, |m| m[(i, j - n)]),
-            (false, true) => fe[(i - n, j)],
-            (false, false) => {
-                let (a, b) = (i - n, j - n);
-                if a / 2 == b / 2 {
-                    modal.blocks[a / 2][2 * (a % 2) + b % 2]
-                } else {
-                    0.0
-                }
-            }
-        })
     }
 }
 

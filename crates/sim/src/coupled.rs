@@ -31,6 +31,29 @@ pub struct CoupledLoop<'a> {
     pub feedback: Option<(MatRef<'a, f64>, MatRef<'a, f64>)>,
 }
 
+impl CoupledLoop<'_> {
+    /// The loop as one dense matrix on [x; z]: [[Φ, T S], [F E, blkdiag(M_i)]]
+    /// (for its eigenvalues, or as the reference of the split simulation).
+    pub fn dense(&self) -> Mat<f64> {
+        let (n, q2) = (self.phi.nrows(), 2 * self.modes.len());
+        let fe = self.drive.1 * self.drive.0;
+        let ts = self.feedback.map(|(sm, tm)| tm * sm);
+        Mat::from_fn(n + q2, n + q2, |i, j| match (i < n, j < n) {
+            (true, true) => self.phi[(i, j)],
+            (true, false) => ts.as_ref().map_or(0.0, |m| m[(i, j - n)]),
+            (false, true) => fe[(i - n, j)],
+            (false, false) => {
+                let (a, b) = (i - n, j - n);
+                if a / 2 == b / 2 {
+                    self.modes[a / 2][2 * (a % 2) + b % 2]
+                } else {
+                    0.0
+                }
+            }
+        })
+    }
+}
+
 /// One output block y = C_x x + C_z z (m × n and m × 2q; `None`: zero).
 #[derive(Debug, Clone, Copy)]
 pub struct CoupledOutput<'a> {
@@ -296,26 +319,6 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// The dense loop on [x; z] of a coupled loop.
-    fn dense_loop(s: &CoupledLoop<'_>) -> Mat<f64> {
-        let (n, q2) = (s.phi.nrows(), 2 * s.modes.len());
-        let fe = s.drive.1 * s.drive.0;
-        let ts = s.feedback.map(|(sm, tm)| tm * sm);
-        Mat::from_fn(n + q2, n + q2, |i, j| match (i < n, j < n) {
-            (true, true) => s.phi[(i, j)],
-            (true, false) => ts.as_ref().map_or(0.0, |m| m[(i, j - n)]),
-            (false, true) => fe[(i - n, j)],
-            (false, false) => {
-                let (a, b) = (i - n, j - n);
-                if a / 2 == b / 2 {
-                    s.modes[a / 2][2 * (a % 2) + b % 2]
-                } else {
-                    0.0
-                }
-            }
-        })
-    }
-
     fn random(rng: &mut ChaCha8Rng, rows: usize, cols: usize, scale: f64) -> Mat<f64> {
         Mat::from_fn(rows, cols, |_, _| scale * rng.random_range(-1.0..1.0))
     }
@@ -355,7 +358,7 @@ mod tests {
                 drive: (e.as_ref(), f.as_ref()),
                 feedback: (s > 0).then(|| (sm.as_ref(), tm.as_ref())),
             };
-            let big = dense_loop(&system);
+            let big = system.dense();
             let rho = quell_linalg::spectral_radius("loop", big.as_ref()).unwrap();
             assert!(rho < 1.0, "n {n}, q {q}: {rho}");
             let (cx, cz) = (random(&mut rng, 5, n, 1.0), random(&mut rng, 5, 2 * q, 1.0));
