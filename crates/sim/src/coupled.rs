@@ -167,16 +167,14 @@ pub fn coupled_output_stats(
                 None => block.modes.map(|c| (c, zs_c)),
             };
             let core = block.core.map(|c| (c, xs_c));
-            for part in [core, modes] {
-                if let Some((c, states)) = part {
-                    let accum = if first {
-                        faer::Accum::Replace
-                    } else {
-                        faer::Accum::Add
-                    };
-                    faer::linalg::matmul::matmul(y.as_mut(), accum, c, states, 1.0, faer::Par::Seq);
-                    first = false;
-                }
+            for (c, states) in [core, modes].into_iter().flatten() {
+                let accum = if first {
+                    faer::Accum::Replace
+                } else {
+                    faer::Accum::Add
+                };
+                faer::linalg::matmul::matmul(y.as_mut(), accum, c, states, 1.0, faer::Par::Seq);
+                first = false;
             }
             if first {
                 // No part at all: zero outputs.
