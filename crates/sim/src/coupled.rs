@@ -31,6 +31,29 @@ pub struct CoupledLoop<'a> {
     pub feedback: Option<(MatRef<'a, f64>, MatRef<'a, f64>)>,
 }
 
+impl CoupledLoop<'_> {
+    /// The loop as one dense matrix on [x; z]: [[Φ, T S], [F E, blkdiag(M_i)]]
+    /// (for its eigenvalues, or as the reference of the split simulation).
+    pub fn dense(&self) -> Mat<f64> {
+        let (n, q2) = (self.phi.nrows(), 2 * self.modes.len());
+        let fe = self.drive.1 * self.drive.0;
+        let ts = self.feedback.map(|(sm, tm)| tm * sm);
+        Mat::from_fn(n + q2, n + q2, |i, j| match (i < n, j < n) {
+            (true, true) => self.phi[(i, j)],
+            (true, false) => ts.as_ref().map_or(0.0, |m| m[(i, j - n)]),
+            (false, true) => fe[(i - n, j)],
+            (false, false) => {
+                let (a, b) = (i - n, j - n);
+                if a / 2 == b / 2 {
+                    self.modes[a / 2][2 * (a % 2) + b % 2]
+                } else {
+                    0.0
+                }
+            }
+        })
+    }
+}
+
 /// One output block y = C_x x + C_z z (m × n and m × 2q; `None`: zero).
 #[derive(Debug, Clone, Copy)]
 pub struct CoupledOutput<'a> {
@@ -80,6 +103,15 @@ pub fn coupled_output_stats(
     let mut xs = Mat::<f64>::zeros(n, CHUNK);
     let mut zs = Mat::<f64>::zeros(q2, CHUNK);
     let mut ys: Vec<Mat<f64>> = blocks.iter().map(|b| Mat::zeros(rows(b), CHUNK)).collect();
+    // Each block's modes part over its nonzero columns only: a displacement
+    // reads a mode's η and not its η̇, half the product (with 2 000 modes,
+    // most of the step's work).
+    let compact: Vec<Option<Compact>> = blocks
+        .iter()
+        .map(|b| b.modes.and_then(Compact::of))
+        .collect();
+    let widest = compact.iter().flatten().map(|c| c.columns.len()).max();
+    let mut gathered = Mat::<f64>::zeros(widest.unwrap_or(0), CHUNK);
     let mut stats = vec![OutputStats::default(); blocks.len()];
     let mut done = 0;
     while done < steps {
@@ -114,19 +146,35 @@ pub fn coupled_output_stats(
             }
         }
         let (xs_c, zs_c) = (xs.as_ref().subcols(0, count), zs.as_ref().subcols(0, count));
-        for ((block, y), stat) in blocks.iter().zip(&mut ys).zip(&mut stats) {
+        for (((block, y), stat), compact) in
+            blocks.iter().zip(&mut ys).zip(&mut stats).zip(&compact)
+        {
             let mut y = y.as_mut().subcols_mut(0, count);
             let mut first = true;
-            for (c, states) in [(block.core, xs_c), (block.modes, zs_c)] {
-                if let Some(c) = c {
-                    let accum = if first {
-                        faer::Accum::Replace
-                    } else {
-                        faer::Accum::Add
-                    };
-                    faer::linalg::matmul::matmul(y.as_mut(), accum, c, states, 1.0, faer::Par::Seq);
-                    first = false;
+            let modes = match compact {
+                // Every column zero: no modes part.
+                Some(c) if c.columns.is_empty() => None,
+                Some(c) => {
+                    for (row, &j) in c.columns.iter().enumerate() {
+                        for k in 0..count {
+                            gathered[(row, k)] = zs[(j, k)];
+                        }
+                    }
+                    let rows = c.columns.len();
+                    let states = gathered.as_ref().subrows(0, rows).subcols(0, count);
+                    Some((c.matrix.as_ref(), states))
                 }
+                None => block.modes.map(|c| (c, zs_c)),
+            };
+            let core = block.core.map(|c| (c, xs_c));
+            for (c, states) in [core, modes].into_iter().flatten() {
+                let accum = if first {
+                    faer::Accum::Replace
+                } else {
+                    faer::Accum::Add
+                };
+                faer::linalg::matmul::matmul(y.as_mut(), accum, c, states, 1.0, faer::Par::Seq);
+                first = false;
             }
             if first {
                 // No part at all: zero outputs.
@@ -148,6 +196,27 @@ pub fn coupled_output_stats(
         done += count;
     }
     Ok(stats)
+}
+
+/// An output block's modes part without its zero columns.
+struct Compact {
+    /// The nonzero columns, ascending.
+    columns: Vec<usize>,
+    /// C_z over them.
+    matrix: Mat<f64>,
+}
+
+impl Compact {
+    /// `None` when every column has a nonzero entry.
+    fn of(c: MatRef<'_, f64>) -> Option<Self> {
+        let columns: Vec<usize> = (0..c.ncols())
+            .filter(|&j| (0..c.nrows()).any(|i| c[(i, j)] != 0.0))
+            .collect();
+        (columns.len() < c.ncols()).then(|| Self {
+            matrix: Mat::from_fn(c.nrows(), columns.len(), |i, j| c[(i, columns[j])]),
+            columns,
+        })
+    }
 }
 
 /// y = A x for column-major m × (x.len()) A.
@@ -248,26 +317,6 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// The dense loop on [x; z] of a coupled loop.
-    fn dense_loop(s: &CoupledLoop<'_>) -> Mat<f64> {
-        let (n, q2) = (s.phi.nrows(), 2 * s.modes.len());
-        let fe = s.drive.1 * s.drive.0;
-        let ts = s.feedback.map(|(sm, tm)| tm * sm);
-        Mat::from_fn(n + q2, n + q2, |i, j| match (i < n, j < n) {
-            (true, true) => s.phi[(i, j)],
-            (true, false) => ts.as_ref().map_or(0.0, |m| m[(i, j - n)]),
-            (false, true) => fe[(i - n, j)],
-            (false, false) => {
-                let (a, b) = (i - n, j - n);
-                if a / 2 == b / 2 {
-                    s.modes[a / 2][2 * (a % 2) + b % 2]
-                } else {
-                    0.0
-                }
-            }
-        })
-    }
-
     fn random(rng: &mut ChaCha8Rng, rows: usize, cols: usize, scale: f64) -> Mat<f64> {
         Mat::from_fn(rows, cols, |_, _| scale * rng.random_range(-1.0..1.0))
     }
@@ -307,7 +356,7 @@ mod tests {
                 drive: (e.as_ref(), f.as_ref()),
                 feedback: (s > 0).then(|| (sm.as_ref(), tm.as_ref())),
             };
-            let big = dense_loop(&system);
+            let big = system.dense();
             let rho = quell_linalg::spectral_radius("loop", big.as_ref()).unwrap();
             assert!(rho < 1.0, "n {n}, q {q}: {rho}");
             let (cx, cz) = (random(&mut rng, 5, n, 1.0), random(&mut rng, 5, 2 * q, 1.0));
