@@ -58,18 +58,28 @@ impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
         } else {
             a
         };
-        let mut out = if acc { *c } else { [[0.0; N]; N] };
         let strided = ta == Op::T && N <= 8;
-        for j in 0..N {
-            for p in 0..N {
-                let bpj = if tb == Op::N { b[j][p] } else { b[p][j] };
-                for i in 0..N {
-                    let aip = if strided { a[i][p] } else { a[p][i] };
-                    out[j][i] = mul_add::<FUSED>(aip, bpj, out[j][i]);
+        let at = |i: usize, p: usize| if strided { a[i][p] } else { a[p][i] };
+        let bt = |p: usize, j: usize| if tb == Op::N { b[j][p] } else { b[p][j] };
+        for (j, out) in c.iter_mut().enumerate() {
+            // Without `acc` the p = 0 products are written (x·y + 0 = x·y):
+            // the same sums, and no zeroed N×N array first.
+            let first = if acc {
+                0
+            } else {
+                let b0j = bt(0, j);
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = at(i, 0) * b0j;
+                }
+                1
+            };
+            for p in first..N {
+                let bpj = bt(p, j);
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = mul_add::<FUSED>(at(i, p), bpj, *o);
                 }
             }
         }
-        *c = out;
     }
 
     #[inline(always)]
@@ -164,14 +174,10 @@ impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
         }
         // Row-major copies of P·B: the row operations of the substitutions
         // are then SIMD operations across the 2N right-hand sides.
-        let mut x1 = [[0.0; N]; N];
-        let mut x2 = [[0.0; N]; N];
-        for (i, &r) in order.iter().enumerate() {
-            for c in 0..N {
-                x1[i][c] = b1[c][r];
-                x2[i][c] = b2[c][r];
-            }
-        }
+        let mut x1: [[f64; N]; N] =
+            std::array::from_fn(|i| std::array::from_fn(|c| b1[c][order[i]]));
+        let mut x2: [[f64; N]; N] =
+            std::array::from_fn(|i| std::array::from_fn(|c| b2[c][order[i]]));
         // L Y = P B (unit lower).
         for k in 0..N {
             for i in k + 1..N {
@@ -365,6 +371,20 @@ fn run<K: Kernel>(
     h: &[f64],
     options: &DareOptions,
 ) -> Result<(Vec<f64>, usize)> {
+    iterate(k, a, g, h, options, true)
+}
+
+/// [`run`]; without `predict`, only a change ≤ the tolerance stops it (the
+/// tests' reference for [`converged`]).
+#[inline(always)]
+fn iterate<K: Kernel>(
+    k: &K,
+    a: &[f64],
+    g: &[f64],
+    h: &[f64],
+    options: &DareOptions,
+    predict: bool,
+) -> Result<(Vec<f64>, usize)> {
     let mut ak = k.load(a);
     let mut g = k.load(g);
     let mut h = k.load(h);
@@ -406,8 +426,11 @@ fn run<K: Kernel>(
                 reason: "the iterates overflowed",
             });
         }
+        let previous = change;
         change = k.norm_1(&delta) / h_norm.max(f64::MIN_POSITIVE);
-        if change <= options.tolerance {
+        if change <= options.tolerance
+            || (predict && converged(change, previous, options.tolerance))
+        {
             return Ok((k.store(&h), iteration));
         }
     }
@@ -415,6 +438,22 @@ fn run<K: Kernel>(
         iterations: options.max_iterations,
         change,
     })
+}
+
+/// Whether Hₖ₊₁ is converged although the step that made it changed H by
+/// more than `tolerance`: in SDA's quadratic regime the error of Hₖ is
+/// eₖ ≈ c·r^(2^k), so ΔHₖ ≈ eₖ and the next change is predicted without
+/// the constant c as eₖ₊₁ ≈ eₖ·(eₖ/eₖ₋₁)². When that prediction is below
+/// `tolerance` (with a factor 10 to spare), the step that would only confirm
+/// it is skipped: one doubling fewer, and a P that differs from the
+/// confirmed one at the level of the tolerance (tested). Only once the
+/// changes fall fast (below 10⁻³ of ‖H‖ and below the previous, finite,
+/// change): before the quadratic regime the ratio says nothing.
+fn converged(change: f64, previous: f64, tolerance: f64) -> bool {
+    change <= 1e-3 && previous.is_finite() && change < previous && {
+        let rate = change / previous;
+        change * rate * rate <= 0.1 * tolerance
+    }
 }
 
 #[cfg(test)]
@@ -477,6 +516,40 @@ mod tests {
             })*};
         }
         check!(2, 4, 6, 8, 12, 16, 24, 32);
+    }
+
+    /// The predicted stop ([`converged`]) saves the confirming doubling and
+    /// returns the P of the plain rule (change ≤ 1e-14) to ≤ 1e-13 relative,
+    /// on every kernel size, lightly damped (ρ ≈ 0.999) and less so.
+    #[test]
+    fn predicted_stop_saves_a_step_and_keeps_p() {
+        let o = DareOptions::default();
+        let mut saved = 0;
+        macro_rules! check {
+            ($($n:literal),*) => {$({
+                for damping in [0.999, 0.9] {
+                    let (mut a, g, h) = problem($n);
+                    a.iter_mut().for_each(|v| *v *= damping / 0.999);
+                    let k = Fixed::<$n, true>;
+                    let (p, steps) = iterate(&k, &a, &g, &h, &o, true).unwrap();
+                    let (p_ref, steps_ref) = iterate(&k, &a, &g, &h, &o, false).unwrap();
+                    let what = format!("n = {}, damping {damping}", $n);
+                    assert!(steps <= steps_ref, "{what}: {steps} vs {steps_ref} steps");
+                    saved += steps_ref - steps;
+                    let norm = p_ref.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    let diff = p.iter().zip(&p_ref).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
+                    assert!(diff <= 1e-13 * norm, "{what}: {diff:e} vs ‖P‖ {norm:e}");
+                }
+            })*};
+        }
+        check!(2, 4, 6, 8, 12, 16, 24, 32);
+        assert!(saved >= 8, "{saved} doublings saved in 16 problems");
+        // Not before the quadratic regime, and never on a rising change.
+        assert!(!converged(0.5, 1.0, 1e-14));
+        assert!(!converged(1e-4, 1e-5, 1e-14));
+        assert!(!converged(1e-4, f64::INFINITY, 1e-14));
+        assert!(converged(1e-8, 1e-4, 1e-14));
+        assert!(!converged(1e-6, 1e-3, 1e-14));
     }
 
     /// Sizes between the compiled ones are padded with zero states; the

@@ -37,7 +37,8 @@ use crate::{LqrError, Result};
 pub struct DareOptions {
     /// Upper bound on doubling steps (each squares the convergence factor).
     pub max_iterations: usize,
-    /// Stop when ‖Hₖ₊₁ − Hₖ‖₁ ≤ `tolerance` · ‖Hₖ₊₁‖₁.
+    /// Stop when ‖Hₖ₊₁ − Hₖ‖₁ ≤ `tolerance` · ‖Hₖ₊₁‖₁, or when the quadratic
+    /// rate of the last two changes predicts the next one ≤ `tolerance`/10.
     pub tolerance: f64,
     /// Reject a solution whose relative residual exceeds this.
     pub residual_tolerance: f64,
@@ -558,10 +559,37 @@ fn min_eigenvalue(what: &'static str, w: MatRef<'_, f64>) -> Result<f64> {
     if w.nrows() == 0 {
         return Ok(0.0);
     }
+    // A diagonal matrix's eigenvalues are its diagonal entries, exactly: the
+    // common weights (s·I, a modal blockdiag(Ω², I), a scalar R) skip the
+    // solver, which costs more than the rest of a small design's setup.
+    if let Some(min) = diagonal_minimum(w) {
+        return Ok(min);
+    }
     let eig = w
         .self_adjoint_eigenvalues(Side::Lower)
         .map_err(|_| quell_linalg::LinalgError::EigenNoConvergence { what })?;
     Ok(eig.iter().copied().fold(f64::INFINITY, f64::min))
+}
+
+/// The smallest diagonal entry of a square `w` whose off-diagonal entries
+/// are all zero and whose diagonal is finite; `None` otherwise.
+fn diagonal_minimum(w: MatRef<'_, f64>) -> Option<f64> {
+    let n = w.nrows();
+    let mut min = f64::INFINITY;
+    for j in 0..w.ncols() {
+        for i in 0..n {
+            let v = w[(i, j)];
+            if i == j {
+                if !v.is_finite() {
+                    return None;
+                }
+                min = min.min(v);
+            } else if v != 0.0 {
+                return None;
+            }
+        }
+    }
+    Some(min)
 }
 
 #[cfg(test)]
@@ -667,6 +695,50 @@ mod tests {
             &DareOptions::default(),
         );
         assert!(e.is_err(), "{e:?}");
+    }
+
+    /// The diagonal shortcut gives the solver's smallest eigenvalue, and so
+    /// the same decisions; anything not exactly diagonal takes the solver.
+    #[test]
+    fn diagonal_weights_skip_the_solver_with_the_same_answer() {
+        let solver = |w: MatRef<'_, f64>| {
+            w.self_adjoint_eigenvalues(Side::Lower)
+                .unwrap()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        };
+        for d in [
+            vec![2.0],
+            vec![1.0, 1.0, 1.0, 1.0],
+            vec![3.0, 1e-300, 0.5, 7.0],
+            vec![4.0, -1e-20, 2.0],
+            vec![4.0, -1.0, 2.0],
+        ] {
+            let n = d.len();
+            let w = Mat::<f64>::from_fn(n, n, |i, j| if i == j { d[i] } else { 0.0 });
+            assert_eq!(diagonal_minimum(w.as_ref()), Some(solver(w.as_ref())));
+            assert_eq!(min_eigenvalue("Q", w.as_ref()).unwrap(), solver(w.as_ref()));
+        }
+        let q = Mat::<f64>::from_fn(
+            3,
+            3,
+            |i, j| if i == j { [4.0, -1e-20, 2.0][i] } else { 0.0 },
+        );
+        check_weight("Q", q.as_ref(), false).unwrap();
+        assert!(check_weight("R", q.as_ref(), true).is_err());
+        let q = mat![[1.0, 0.0], [0.0, -1.0]];
+        assert!(matches!(
+            check_weight("Q", q.as_ref(), false),
+            Err(LqrError::NotDefinite { min_eigenvalue, .. }) if min_eigenvalue == -1.0
+        ));
+        // One off-diagonal entry, however small, or a non-finite diagonal: the solver.
+        let mut w = Mat::<f64>::identity(3, 3);
+        w[(2, 0)] = 1e-300;
+        assert_eq!(diagonal_minimum(w.as_ref()), None);
+        w[(2, 0)] = 0.0;
+        w[(1, 1)] = f64::NAN;
+        assert_eq!(diagonal_minimum(w.as_ref()), None);
     }
 
     #[test]
