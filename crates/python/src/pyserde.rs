@@ -11,14 +11,63 @@
 //! agree bit for bit). The `pythonize` crate would give `nan`, tuples and
 //! integer keys instead.
 
+use std::collections::HashMap;
 use std::fmt::Display;
+use std::hash::{BuildHasherDefault, Hasher};
+use std::sync::Mutex;
 
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyFloat, PyList, PyString};
 use pyo3::BoundObject;
 use serde::ser::{self, Serialize};
 
 use crate::error::QuellError;
+
+/// The Python strings of the field and variant names serde hands over as
+/// `&'static str`, made (interned) once per name and shared: creating,
+/// decoding and hashing every key anew was a third of a results dict's cost.
+/// A name is looked up by its address and length, which identify its text.
+static NAMES: PyOnceLock<Mutex<HashMap<(usize, usize), Py<PyString>, ByAddress>>> =
+    PyOnceLock::new();
+
+/// The Python string of `name`.
+fn name<'py>(py: Python<'py>, name: &'static str) -> Bound<'py, PyString> {
+    let names = NAMES.get_or_init(py, || Mutex::new(HashMap::default()));
+    // The GIL is held: nothing else waits on this lock.
+    let mut names = names.lock().unwrap_or_else(|e| e.into_inner());
+    names
+        .entry((name.as_ptr() as usize, name.len()))
+        .or_insert_with(|| PyString::intern(py, name).unbind())
+        .bind(py)
+        .clone()
+}
+
+/// A hash of the (address, length) keys of [`NAMES`]: a multiply and a fold
+/// (SipHash would cost more than the lookup it serves).
+type ByAddress = BuildHasherDefault<AddressHasher>;
+
+/// See [`ByAddress`].
+#[derive(Default)]
+struct AddressHasher(u64);
+
+impl Hasher for AddressHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+    fn write_u64(&mut self, v: u64) {
+        let x = (self.0.rotate_left(5) ^ v).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        self.0 = x ^ (x >> 29);
+    }
+}
 
 /// `value` as Python objects, as `json.loads` would read its JSON.
 pub fn to_python<'py, T: Serialize + ?Sized>(
@@ -81,7 +130,7 @@ fn variant<'py>(
     inner: Bound<'py, PyAny>,
 ) -> Result<Bound<'py, PyAny>> {
     let d = PyDict::new(py);
-    d.set_item(PyString::new(py, variant), inner)?;
+    d.set_item(name(py, variant), inner)?;
     Ok(d.into_any())
 }
 
@@ -172,7 +221,7 @@ impl<'py> ser::Serializer for Ser<'py> {
         _index: u32,
         variant: &'static str,
     ) -> Result<Self::Ok> {
-        self.serialize_str(variant)
+        Ok(name(self.0, variant).into_any())
     }
     fn serialize_newtype_struct<T: Serialize + ?Sized>(
         self,
@@ -296,9 +345,9 @@ pub struct Map<'py> {
 }
 
 impl<'py> Map<'py> {
-    fn entry<T: Serialize + ?Sized>(&mut self, key: &str, value: &T) -> Result<()> {
+    fn entry<T: Serialize + ?Sized>(&mut self, key: &'static str, value: &T) -> Result<()> {
         let value = value.serialize(self.ser)?;
-        self.dict.set_item(PyString::new(self.ser.0, key), value)?;
+        self.dict.set_item(name(self.ser.0, key), value)?;
         Ok(())
     }
 }
