@@ -28,8 +28,10 @@ use crate::error::QuellError;
 /// `&'static str`, made (interned) once per name and shared: creating,
 /// decoding and hashing every key anew was a third of a results dict's cost.
 /// A name is looked up by its address and length, which identify its text.
-static NAMES: PyOnceLock<Mutex<HashMap<(usize, usize), Py<PyString>, ByAddress>>> =
-    PyOnceLock::new();
+static NAMES: PyOnceLock<Mutex<Names>> = PyOnceLock::new();
+
+/// [`NAMES`]' map: (address, length) of a name → its Python string.
+type Names = HashMap<(usize, usize), Py<PyString>, ByAddress>;
 
 /// The Python string of `name`.
 fn name<'py>(py: Python<'py>, name: &'static str) -> Bound<'py, PyString> {
