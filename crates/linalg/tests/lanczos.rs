@@ -7,8 +7,10 @@ use std::f64::consts::PI;
 
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
+use quell_linalg::lanczos::{nested_dissection, NESTED_DISSECTION_MIN_DIM};
 use quell_linalg::{
-    eigh_generalized, eigsh_shift_invert, LanczosOptions, LinalgError, SparseSymmetricSolver,
+    eigh_generalized, eigsh_shift_invert, FillOrdering, LanczosOptions, LinalgError,
+    SparseSymmetricSolver,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -219,6 +221,51 @@ fn square_membrane_double_modes_have_full_multiplicity() {
     assert!(res <= 1e-10 && orth <= 1e-12, "{res:e} {orth:e}");
 }
 
+/// The membrane's lowest eigenvalues to 1e-12 relative whichever the
+/// fill-reducing ordering (the Rayleigh quotients with the real K, M); nested
+/// dissection is a permutation; below `NESTED_DISSECTION_MIN_DIM` the
+/// default takes AMD, whose fill is lower there (178 777 entries against
+/// 213 045 on this grid; the bench checks the 250 000-DOF plate).
+#[test]
+fn orderings_give_the_same_eigenpairs() {
+    let nel = 80; // 79 × 79 = 6 241 DOFs, 9 couplings a row
+    let (k, m) = membrane(nel);
+    let n = k.nrows();
+    let count = 10;
+    let want = membrane_eigenvalues(nel, count);
+    let order = nested_dissection(k.symbolic()).unwrap();
+    let mut seen = vec![false; n];
+    assert!(
+        order.len() == n
+            && order
+                .iter()
+                .all(|&i| !std::mem::replace(&mut seen[i], true))
+    );
+    let fill = |o| {
+        SparseSymmetricSolver::with_ordering(k.as_ref(), o)
+            .unwrap()
+            .factor_entries()
+    };
+    assert!(n < NESTED_DISSECTION_MIN_DIM);
+    assert_eq!(fill(FillOrdering::Auto), fill(FillOrdering::Amd));
+    assert!(fill(FillOrdering::NestedDissection) < 2 * fill(FillOrdering::Amd));
+    for ordering in [FillOrdering::Amd, FillOrdering::NestedDissection] {
+        let opts = LanczosOptions {
+            ordering,
+            ..LanczosOptions::default()
+        };
+        let e = eigsh_shift_invert(k.as_ref(), m.as_ref(), count, &opts).unwrap();
+        for (g, w) in e.values.iter().zip(&want) {
+            assert!((g - w).abs() <= 1e-12 * w, "{ordering:?}: {g} vs {w}");
+        }
+        let (res, orth) = quality(&k, &m, &e);
+        assert!(
+            res <= 1e-12 && orth <= 1e-12,
+            "{ordering:?}: {res:e} {orth:e}"
+        );
+    }
+}
+
 #[test]
 fn interior_shift_finds_the_pairs_nearest_sigma() {
     let (k, m) = random_pencil(200, 7);
@@ -380,6 +427,10 @@ fn invalid_input_is_a_typed_error() {
         },
         LanczosOptions {
             krylov_dim: Some(3),
+            ..o.clone()
+        },
+        LanczosOptions {
+            eigenvalue_tol: f64::NAN,
             ..o.clone()
         },
     ] {

@@ -1,8 +1,8 @@
 //! The lowest eigenpairs of large sparse K φ = λ M φ by shift-invert Lanczos.
 //!
 //! * [`SparseSymmetricSolver`]: one sparse factorisation of a symmetric
-//!   matrix A (faer's supernodal or simplicial Cholesky after an AMD
-//!   fill-reducing ordering): LLᵀ when A is positive definite, else LDLᵀ
+//!   matrix A (faer's supernodal or simplicial Cholesky after an AMD or a
+//!   nested-dissection fill-reducing ordering, [`FillOrdering`]): LLᵀ when A is positive definite, else LDLᵀ
 //!   (pivots only in the fill-reducing order). It refuses numerically singular
 //!   matrices, and solves A X = B for many right-hand sides. The study uses it
 //!   for static deflections K⁻¹f; [`eigsh_shift_invert`] for K − σM.
@@ -18,28 +18,37 @@
 //!   (θ, u). Their residuals follow from the residual block V_r:
 //!   S u − θ u = V_r s gives K u − λ M u = −(1/θ)(K − σM) V_r s, a handful of
 //!   products by K and M per cycle. The basis is thick-restarted (Wu & Simon
-//!   2000) from the Ritz vectors nearest σ until every wanted pair satisfies,
-//!   recomputed at the end *with the real K and M*,
+//!   2000) from the Ritz vectors nearest σ until every wanted pair has an
+//!   eigenvalue error bound min(‖s‖, ‖s‖²/gap) ≤ eigenvalue_tol · |θ|
+//!   (‖s‖ = ‖S u − θ u‖_M, gap to the nearest other Ritz value: a relative
+//!   bound on λ − σ, as ARPACK's test in the shift-invert space) and
+//!   satisfies, recomputed at the end *with the real K and M*,
 //!
 //!   ‖Kφ − λMφ‖₂ ≤ tol · (‖K‖₁ + |λ| ‖M‖₁) · ‖φ‖₂
 //!
 //!   (‖·‖₁ the largest absolute column sum, an upper bound of the 2-norm of a
-//!   symmetric matrix). Pairs are returned only when all pass; otherwise
-//!   [`LinalgError::LanczosNoConvergence`] reports the worst residual.
+//!   symmetric matrix). The eigenvalues returned are the Rayleigh quotients
+//!   φᵀKφ / φᵀMφ with the real K and M. Pairs are returned only when all
+//!   pass; otherwise [`LinalgError::LanczosNoConvergence`] reports the
+//!   worst residual.
 //!
-//! Inside: `solver.rs` holds [`SparseSymmetricSolver`], `iteration.rs` the
+//! Inside: `solver.rs` holds [`SparseSymmetricSolver`], `ordering.rs`
+//! [`nested_dissection`], `iteration.rs` the
 //! block Lanczos iteration, `restart.rs` the Rayleigh–Ritz step, residual
 //! checks and thick restarts, `sparse.rs` the sparse helpers they share.
 
 mod iteration;
+mod ordering;
 mod restart;
 mod solver;
 mod sparse;
 
 pub use iteration::BLOCK;
-pub use solver::SparseSymmetricSolver;
+pub use ordering::nested_dissection;
+pub use solver::{FillOrdering, SparseSymmetricSolver, NESTED_DISSECTION_MIN_DIM};
 
 use faer::sparse::SparseColMatRef;
+use faer::Par;
 
 use crate::{Eigenpairs, LinalgError, Result};
 use iteration::Lanczos;
@@ -55,6 +64,13 @@ pub struct LanczosOptions {
     /// Relative residual tolerance: every pair returned has
     /// ‖Kφ − λMφ‖₂ ≤ tol (‖K‖₁ + |λ|‖M‖₁) ‖φ‖₂. Default 1e-10.
     pub tol: f64,
+    /// Relative eigenvalue tolerance: every pair returned also has the
+    /// bound |δθ| / |θ| ≤ `eigenvalue_tol` on the error of its Ritz value θ
+    /// of (K − σM)⁻¹M (first order, the relative error of λ − σ), from the
+    /// Lanczos residual (see the module docs). Default 1e-10: the
+    /// backward-error test `tol` alone does not bound the lowest λ of a
+    /// fine mesh (‖K‖₁ ≫ λ).
+    pub eigenvalue_tol: f64,
     /// Thick restarts allowed before [`LinalgError::LanczosNoConvergence`].
     /// Default 300.
     pub max_restarts: usize,
@@ -64,6 +80,8 @@ pub struct LanczosOptions {
     /// restart and two more solves (docs/performance.md). Must be at least
     /// count + 2·[`BLOCK`] (or ≥ n, then the whole space is used).
     pub krylov_dim: Option<usize>,
+    /// Fill-reducing ordering of K − σM. Default [`FillOrdering::Auto`].
+    pub ordering: FillOrdering,
 }
 
 impl Default for LanczosOptions {
@@ -71,8 +89,10 @@ impl Default for LanczosOptions {
         Self {
             sigma: 0.0,
             tol: 1e-10,
+            eigenvalue_tol: 1e-10,
             max_restarts: 300,
             krylov_dim: None,
+            ordering: FillOrdering::Auto,
         }
     }
 }
@@ -110,8 +130,10 @@ pub fn eigsh_shift_invert(
     let LanczosOptions {
         sigma,
         tol,
+        eigenvalue_tol,
         max_restarts,
         krylov_dim,
+        ordering,
     } = *options;
     if !sigma.is_finite() {
         return Err(LinalgError::InvalidScalar {
@@ -120,12 +142,14 @@ pub fn eigsh_shift_invert(
             value: sigma,
         });
     }
-    if !(tol.is_finite() && tol > 0.0) {
-        return Err(LinalgError::InvalidScalar {
-            what: "tol",
-            rule: "finite and positive",
-            value: tol,
-        });
+    for (what, value) in [("tol", tol), ("eigenvalue_tol", eigenvalue_tol)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(LinalgError::InvalidScalar {
+                what,
+                rule: "finite and positive",
+                value,
+            });
+        }
     }
     let p_max = match krylov_dim {
         None => (2 * count + 28).max(count + 2 * BLOCK + 4).min(n),
@@ -151,8 +175,12 @@ pub fn eigsh_shift_invert(
         "K − σM",
         ": σ is (nearly) an eigenvalue; a free-free structure (rigid-body modes, λ = 0) \
          needs a negative shift, e.g. σ = −1e-3 × the lowest elastic ω²",
+        ordering,
+        // Every core for the supernodal factorisation: the modal reduction
+        // runs once, before the placements' own parallelism.
+        Par::rayon(0),
     )?;
     let norms = (norm_1(k), norm_1(m));
     let mut lz = Lanczos::new(k, m, &solver, sigma, p_max, norms);
-    lz.run(count, tol, max_restarts)
+    lz.run(count, tol, eigenvalue_tol, max_restarts)
 }

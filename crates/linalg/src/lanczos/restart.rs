@@ -23,6 +23,7 @@ impl Lanczos<'_> {
         &mut self,
         count: usize,
         tol: f64,
+        eigenvalue_tol: f64,
         max_restarts: usize,
     ) -> Result<Eigenpairs> {
         let b = BLOCK.min(self.p_max);
@@ -35,7 +36,10 @@ impl Lanczos<'_> {
             self.expand(b)?;
             let ritz = self.rayleigh_ritz()?;
             let wanted = &ritz[..count.min(ritz.len())];
-            if wanted.len() == count && self.residual_estimates(wanted) <= gate {
+            if wanted.len() == count
+                && eigenvalue_error(&ritz, count) <= eigenvalue_tol
+                && self.residual_estimates(wanted) <= gate
+            {
                 let (pairs, worst) = self.ritz_vectors(wanted)?;
                 if worst <= tol {
                     return Ok(pairs);
@@ -134,8 +138,12 @@ impl Lanczos<'_> {
             )
     }
 
-    /// The Ritz vectors of `wanted` as mass-normalised eigenpairs, ascending
-    /// in λ = σ + 1/θ, and the worst relative residual with the real K, M.
+    /// The Ritz vectors of `wanted` as mass-normalised eigenpairs, ascending,
+    /// and the worst relative residual with the real K, M. The eigenvalues
+    /// are the Rayleigh quotients φᵀKφ / φᵀMφ with the real K and M, not
+    /// σ + 1/θ: θ carries the rounding of the factorisation of K − σM
+    /// (~ε·cond relative, 1e-8 on a 250 000-DOF plate), the quotient only
+    /// the square of the vector's error.
     fn ritz_vectors(&self, wanted: &[Ritz]) -> Result<(Eigenpairs, f64)> {
         let m = self.applied;
         let q = wanted.len();
@@ -160,11 +168,11 @@ impl Lanczos<'_> {
         let mut values = Vec::with_capacity(q);
         let mut worst = 0.0f64;
         for c in 0..q {
-            let l = lam(&wanted[order[c]]);
             let mass = dot(phi.col(c), mphi.col(c));
             if mass.is_nan() || mass <= 0.0 {
                 return Err(LinalgError::NotPositiveDefinite { what: "mass" });
             }
+            let l = dot(phi.col(c), kphi.col(c)) / mass;
             let s = 1.0 / mass.sqrt();
             phi.col_mut(c).iter_mut().for_each(|x| *x *= s);
             let mut r2 = 0.0;
@@ -176,6 +184,15 @@ impl Lanczos<'_> {
             worst = worst.max(if rel.is_nan() { f64::INFINITY } else { rel });
             values.push(l);
         }
+        // The quotients keep the order of σ + 1/θ but for rounding between
+        // (nearly) equal eigenvalues.
+        let mut idx: Vec<usize> = (0..q).collect();
+        idx.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+        if idx.iter().enumerate().any(|(i, &j)| i != j) {
+            let sorted = Mat::from_fn(self.n, q, |r, c| phi[(r, idx[c])]);
+            values = idx.iter().map(|&j| values[j]).collect();
+            phi = sorted;
+        }
         Ok((
             Eigenpairs {
                 values,
@@ -184,7 +201,35 @@ impl Lanczos<'_> {
             worst,
         ))
     }
+}
 
+/// The largest bound on the relative eigenvalue error |δθ| / |θ| of the
+/// first `count` Ritz pairs (those nearest σ). S is self-adjoint in the
+/// M-inner product and ‖S u − θ u‖_M = ‖s‖ (the residual block is
+/// M-orthonormal), so |δθ| ≤ min(‖s‖, ‖s‖² / gap) with gap the distance
+/// from θ to the nearest other Ritz value (Kato–Temple); |δθ| / |θ| is also
+/// the relative error of λ − σ = 1/θ to first order.
+fn eigenvalue_error(ritz: &[Ritz], count: usize) -> f64 {
+    (0..count)
+        .map(|i| {
+            let r = ritz[i].s.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let gap = ritz
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, o)| (o.theta - ritz[i].theta).abs())
+                .fold(f64::INFINITY, f64::min);
+            let e = r.min(r * r / gap) / ritz[i].theta.abs();
+            if e.is_nan() {
+                f64::INFINITY
+            } else {
+                e
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+impl Lanczos<'_> {
     /// Thick restart: keeps the Ritz vectors nearest σ and the residual block.
     fn restart(&mut self, ritz: &[Ritz], count: usize, b: usize) -> Result<()> {
         let m = self.applied;

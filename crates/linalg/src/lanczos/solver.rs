@@ -2,6 +2,7 @@
 //! symmetric matrix, its pivot check, and solves in faer workspaces.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, supernodal, LdltRef, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
@@ -9,8 +10,28 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::SparseColMatRef;
 use faer::{Conj, MatMut, Par, Side};
 
+use super::ordering::nested_dissection;
 use super::sparse::{check_finite, diagonal};
 use crate::{LinalgError, Result};
+
+/// [`FillOrdering::Auto`] takes nested dissection from this order on, AMD
+/// below: measured on BFS plates (docs/performance.md), nested dissection's
+/// factor is 5 % larger than AMD's at 14 400 DOFs and 3.5 % smaller at
+/// 250 000.
+pub const NESTED_DISSECTION_MIN_DIM: usize = 100_000;
+
+/// The fill-reducing ordering of a sparse factorisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FillOrdering {
+    /// Nested dissection from [`NESTED_DISSECTION_MIN_DIM`] rows on, AMD below.
+    #[default]
+    Auto,
+    /// Approximate minimum degree (faer's AMD).
+    Amd,
+    /// Nested dissection of the matrix graph (multilevel vertex separators,
+    /// `ordering.rs`).
+    NestedDissection,
+}
 
 /// A pivot dᵢ with |dᵢ| ≤ `PIVOT_RTOL · |aᵢᵢ|` marks the matrix singular.
 /// A free-free structure's rigid-body pivots come out at ~1e-16–1e-13 of
@@ -57,15 +78,25 @@ impl SparseSymmetricSolver {
     /// [`LinalgError::Singular`] when a pivot is negligible
     /// (|dᵢ| ≤ 1e-11 |aᵢᵢ|).
     pub fn new(a: SparseColMatRef<'_, usize, f64>) -> Result<Self> {
-        Self::with_hint(a, "matrix", "")
+        Self::with_ordering(a, FillOrdering::Auto)
+    }
+
+    /// [`Self::new`] with the fill-reducing ordering `ordering`.
+    pub fn with_ordering(
+        a: SparseColMatRef<'_, usize, f64>,
+        ordering: FillOrdering,
+    ) -> Result<Self> {
+        Self::with_hint(a, "matrix", "", ordering, Par::Seq)
     }
 
     /// [`Self::new`], naming the matrix `what` and adding `hint` to a
-    /// [`LinalgError::Singular`].
+    /// [`LinalgError::Singular`], factoring with `par`.
     pub(super) fn with_hint(
         a: SparseColMatRef<'_, usize, f64>,
         what: &'static str,
         hint: &'static str,
+        ordering: FillOrdering,
+        par: Par,
     ) -> Result<Self> {
         let n = a.nrows();
         if a.ncols() != n {
@@ -76,16 +107,35 @@ impl SparseSymmetricSolver {
             });
         }
         check_finite(a, what)?;
-        let symbolic = factorize_symbolic_cholesky(
-            a.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
+        let nd = match ordering {
+            FillOrdering::Amd => false,
+            FillOrdering::NestedDissection => true,
+            FillOrdering::Auto => n >= NESTED_DISSECTION_MIN_DIM,
+        };
+        let symbolic = if nd {
+            let fwd = nested_dissection(a.symbolic())?;
+            let mut inv = vec![0; n];
+            for (k, &i) in fwd.iter().enumerate() {
+                inv[i] = k;
+            }
+            let perm = PermRef::new_checked(&fwd, &inv, n);
+            factorize_symbolic_cholesky(
+                a.symbolic(),
+                Side::Lower,
+                SymmetricOrdering::Custom(perm),
+                Default::default(),
+            )
+        } else {
+            factorize_symbolic_cholesky(
+                a.symbolic(),
+                Side::Lower,
+                SymmetricOrdering::Amd,
+                Default::default(),
+            )
+        }
         .map_err(|_| LinalgError::OutOfMemory { what })?;
         let len = symbolic.len_val();
         let mut values = vec![0.0; len];
-        let par = Par::Seq;
         let req = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
         let llt_ok = in_workspace(req, what, |stack| {
             symbolic
@@ -145,6 +195,12 @@ impl SparseSymmetricSolver {
         self.symbolic.nrows()
     }
 
+    /// Number of stored entries of the factor L (its fill, with the
+    /// supernodes' dense blocks).
+    pub fn factor_entries(&self) -> usize {
+        self.symbolic.len_val()
+    }
+
     /// Whether A was positive definite (factored as LLᵀ).
     pub fn is_positive_definite(&self) -> bool {
         matches!(self.numeric, Numeric::Llt(_))
@@ -171,6 +227,9 @@ impl SparseSymmetricSolver {
                 cols: rhs.ncols(),
             });
         }
+        // Sequential: a block solve is many small dense updates (4 columns
+        // a supernode); splitting them across threads cost more than it
+        // saved on the loaded 2-core machine (docs/performance.md).
         let par = Par::Seq;
         let req = self
             .symbolic
