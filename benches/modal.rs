@@ -22,7 +22,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Accum, Mat, Par};
-use quell::linalg::{eigh_generalized, eigsh_shift_invert, Eigenpairs, LanczosOptions};
+use quell::linalg::{
+    eigh_generalized, eigsh_shift_invert, Eigenpairs, FillOrdering, LanczosOptions,
+    SparseSymmetricSolver,
+};
 use quell::plant::{Edge, Edges, Plate, PlatePatch};
 
 /// Interior nodes per side: 142² = 20 164 DOFs.
@@ -211,8 +214,17 @@ fn check_plate(name: &str, k: &Sp, m: &Sp, opts: &LanczosOptions, h4_tol: f64) {
         );
     }
     assert!(worst <= 1e-10, "{name}: residual {worst:e}");
+    // The default ordering's factor is never larger than AMD's.
+    let fill = |o| {
+        SparseSymmetricSolver::with_ordering(k.as_ref(), o)
+            .expect("K factors")
+            .factor_entries()
+    };
+    let (auto, amd) = (fill(FillOrdering::Auto), fill(FillOrdering::Amd));
+    assert!(auto <= amd, "{name}: factor {auto} entries, AMD's {amd}");
     eprintln!(
-        "{name}: n = {}, untimed run {seconds:.2} s, worst relative residual {worst:.1e}",
+        "{name}: n = {}, untimed run {seconds:.2} s, worst relative residual {worst:.1e}, \
+         factor {auto} entries (AMD {amd})",
         k.nrows()
     );
     if let Some(dir) = std::env::var_os("QUELL_BENCH_EXPORT") {

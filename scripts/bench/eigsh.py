@@ -26,7 +26,9 @@ DIR/quell.json (eigenvalues and residuals from the bench), times eigsh
 likewise, and reports the largest relative difference of the eigenvalues
 from quell's and SciPy's own residuals |K x - lambda M x| / (|K|_1 + lambda
 |M|_1) |x|. Peak memory: run under /usr/bin/time -v (--reps 1 for a single
-solve).
+solve). SciPy's eigenvalues and residuals are also written to DIR/scipy.json
+before the comparison, so that `--compare DIR` can check a later quell.json
+against them without another ten-minute eigsh (the 250 000-DOF plate).
 """
 
 from __future__ import annotations
@@ -68,7 +70,28 @@ def main() -> None:
     ap.add_argument("--modes", type=int, default=20)
     ap.add_argument("--reps", type=int, default=7)
     ap.add_argument("--mtx", type=pathlib.Path, help="a folder with K.mtx, M.mtx, quell.json")
+    ap.add_argument(
+        "--compare", type=pathlib.Path, help="a folder with scipy.json and quell.json: no eigsh"
+    )
     args = ap.parse_args()
+    if args.compare is not None:
+        ref = json.loads((args.compare / "scipy.json").read_text())
+        quell = json.loads((args.compare / "quell.json").read_text())
+        s_vals = np.array(ref["eigenvalues"][: args.modes])
+        q_vals = np.array(quell["eigenvalues"][: args.modes])
+        print(
+            json.dumps(
+                {
+                    "dofs": quell["dofs"],
+                    "max_rel_diff_vs_quell": float(np.max(np.abs(s_vals - q_vals) / s_vals)),
+                    "scipy_worst_residual": ref["scipy_worst_residual"],
+                    "quell_worst_residual": max(quell["residuals"]),
+                    "scipy_seconds": ref["seconds"],
+                    "quell_seconds_untimed_run": quell["seconds"],
+                }
+            )
+        )
+        return
     quell = None
     if args.mtx is None:
         k1, m1 = bar(args.side)
@@ -78,8 +101,9 @@ def main() -> None:
     else:
         k = sp.csc_matrix(scipy.io.mmread(args.mtx / "K.mtx"))
         m = sp.csc_matrix(scipy.io.mmread(args.mtx / "M.mtx"))
-        quell = json.loads((args.mtx / "quell.json").read_text())
-        want = np.array(quell["eigenvalues"][: args.modes])
+        qpath = args.mtx / "quell.json"
+        quell = json.loads(qpath.read_text()) if qpath.exists() else None
+        want = np.array(quell["eigenvalues"][: args.modes]) if quell else None
 
     def run() -> tuple[np.ndarray, np.ndarray]:
         vals, vecs = eigsh(k, k=args.modes, M=m, sigma=0, which="LM")
@@ -89,13 +113,20 @@ def main() -> None:
     t0 = time.perf_counter()
     vals, vecs = run()
     first = time.perf_counter() - t0
-    rel_err = float(np.max(np.abs(vals - want) / want))
-    if rel_err > 1e-8:
-        raise SystemExit(f"SciPy eigenvalues off the reference ones by {rel_err:e}")
     norm1 = lambda a: float(abs(a).sum(axis=0).max())  # noqa: E731
     res = np.linalg.norm(k @ vecs - (m @ vecs) * vals, axis=0) / (
         (norm1(k) + vals * norm1(m)) * np.linalg.norm(vecs, axis=0)
     )
+    if args.mtx is not None:
+        saved = {
+            "eigenvalues": vals.tolist(),
+            "scipy_worst_residual": float(res.max()),
+            "seconds": first,
+        }
+        (args.mtx / "scipy.json").write_text(json.dumps(saved) + "\n")
+    rel_err = float(np.max(np.abs(vals - want) / want)) if want is not None else float("nan")
+    if rel_err > 1e-8:
+        raise SystemExit(f"SciPy eigenvalues off the reference ones by {rel_err:e}")
     times = [first] if args.reps <= 1 else []
     for _ in range(args.reps if args.reps > 1 else 0):
         t0 = time.perf_counter()
@@ -110,7 +141,7 @@ def main() -> None:
                 "median_ms": 1e3 * statistics.median(times),
                 "min_ms": 1e3 * min(times),
                 "reps": len(times),
-                ("max_rel_diff_vs_quell" if quell else "max_rel_error_vs_analytical"): rel_err,
+                ("max_rel_diff_vs_quell" if args.mtx else "max_rel_error_vs_analytical"): rel_err,
                 "scipy_worst_residual": float(res.max()),
                 "quell_worst_residual": max(quell["residuals"]) if quell else None,
                 "quell_seconds_untimed_run": quell["seconds"] if quell else None,
