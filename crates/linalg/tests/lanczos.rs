@@ -222,7 +222,7 @@ fn square_membrane_double_modes_have_full_multiplicity() {
 }
 
 /// The membrane's lowest eigenvalues to 1e-12 relative whichever the
-/// fill-reducing ordering (the Rayleigh quotients with the real K, M); nested
+/// fill-reducing ordering; nested
 /// dissection is a permutation; below `NESTED_DISSECTION_MIN_DIM` the
 /// default takes AMD, whose fill is lower there (178 777 entries against
 /// 213 045 on this grid; the bench checks the 250 000-DOF plate).

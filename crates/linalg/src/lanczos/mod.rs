@@ -27,10 +27,8 @@
 //!   ‖Kφ − λMφ‖₂ ≤ tol · (‖K‖₁ + |λ| ‖M‖₁) · ‖φ‖₂
 //!
 //!   (‖·‖₁ the largest absolute column sum, an upper bound of the 2-norm of a
-//!   symmetric matrix). The eigenvalues returned are the Rayleigh quotients
-//!   φᵀKφ / φᵀMφ with the real K and M. Pairs are returned only when all
-//!   pass; otherwise [`LinalgError::LanczosNoConvergence`] reports the
-//!   worst residual.
+//!   symmetric matrix). Pairs are returned only when all pass; otherwise
+//!   [`LinalgError::LanczosNoConvergence`] reports the worst residual.
 //!
 //! Inside: `solver.rs` holds [`SparseSymmetricSolver`], `ordering.rs`
 //! [`nested_dissection`], `iteration.rs` the

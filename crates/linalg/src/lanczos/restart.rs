@@ -138,12 +138,11 @@ impl Lanczos<'_> {
             )
     }
 
-    /// The Ritz vectors of `wanted` as mass-normalised eigenpairs, ascending,
-    /// and the worst relative residual with the real K, M. The eigenvalues
-    /// are the Rayleigh quotients φᵀKφ / φᵀMφ with the real K and M, not
-    /// σ + 1/θ: θ carries the rounding of the factorisation of K − σM
-    /// (~ε·cond relative, 1e-8 on a 250 000-DOF plate), the quotient only
-    /// the square of the vector's error.
+    /// The Ritz vectors of `wanted` as mass-normalised eigenpairs, ascending
+    /// in λ = σ + 1/θ, and the worst relative residual with the real K, M.
+    /// (λ = σ + 1/θ, as ARPACK's: the Rayleigh quotients φᵀKφ / φᵀMφ were
+    /// measured further from SciPy's for the highest wanted modes of a
+    /// 250 000-DOF plate, 1e-8 against 3e-10; docs/performance.md.)
     fn ritz_vectors(&self, wanted: &[Ritz]) -> Result<(Eigenpairs, f64)> {
         let m = self.applied;
         let q = wanted.len();
@@ -172,7 +171,7 @@ impl Lanczos<'_> {
             if mass.is_nan() || mass <= 0.0 {
                 return Err(LinalgError::NotPositiveDefinite { what: "mass" });
             }
-            let l = dot(phi.col(c), kphi.col(c)) / mass;
+            let l = lam(&wanted[order[c]]);
             let s = 1.0 / mass.sqrt();
             phi.col_mut(c).iter_mut().for_each(|x| *x *= s);
             let mut r2 = 0.0;
@@ -183,15 +182,6 @@ impl Lanczos<'_> {
             let rel = r2.sqrt() / ((nk + l.abs() * nm) * norm2(phi.col(c)));
             worst = worst.max(if rel.is_nan() { f64::INFINITY } else { rel });
             values.push(l);
-        }
-        // The quotients keep the order of σ + 1/θ but for rounding between
-        // (nearly) equal eigenvalues.
-        let mut idx: Vec<usize> = (0..q).collect();
-        idx.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
-        if idx.iter().enumerate().any(|(i, &j)| i != j) {
-            let sorted = Mat::from_fn(self.n, q, |r, c| phi[(r, idx[c])]);
-            values = idx.iter().map(|&j| values[j]).collect();
-            phi = sorted;
         }
         Ok((
             Eigenpairs {
