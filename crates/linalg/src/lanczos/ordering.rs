@@ -14,6 +14,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::amd;
 use faer::sparse::SymbolicSparseColMatRef;
 
+use super::iteration::SplitMix64;
 use crate::{LinalgError, Result};
 
 /// Parts of at most this many (merged) vertices are ordered by AMD: below
@@ -89,21 +90,12 @@ impl Graph {
     }
 }
 
-/// SplitMix64 (Steele, Lea & Flood 2014): deterministic choices, so the
-/// same matrix always gets the same ordering.
-struct Rng(u64);
+/// Deterministic choices, so the same matrix always gets the same ordering.
+type Rng = SplitMix64;
 
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
+impl SplitMix64 {
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
+        (self.next_u64() % n as u64) as usize
     }
 
     fn shuffled(&mut self, n: usize) -> Vec<usize> {
@@ -126,7 +118,7 @@ pub fn nested_dissection(a: SymbolicSparseColMatRef<'_, usize>) -> Result<Vec<us
     let mut order = Vec::with_capacity(graph.n());
     let ids: Vec<usize> = (0..graph.n()).collect();
     let mut local = vec![usize::MAX; graph.n()];
-    let mut rng = Rng(0x0dd_5eed_2026);
+    let mut rng = SplitMix64(0x0dd_5eed_2026);
     dissect(&graph, &ids, &mut local, &mut rng, &mut order)?;
     let mut out = Vec::with_capacity(n);
     for v in order {
@@ -646,7 +638,7 @@ mod tests {
         // A 60 × 40 grid: the best separator is one of its 40-node columns.
         let a = grid(60, 40, 1);
         let (graph, _) = compressed_graph(a.symbolic());
-        let side = bisect(&graph, &mut Rng(1));
+        let side = bisect(&graph, &mut SplitMix64(1));
         let w = |s: u8| side.iter().filter(|&&x| x == s).count();
         assert!(w(2) <= 48, "separator of {}", w(2));
         assert!(w(0) as f64 <= MAX_SIDE * 2400.0 && w(1) as f64 <= MAX_SIDE * 2400.0);
