@@ -38,6 +38,7 @@
 mod iteration;
 mod ordering;
 mod restart;
+mod rng;
 mod solver;
 mod sparse;
 

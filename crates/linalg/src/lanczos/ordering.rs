@@ -14,7 +14,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::amd;
 use faer::sparse::SymbolicSparseColMatRef;
 
-use super::iteration::SplitMix64;
+use super::rng::SplitMix64;
 use crate::{LinalgError, Result};
 
 /// Parts of at most this many (merged) vertices are ordered by AMD: below
