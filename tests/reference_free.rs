@@ -226,8 +226,9 @@ fn a_free_plate_has_the_free_free_beam_among_its_modes() {
 
 /// A patch's pin-force moments do no work on a rigid motion (no curvature),
 /// so with the rigid-body modes included no patch can stabilise them: every
-/// placement is infeasible, with the LQR's reason (today the doubling's
-/// non-convergence, which does not name the rigid-body modes), none best.
+/// placement is infeasible, none best, and the reason is the Hautus test's:
+/// the eigenvalue 1 of both rigid-body modes is reached by no input, along
+/// two directions (translation and rotation), named as modes 1 and 2.
 #[test]
 fn included_rigid_body_modes_no_patch_can_move_make_every_placement_infeasible() {
     let study = beam("free-free", 20, "include");
@@ -237,6 +238,17 @@ fn included_rigid_body_modes_no_patch_can_move_make_every_placement_infeasible()
     for e in &results.evaluated {
         assert!(e.cost.is_none(), "{:?}", e.locations);
         let error = e.error.as_deref().unwrap();
-        assert!(error.starts_with("LQR: "), "{:?}: {error}", e.locations);
+        for part in [
+            "LQR: (A, B) is not stabilisable: the eigenvalue λ = 1.000000000 of A",
+            "along 2 directions",
+            "mode 1 (0 Hz, a rigid-body mode), mode 2 (0 Hz, a rigid-body mode)",
+            "rigid_body_modes: \"exclude\"",
+        ] {
+            assert!(
+                error.contains(part),
+                "{:?}: {error} lacks {part}",
+                e.locations
+            );
+        }
     }
 }

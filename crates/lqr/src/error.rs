@@ -52,6 +52,10 @@ pub enum LqrError {
         /// What went wrong.
         reason: &'static str,
     },
+    /// (A, B) is not stabilisable: a failed solve's cause, found by the
+    /// Hautus test ([`crate::pbh`]).
+    #[error("(A, B) is not stabilisable: {0}")]
+    NotStabilisable(Box<crate::pbh::Unreachable>),
     /// The doubling iteration did not converge in the allowed steps.
     #[error("the Riccati iteration did not converge in {iterations} steps (last relative change {change:e})")]
     NoConvergence {

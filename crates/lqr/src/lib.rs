@@ -30,6 +30,7 @@
 mod doubling;
 mod error;
 pub mod kalman;
+pub mod pbh;
 pub mod riccati;
 
 pub use error::{LqrError, Result};

@@ -221,8 +221,25 @@ pub fn dare_with(
     let mut g0 = vec![0.0; n * n];
     gemm(&mut g0, false, &sys.b, Op::N, &r_inv_bt, Op::N, (n, m, n));
     symmetrise_slice(&mut g0, n);
-    let (p, iterations) = doubling(&sys.a, &g0, &sys.q, n, options)?;
-    certify(&sys, p, iterations, options)
+    doubling(&sys.a, &g0, &sys.q, n, options)
+        .and_then(|(p, iterations)| certify(&sys, p, iterations, options))
+        .map_err(|e| diagnosed(a, b, e))
+}
+
+/// A failed solve's error, replaced by its cause when the Hautus test finds
+/// a non-decaying mode that no input reaches ([`crate::pbh`]).
+fn diagnosed(a: MatRef<'_, f64>, b: MatRef<'_, f64>, e: LqrError) -> LqrError {
+    match e {
+        LqrError::Breakdown { .. }
+        | LqrError::NoConvergence { .. }
+        | LqrError::Residual { .. }
+        | LqrError::NotStabilising { .. }
+        | LqrError::Unstable { .. } => match crate::pbh::unreachable(a, b) {
+            Some(u) => LqrError::NotStabilisable(Box::new(u)),
+            None => e,
+        },
+        other => other,
+    }
 }
 
 /// A, B, Q, R as column-major buffers.
@@ -473,10 +490,14 @@ fn certified(
         None => spectral_radius("A − BK", closed_loop.as_ref())?,
     };
     if rho.is_nan() || rho >= 1.0 - options.stability_margin {
-        return Err(LqrError::Unstable {
-            spectral_radius: rho,
-            margin: options.stability_margin,
-        });
+        return Err(diagnosed(
+            a,
+            b,
+            LqrError::Unstable {
+                spectral_radius: rho,
+                margin: options.stability_margin,
+            },
+        ));
     }
     Ok(Dlqr {
         k: sol.k,

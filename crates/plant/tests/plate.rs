@@ -323,3 +323,110 @@ fn bad_fields_are_named() {
         .unwrap_err();
     assert!(e.to_string().contains("0 … 19"), "{e}");
 }
+
+/// The centre deflection of a simply supported square plate under a central
+/// point load P, by Navier's double series (Timoshenko & Woinowsky-Krieger
+/// §30): w = 4 P a² / (π⁴ D) Σ_{m, n odd} 1 / (m² + n²)² (α = 0.01160 for
+/// w = α P a² / D), summed to m, n < 4 001 (tail below 1e-7 relative).
+fn navier_centre_deflection(p: &Plate, force: f64) -> f64 {
+    let d = p.youngs_modulus * p.thickness.powi(3) / (12.0 * (1.0 - p.poisson_ratio.powi(2)));
+    let mut sum = 0.0;
+    for m in (1..4001).step_by(2) {
+        for n in (1..4001).step_by(2) {
+            let s = f64::from(m * m + n * n);
+            sum += 1.0 / (s * s);
+        }
+    }
+    4.0 * force * p.length_x.powi(2) / (PI.powi(4) * d) * sum
+}
+
+/// The static-load initial state with every mode kept is the FE static
+/// deflection K⁻¹f; at the centre of a simply supported square plate it
+/// converges to Navier's series from below (a conforming element is too
+/// stiff), at the rate h².
+#[test]
+fn a_static_point_load_with_every_mode_is_the_static_deflection() {
+    let force = 2.5;
+    let exact = {
+        let p = plate(0.3, 0.3, Edges::all(Edge::SimplySupported), [2, 2], 0.3);
+        navier_centre_deflection(&p, force)
+    };
+    let alpha = exact * (70e9 * 0.002_f64.powi(3) / (12.0 * (1.0 - 0.09))) / (force * 0.09);
+    assert!((alpha - 0.01160).abs() < 5e-6, "α = {alpha}");
+    let (mut last, mut errors) = (0.0, Vec::new());
+    for n in [4, 8] {
+        let p = plate(0.3, 0.3, Edges::all(Edge::SimplySupported), [n, n], 0.3);
+        let free = p.assemble().unwrap().free_dofs.len();
+        let centre = (n / 2) * (n + 1) + n / 2;
+        let built = p
+            .model(
+                free,
+                vec![0.01],
+                Some(PointLoad { at: centre, force }),
+                RigidBodyModes::Exclude,
+            )
+            .unwrap();
+        let m = &built.model;
+        let eta = built.static_state.as_ref().unwrap();
+        let out = m
+            .displacement_labels
+            .iter()
+            .position(|l| *l == format!("w(node {centre})"))
+            .unwrap();
+        let w: f64 = (0..eta.len())
+            .map(|j| m.displacement[(out, j)] * eta[j])
+            .sum();
+        let rel = (w - exact) / exact;
+        assert!(
+            w > last && rel < 0.0,
+            "{n}×{n}: w = {w} vs {exact} ({rel:e})"
+        );
+        last = w;
+        errors.push(rel);
+    }
+    // −1.1 % at 4×4, −0.28 % at 8×8: O(h²) under a point load (its
+    // singular moment field), the error a quarter per halving.
+    assert!(errors[1] > -3.5e-3, "8×8: {errors:?}");
+    let rate = errors[0] / errors[1];
+    assert!((3.5..4.5).contains(&rate), "error ratio {rate}: {errors:?}");
+}
+
+/// With fewer modes the initial state is the static deflection projected on
+/// them, ηᵢ = φᵢᵀ M K⁻¹ f = φᵢ(node) F / ωᵢ² (K φᵢ = ωᵢ² M φᵢ): checked on
+/// a 16×12 cantilever (sparse path) against the model's own mode shapes
+/// and frequencies, a different formula from the one that built it.
+#[test]
+fn a_static_point_load_on_fewer_modes_is_its_modal_projection() {
+    let p = plate(0.4, 0.3, cantilever(), [16, 12], 0.33);
+    let (node, force) = (12 * 17 + 16, -0.7); // the corner (x1, y1)
+    let built = p
+        .model(
+            8,
+            vec![0.01],
+            Some(PointLoad { at: node, force }),
+            RigidBodyModes::Exclude,
+        )
+        .unwrap();
+    let m = &built.model;
+    assert!(m.dofs > quell_plant::fe::DENSE_EIGEN_LIMIT);
+    let eta = built.static_state.as_ref().unwrap();
+    let out = m
+        .displacement_labels
+        .iter()
+        .position(|l| *l == format!("w(node {node})"))
+        .unwrap();
+    for (i, &e) in eta.iter().enumerate() {
+        let omega = 2.0 * PI * m.natural_frequencies_hz[i];
+        let want = m.mode_displacements[(out, i)] * force / (omega * omega);
+        assert!(
+            (e - want).abs() <= 1e-9 * want.abs().max(1e-3 * eta[0].abs()),
+            "mode {}: η = {e} vs φ(node) F / ω² = {want}",
+            i + 1
+        );
+    }
+    // The tip corner moves the way the load pushes it.
+    let w: f64 = (0..eta.len())
+        .map(|j| m.displacement[(out, j)] * eta[j])
+        .sum();
+    assert!(w < 0.0, "{w}");
+}

@@ -179,3 +179,66 @@ fn many_outputs_write_the_64_largest_and_j_sums_all_208() {
         );
     }
 }
+
+/// The mode colour maps show the mode shapes: each element's cell carries
+/// the mean of its corners' w (peak +1) and is coloured by the key (blue
+/// −1, white 0, red +1, recomputed here). On the cantilever plate,
+/// symmetric about y = b/2, mode 1 (first bending) is symmetric and grows
+/// from the clamped edge to the free end in every row, with its peak in the
+/// free end's row of cells; mode 2 (torsion) is antisymmetric, white along
+/// the middle row.
+#[test]
+fn the_mode_colour_maps_show_bending_then_torsion() {
+    let study = plate();
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
+    let figs = figures::all(&sim, &results).unwrap();
+    let svg = &figs
+        .iter()
+        .find(|f| f.file == "figures/modes.svg")
+        .unwrap()
+        .svg;
+    let key = |t: f64| {
+        let (end, s) = if t < 0.0 {
+            ((33.0, 102.0, 172.0), -t)
+        } else {
+            ((178.0, 24.0, 43.0), t)
+        };
+        let mix = |c: f64| (255.0 + (c - 255.0) * s).round() as u8;
+        format!("#{:02x}{:02x}{:02x}", mix(end.0), mix(end.1), mix(end.2))
+    };
+    // w[mode][j][i] from the cells.
+    let mut w = vec![vec![vec![f64::NAN; 4]; 3]; 4];
+    let mut cells = 0;
+    for line in svg.lines().filter(|l| l.contains("class=\"cell\"")) {
+        let mode: usize = attr(line, "data-mode").parse().unwrap();
+        let (i, j) = attr(line, "data-element").split_once(',').unwrap();
+        let (i, j): (usize, usize) = (i.parse().unwrap(), j.parse().unwrap());
+        let value: f64 = attr(line, "data-w").parse().unwrap();
+        assert_eq!(attr(line, "fill"), key(value), "{line}");
+        w[mode - 1][j][i] = value;
+        cells += 1;
+    }
+    assert_eq!(cells, 4 * 12, "4 modes × 12 elements");
+    let m1 = &w[0];
+    for j in 0..3 {
+        for i in 1..4 {
+            assert!(m1[j][i] > m1[j][i - 1], "mode 1 row {j}: {:?}", m1[j]);
+        }
+        assert!((m1[j][0] - m1[2 - j][0]).abs() < 1e-6, "mode 1 symmetric");
+    }
+    let peak = m1.iter().flatten().fold(0.0_f64, |a, &b| a.max(b.abs()));
+    assert!(m1.iter().all(|row| row[3] > 0.9 * peak), "{m1:?}");
+    let m2 = &w[1];
+    for i in 0..4 {
+        assert!(
+            (m2[0][i] + m2[2][i]).abs() < 1e-6,
+            "mode 2 antisymmetric: {m2:?}"
+        );
+        assert!(m2[1][i].abs() < 1e-6, "mode 2 middle row white: {m2:?}");
+    }
+    assert!(
+        m2[0][3].abs() > 0.5,
+        "torsion largest at the free end: {m2:?}"
+    );
+}

@@ -12,16 +12,47 @@ pub fn placement_label(locations: &[usize]) -> String {
         .join("+")
 }
 
+/// Most gain entries a table cell prints in full; a bigger K (a physical
+/// model of hundreds of DOFs has 2n per actuator) is abridged to the first
+/// [`GAIN_HEAD`] and last [`GAIN_TAIL`] entries of each row and its shape.
+pub const MAX_GAIN_ENTRIES: usize = 16;
+
+/// Entries kept at the start of an abridged gain row.
+pub const GAIN_HEAD: usize = 4;
+
+/// Entries kept at the end of an abridged gain row.
+pub const GAIN_TAIL: usize = 2;
+
 /// A gain K as the table prints it: rows `[k₁, k₂, …]` with four decimals,
-/// separated by `; `.
+/// separated by `; `. With more than [`MAX_GAIN_ENTRIES`] entries each row
+/// is abridged, `[k₁, …, k₄, …, kₙ₋₁, kₙ]`, followed by
+/// `(m × n; every entry in results.json)`: a table cell is for reading.
 pub fn gain_label(k: &[Vec<f64>]) -> String {
-    k.iter()
+    let entries: usize = k.iter().map(Vec::len).sum();
+    let abridged = entries > MAX_GAIN_ENTRIES;
+    let cell = |v: &f64| format!("{v:.4}");
+    let rows = k
+        .iter()
         .map(|row| {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
+            let cells: Vec<String> = if abridged && row.len() > GAIN_HEAD + GAIN_TAIL {
+                let head = row[..GAIN_HEAD].iter().map(cell);
+                let tail = row[row.len() - GAIN_TAIL..].iter().map(cell);
+                head.chain(std::iter::once("…".to_string()))
+                    .chain(tail)
+                    .collect()
+            } else {
+                row.iter().map(cell).collect()
+            };
             format!("[{}]", cells.join(", "))
         })
         .collect::<Vec<_>>()
-        .join("; ")
+        .join("; ");
+    if abridged {
+        let cols = k.first().map_or(0, Vec::len);
+        format!("{rows} ({} × {cols}; every entry in results.json)", k.len())
+    } else {
+        rows
+    }
 }
 
 /// A certificate in words, as the report's outcome says it: "proved
@@ -126,5 +157,30 @@ mod tests {
             assert_eq!(back, x, "{x:?}");
         }
         assert_eq!(config_number(f64::MAX), "1.7976931348623157e308");
+    }
+}
+
+#[cfg(test)]
+mod gain_tests {
+    use super::gain_label;
+
+    #[test]
+    fn small_gains_print_whole_big_ones_abridged_with_their_shape() {
+        assert_eq!(
+            gain_label(&[vec![1.0, -2.5, 0.123_456]]),
+            "[1.0000, -2.5000, 0.1235]"
+        );
+        let four_by_four: Vec<Vec<f64>> = (0..4).map(|i| vec![f64::from(i); 4]).collect();
+        assert!(!gain_label(&four_by_four).contains('…'));
+        // A 2 × 1000 gain: each row's first four and last two entries.
+        let big: Vec<Vec<f64>> = (0..2)
+            .map(|i| (0..1000).map(|j| f64::from(i * 1000 + j)).collect())
+            .collect();
+        assert_eq!(
+            gain_label(&big),
+            "[0.0000, 1.0000, 2.0000, 3.0000, …, 998.0000, 999.0000]; \
+             [1000.0000, 1001.0000, 1002.0000, 1003.0000, …, 1998.0000, 1999.0000] \
+             (2 × 1000; every entry in results.json)"
+        );
     }
 }

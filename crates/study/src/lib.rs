@@ -18,6 +18,7 @@ mod certificate;
 pub mod config;
 mod error;
 pub mod format;
+mod infeasible;
 mod merge;
 pub mod model;
 pub mod output;

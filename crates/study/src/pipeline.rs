@@ -310,7 +310,7 @@ impl Study {
     pub(crate) fn cost(&self, p: &Placement) -> Cost {
         match self.designer.evaluate(&self.locations_of(p)) {
             Ok(d) => Ok(self.sense().minimised(d.cost)),
-            Err(e) => Err(Infeasible(e.to_string())),
+            Err(e) => Err(Infeasible(crate::infeasible::reason(self.model(), &e))),
         }
     }
 
@@ -374,7 +374,7 @@ impl Study {
                     }
                     Ok(cost)
                 }
-                Err(e) => Err(Infeasible(e.to_string())),
+                Err(e) => Err(Infeasible(crate::infeasible::reason(self.model(), &e))),
             }
         };
         let mut exec = Executor::new(&self.space, &problem)

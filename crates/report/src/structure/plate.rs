@@ -366,7 +366,8 @@ pub fn modes_figure(s: &Structure) -> Result<Option<Figure>> {
                 let (x, y, ew, eh) = v.element(l, i, j);
                 let _ = writeln!(
                     out,
-                    r##"<rect x="{x:.2}" y="{y:.2}" width="{:.2}" height="{:.2}" fill="{}" stroke="none"/>"##,
+                    r##"<rect class="cell" data-mode="{}" data-element="{i},{j}" data-w="{mean:.6}" x="{x:.2}" y="{y:.2}" width="{:.2}" height="{:.2}" fill="{}" stroke="none"/>"##,
+                    mode + 1,
                     ew + 0.3,
                     eh + 0.3,
                     diverging(mean)
