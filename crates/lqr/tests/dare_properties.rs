@@ -502,16 +502,11 @@ fn assert_rejected(p: &Problem) {
                 d.iterations
             );
         }
+        // Every failure on these systems is diagnosed by the Hautus test:
+        // the unreached non-decaying eigenvalue is named.
         Err(e) => assert!(
-            matches!(
-                e,
-                LqrError::Breakdown { .. }
-                    | LqrError::NoConvergence { .. }
-                    | LqrError::Residual { .. }
-                    | LqrError::NotStabilising { .. }
-                    | LqrError::Unstable { .. }
-            ),
-            "wrong error kind: {e:?}"
+            matches!(e, LqrError::NotStabilisable(ref u) if u.directions >= 1),
+            "not diagnosed as unstabilisable: {e:?}"
         ),
     }
 }

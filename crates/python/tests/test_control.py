@@ -150,7 +150,11 @@ def test_a_system_that_cannot_be_stabilised_raises():
     # The unstable mode 2 is not reached by B.
     a = np.diag([2.0, 0.5])
     b = np.array([[0.0], [1.0]])
-    with pytest.raises(quell.RiccatiError):
+    # The Hautus test names the unreached eigenvalue and its state.
+    with pytest.raises(
+        quell.RiccatiError,
+        match=r"not stabilisable: the eigenvalue λ = 2\.000000000 of A .* carried by state 1 \(1-based\)",
+    ):
         quell.dlqr(a, b, np.eye(2), np.eye(1))
     with pytest.raises(quell.QuellError):
         quell.dare(a, b, np.eye(2), np.eye(1))
