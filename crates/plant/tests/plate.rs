@@ -340,6 +340,18 @@ fn navier_centre_deflection(p: &Plate, force: f64) -> f64 {
     4.0 * force * p.length_x.powi(2) / (PI.powi(4) * d) * sum
 }
 
+/// The output row of `node`'s w and the static state η of a loaded model.
+fn loaded(built: &quell_plant::BuiltModel, node: usize) -> (usize, &[f64]) {
+    let label = format!("w(node {node})");
+    let out = built
+        .model
+        .displacement_labels
+        .iter()
+        .position(|l| *l == label)
+        .unwrap();
+    (out, built.static_state.as_deref().unwrap())
+}
+
 /// The static-load initial state with every mode kept is the FE static
 /// deflection K⁻¹f; at the centre of a simply supported square plate it
 /// converges to Navier's series from below (a conforming element is too
@@ -366,13 +378,8 @@ fn a_static_point_load_with_every_mode_is_the_static_deflection() {
                 RigidBodyModes::Exclude,
             )
             .unwrap();
+        let (out, eta) = loaded(&built, centre);
         let m = &built.model;
-        let eta = built.static_state.as_ref().unwrap();
-        let out = m
-            .displacement_labels
-            .iter()
-            .position(|l| *l == format!("w(node {centre})"))
-            .unwrap();
         let w: f64 = (0..eta.len())
             .map(|j| m.displacement[(out, j)] * eta[j])
             .sum();
@@ -409,12 +416,7 @@ fn a_static_point_load_on_fewer_modes_is_its_modal_projection() {
         .unwrap();
     let m = &built.model;
     assert!(m.dofs > quell_plant::fe::DENSE_EIGEN_LIMIT);
-    let eta = built.static_state.as_ref().unwrap();
-    let out = m
-        .displacement_labels
-        .iter()
-        .position(|l| *l == format!("w(node {node})"))
-        .unwrap();
+    let (out, eta) = loaded(&built, node);
     for (i, &e) in eta.iter().enumerate() {
         let omega = 2.0 * PI * m.natural_frequencies_hz[i];
         let want = m.mode_displacements[(out, i)] * force / (omega * omega);

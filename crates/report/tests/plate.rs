@@ -29,6 +29,16 @@ fn plate() -> Study {
     Study::from_json(&config.to_string()).unwrap()
 }
 
+/// The plate study's results and one of its report figures' SVG.
+fn plate_figure(file: &str) -> (quell_study::results::StudyResults, String) {
+    let study = plate();
+    let results = study.run(None).unwrap();
+    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
+    let figs = figures::all(&sim, &results).unwrap();
+    let svg = figs.into_iter().find(|f| f.file == file).unwrap().svg;
+    (results, svg)
+}
+
 /// The value of attribute `name` in an SVG element's line.
 fn attr<'a>(line: &'a str, name: &str) -> &'a str {
     let start = line.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
@@ -37,15 +47,8 @@ fn attr<'a>(line: &'a str, name: &str) -> &'a str {
 
 #[test]
 fn the_plate_drawing_puts_each_site_at_its_element_with_its_j() {
-    let study = plate();
-    let results = study.run(None).unwrap();
-    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
-    let figs = figures::all(&sim, &results).unwrap();
-    let svg = &figs
-        .iter()
-        .find(|f| f.file == "figures/structure.svg")
-        .unwrap()
-        .svg;
+    let (results, svg) = plate_figure("figures/structure.svg");
+    let svg = &svg;
     // J of each single-patch placement, by its location.
     let costs: std::collections::HashMap<usize, f64> = results
         .evaluated
@@ -189,23 +192,23 @@ fn many_outputs_write_the_64_largest_and_j_sums_all_208() {
 /// the middle row.
 #[test]
 fn the_mode_colour_maps_show_bending_then_torsion() {
-    let study = plate();
-    let results = study.run(None).unwrap();
-    let sim = simulate(&study, &results, SHOWN_PLACEMENTS).unwrap();
-    let figs = figures::all(&sim, &results).unwrap();
-    let svg = &figs
-        .iter()
-        .find(|f| f.file == "figures/modes.svg")
-        .unwrap()
-        .svg;
-    let key = |t: f64| {
-        let (end, s) = if t < 0.0 {
-            ((33.0, 102.0, 172.0), -t)
+    let (_, svg) = plate_figure("figures/modes.svg");
+    // The key as the caption states it: white blended toward red #b2182b
+    // for w > 0, toward blue #2166ac for w < 0, by |w|.
+    let key = |t: f64| -> String {
+        let end: [u8; 3] = if t < 0.0 {
+            [0x21, 0x66, 0xac]
         } else {
-            ((178.0, 24.0, 43.0), t)
+            [0xb2, 0x18, 0x2b]
         };
-        let mix = |c: f64| (255.0 + (c - 255.0) * s).round() as u8;
-        format!("#{:02x}{:02x}{:02x}", mix(end.0), mix(end.1), mix(end.2))
+        end.iter()
+            .map(|&c| {
+                format!(
+                    "{:02x}",
+                    (255.0 - (255.0 - f64::from(c)) * t.abs()).round() as u8
+                )
+            })
+            .fold("#".to_string(), |acc, c| acc + &c)
     };
     // w[mode][j][i] from the cells.
     let mut w = vec![vec![vec![f64::NAN; 4]; 3]; 4];
