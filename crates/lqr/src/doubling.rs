@@ -61,6 +61,36 @@ impl<const N: usize, const FUSED: bool> Kernel for Fixed<N, FUSED> {
         let strided = ta == Op::T && N <= 8;
         let at = |i: usize, p: usize| if strided { a[i][p] } else { a[p][i] };
         let bt = |p: usize, j: usize| if tb == Op::N { b[j][p] } else { b[p][j] };
+        if N > 8 {
+            // Two columns of c at a time: each entry's sum over p is a chain
+            // of dependent multiply–adds, and one column of N > 8 rows is
+            // only a few SIMD chains; two columns double them, each entry
+            // summed in the same order as alone.
+            for (q, pair) in c.chunks_exact_mut(2).enumerate() {
+                let (j0, j1) = (2 * q, 2 * q + 1);
+                let (o0, o1) = pair.split_at_mut(1);
+                let (o0, o1) = (&mut o0[0], &mut o1[0]);
+                let first = if acc {
+                    0
+                } else {
+                    let (b0, b1) = (bt(0, j0), bt(0, j1));
+                    for i in 0..N {
+                        o0[i] = at(i, 0) * b0;
+                        o1[i] = at(i, 0) * b1;
+                    }
+                    1
+                };
+                for p in first..N {
+                    let (b0, b1) = (bt(p, j0), bt(p, j1));
+                    for i in 0..N {
+                        let x = at(i, p);
+                        o0[i] = mul_add::<FUSED>(x, b0, o0[i]);
+                        o1[i] = mul_add::<FUSED>(x, b1, o1[i]);
+                    }
+                }
+            }
+            return;
+        }
         for (j, out) in c.iter_mut().enumerate() {
             // Without `acc` the p = 0 products are written (x·y + 0 = x·y):
             // the same sums, and no zeroed N×N array first.

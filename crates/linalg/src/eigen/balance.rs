@@ -1,6 +1,6 @@
 //! Step 1: balancing (LAPACK `dgebal`, scaling only).
 
-use super::householder::{nrm2, SAFMIN, ULP};
+use super::householder::{nrm2_max, SAFMIN, ULP};
 
 /// LAPACK `dgebal` with job = 'S': A ← D⁻¹AD, dᵢ powers of two (exact).
 pub(super) fn balance(a: &mut [f64], n: usize) {
@@ -14,12 +14,9 @@ pub(super) fn balance(a: &mut [f64], n: usize) {
     for _ in 0..MAX_SWEEPS {
         let mut changed = false;
         for i in 0..n {
-            let col = &a[i * n..(i + 1) * n];
-            let mut c = nrm2(col.iter().copied());
-            let mut ca = col.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let row = (0..n).map(|j| a[i + j * n]);
-            let mut r = nrm2(row.clone());
-            let mut ra = row.fold(0.0f64, |m, v| m.max(v.abs()));
+            // The norms and the largest entries in one pass each.
+            let (mut c, mut ca) = nrm2_max(a[i * n..(i + 1) * n].iter().copied());
+            let (mut r, mut ra) = nrm2_max(a[i..].iter().step_by(n).copied());
             if c == 0.0 || r == 0.0 {
                 continue;
             }

@@ -28,20 +28,46 @@ pub(super) fn hessenberg(h: &mut [f64], n: usize, w: &mut [f64]) {
             }
             // From the left, H ← P·H on rows k+1..n of columns k+1..n
             // (column k is (β, 0, …) by construction).
-            for j in k + 1..n {
-                let cj = j * n;
-                let mut s = h[cj + k + 1];
-                for t in k + 2..n {
-                    s += h[col + t] * h[cj + t];
-                }
-                s *= tau;
-                h[cj + k + 1] -= s;
-                for t in k + 2..n {
-                    h[cj + t] -= s * h[col + t];
+            let (head, tail) = h.split_at_mut((k + 1) * n);
+            let v = &head[col + k + 2..col + n];
+            for group in tail.chunks_mut(4 * n) {
+                if group.len() == 4 * n {
+                    let (c0, rest) = group.split_at_mut(n);
+                    let (c1, rest) = rest.split_at_mut(n);
+                    let (c2, c3) = rest.split_at_mut(n);
+                    reflect_from_left([c0, c1, c2, c3], v, k + 1, tau);
+                } else {
+                    for c in group.chunks_exact_mut(n) {
+                        reflect_from_left([c], v, k + 1, tau);
+                    }
                 }
             }
         }
         h[col + k + 1] = beta;
         h[col + k + 2..col + n].fill(0.0);
+    }
+}
+
+/// Columns c ← c − τ·(uᵀc)·u with u = (1, v) on rows r.., W columns at a
+/// time: each column's uᵀc is a chain of dependent adds, so W columns run W
+/// chains side by side (each summed in the order of one column alone: the
+/// same numbers as column by column).
+#[inline(always)]
+fn reflect_from_left<const W: usize>(mut cols: [&mut [f64]; W], v: &[f64], r: usize, tau: f64) {
+    let mut s: [f64; W] = std::array::from_fn(|c| cols[c][r]);
+    {
+        let below: [&[f64]; W] = std::array::from_fn(|c| &cols[c][r + 1..r + 1 + v.len()]);
+        for (t, &vt) in v.iter().enumerate() {
+            for c in 0..W {
+                s[c] += vt * below[c][t];
+            }
+        }
+    }
+    for (col, s) in cols.iter_mut().zip(s) {
+        let s = s * tau;
+        col[r] -= s;
+        for (x, &vt) in col[r + 1..].iter_mut().zip(v) {
+            *x -= s * vt;
+        }
     }
 }

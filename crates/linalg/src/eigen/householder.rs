@@ -20,19 +20,25 @@ pub(super) const fn pow2(k: i32) -> f64 {
 /// ‖x‖₂ without spurious over- or underflow: the plain sum of squares when
 /// max|xᵢ| is in [2⁻⁵⁰⁰, 2⁵⁰⁰] (every case in practice), rescaled otherwise.
 pub(super) fn nrm2<I: Iterator<Item = f64> + Clone>(x: I) -> f64 {
+    nrm2_max(x).0
+}
+
+/// (‖x‖₂ as [`nrm2`], max|xᵢ|) from one pass over x (balancing needs both).
+pub(super) fn nrm2_max<I: Iterator<Item = f64> + Clone>(x: I) -> (f64, f64) {
     let (mut ss, mut amax) = (0.0f64, 0.0f64);
     for v in x.clone() {
         ss += v * v;
         amax = amax.max(v.abs());
     }
-    if (SQ_TINY..=SQ_HUGE).contains(&amax) {
+    let norm = if (SQ_TINY..=SQ_HUGE).contains(&amax) {
         ss.sqrt()
     } else if amax == 0.0 {
         0.0
     } else {
         let inv = 1.0 / amax;
         amax * x.map(|v| (v * inv) * (v * inv)).sum::<f64>().sqrt()
-    }
+    };
+    (norm, amax)
 }
 
 /// √(a² + b²), the plain formula where it cannot over- or underflow.

@@ -138,31 +138,47 @@ pub(super) fn hqr(h: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> bo
                 }
                 let v2 = v[1];
                 let t2 = t1 * v2;
+                // On slices of the columns (rows k.. of columns k..=i from
+                // the left, columns k.. of rows l.. from the right): one
+                // bounds check a column instead of one an entry, and the
+                // right-hand update runs down contiguous columns.
                 if nr == 3 {
                     let v3 = v[2];
                     let t3 = t1 * v3;
-                    for j in k..=i {
-                        let sum = h[at(k, j)] + v2 * h[at(k + 1, j)] + v3 * h[at(k + 2, j)];
-                        h[at(k, j)] -= sum * t1;
-                        h[at(k + 1, j)] -= sum * t2;
-                        h[at(k + 2, j)] -= sum * t3;
+                    for c in h[k * n..(i + 1) * n].chunks_exact_mut(n) {
+                        if let [x0, x1, x2] = &mut c[k..k + 3] {
+                            let sum = *x0 + v2 * *x1 + v3 * *x2;
+                            *x0 -= sum * t1;
+                            *x1 -= sum * t2;
+                            *x2 -= sum * t3;
+                        }
                     }
-                    for j in l..=(k + 3).min(i) {
-                        let sum = h[at(j, k)] + v2 * h[at(j, k + 1)] + v3 * h[at(j, k + 2)];
-                        h[at(j, k)] -= sum * t1;
-                        h[at(j, k + 1)] -= sum * t2;
-                        h[at(j, k + 2)] -= sum * t3;
+                    let last = (k + 3).min(i);
+                    let (c0, rest) = h[k * n..(k + 3) * n].split_at_mut(n);
+                    let (c1, c2) = rest.split_at_mut(n);
+                    for ((x0, x1), x2) in c0[l..=last]
+                        .iter_mut()
+                        .zip(&mut c1[l..=last])
+                        .zip(&mut c2[l..=last])
+                    {
+                        let sum = *x0 + v2 * *x1 + v3 * *x2;
+                        *x0 -= sum * t1;
+                        *x1 -= sum * t2;
+                        *x2 -= sum * t3;
                     }
                 } else {
-                    for j in k..=i {
-                        let sum = h[at(k, j)] + v2 * h[at(k + 1, j)];
-                        h[at(k, j)] -= sum * t1;
-                        h[at(k + 1, j)] -= sum * t2;
+                    for c in h[k * n..(i + 1) * n].chunks_exact_mut(n) {
+                        if let [x0, x1] = &mut c[k..k + 2] {
+                            let sum = *x0 + v2 * *x1;
+                            *x0 -= sum * t1;
+                            *x1 -= sum * t2;
+                        }
                     }
-                    for j in l..=i {
-                        let sum = h[at(j, k)] + v2 * h[at(j, k + 1)];
-                        h[at(j, k)] -= sum * t1;
-                        h[at(j, k + 1)] -= sum * t2;
+                    let (c0, c1) = h[k * n..(k + 2) * n].split_at_mut(n);
+                    for (x0, x1) in c0[l..=i].iter_mut().zip(&mut c1[l..=i]) {
+                        let sum = *x0 + v2 * *x1;
+                        *x0 -= sum * t1;
+                        *x1 -= sum * t2;
                     }
                 }
             }
