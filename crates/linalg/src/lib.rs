@@ -40,7 +40,10 @@ pub use error::{LinalgError, Result};
 pub use expm::expm;
 pub use faer::{Mat, MatMut, MatRef};
 pub use generalized_eigen::{eigh_generalized, Eigenpairs};
-pub use lanczos::{eigsh_shift_invert, FillOrdering, LanczosOptions, SparseSymmetricSolver};
+pub use lanczos::{
+    eigsh_factored, eigsh_shift_invert, factor_shifted, FillOrdering, LanczosOptions,
+    SparseSymmetricSolver,
+};
 pub use lyapunov::{lyapunov_continuous, lyapunov_residual};
 pub use norm::{
     asymmetry, eigenvalues, is_finite, norm_1, norm_fro, norm_inf, radius_of, spectral_radius,

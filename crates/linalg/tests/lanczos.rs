@@ -9,8 +9,8 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
 use quell_linalg::lanczos::{nested_dissection, NESTED_DISSECTION_MIN_DIM};
 use quell_linalg::{
-    eigh_generalized, eigsh_shift_invert, FillOrdering, LanczosOptions, LinalgError,
-    SparseSymmetricSolver,
+    eigh_generalized, eigsh_factored, eigsh_shift_invert, factor_shifted, FillOrdering,
+    LanczosOptions, LinalgError, SparseSymmetricSolver,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -446,4 +446,55 @@ fn invalid_input_is_a_typed_error() {
         let want = bar_eigenvalue(6, j + 1);
         assert!((l - want).abs() <= 1e-10 * want, "{l} vs {want}");
     }
+}
+
+/// A factorisation passed on (a caller that factored K anyway) gives the
+/// pairs of the one-call path bit for bit, the analytical ones, also
+/// shifted (a free-free bar); a factorisation of another order is refused.
+#[test]
+fn a_factorisation_passed_on_gives_the_same_pairs() {
+    let nel = 400;
+    let (k, m) = bar(nel, true);
+    let o = LanczosOptions::default();
+    let f = factor_shifted(k.as_ref(), m.as_ref(), &o).unwrap();
+    assert!(f.is_positive_definite());
+    let reused = eigsh_factored(k.as_ref(), m.as_ref(), 10, &o, &f).unwrap();
+    assert_eq!(
+        reused,
+        eigsh_shift_invert(k.as_ref(), m.as_ref(), 10, &o).unwrap()
+    );
+    for (j, &l) in reused.values.iter().enumerate() {
+        let want = bar_eigenvalue(nel, j + 1);
+        assert!(
+            (l - want).abs() <= 1e-10 * want,
+            "mode {}: {l} vs {want}",
+            j + 1
+        );
+    }
+    let (kf, mf) = bar(100, false);
+    assert!(matches!(
+        factor_shifted(kf.as_ref(), mf.as_ref(), &o),
+        Err(LinalgError::Singular { .. })
+    ));
+    let shifted = LanczosOptions {
+        sigma: -1.0,
+        ..o.clone()
+    };
+    let ff = factor_shifted(kf.as_ref(), mf.as_ref(), &shifted).unwrap();
+    let e = eigsh_factored(kf.as_ref(), mf.as_ref(), 3, &shifted, &ff).unwrap();
+    assert!(e.values[0].abs() < 1e-9, "{}", e.values[0]);
+    let want = bar_eigenvalue(100, 1);
+    assert!(
+        (e.values[1] - want).abs() <= 1e-9 * want,
+        "{} vs {want}",
+        e.values[1]
+    );
+    assert!(matches!(
+        eigsh_factored(kf.as_ref(), mf.as_ref(), 3, &shifted, &f),
+        Err(LinalgError::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        eigsh_factored(k.as_ref(), m.as_ref(), 0, &o, &f),
+        Err(LinalgError::InvalidScalar { .. })
+    ));
 }

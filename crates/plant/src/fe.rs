@@ -21,7 +21,9 @@
 
 use faer::sparse::SparseColMatRef;
 use faer::{Mat, MatRef};
-use quell_linalg::lanczos::{eigsh_shift_invert, LanczosOptions, SparseSymmetricSolver};
+use quell_linalg::lanczos::{
+    eigsh_factored, eigsh_shift_invert, factor_shifted, LanczosOptions, SparseSymmetricSolver,
+};
 use quell_linalg::{eigh_generalized, Eigenpairs};
 
 use crate::condense::Condensation;
@@ -84,8 +86,9 @@ impl<'a> MassMatrix<'a> {
                 rule: "is zero: no DOF has mass".into(),
             });
         }
-        let definite =
-            |m: Sparse<'_>| SparseSymmetricSolver::new(m).is_ok_and(|f| f.is_positive_definite());
+        let definite = |m: Sparse<'_>| {
+            SparseSymmetricSolver::parallel(m).is_ok_and(|f| f.is_positive_definite())
+        };
         let ok = if massless.is_empty() {
             definite(mass)
         } else {
@@ -513,13 +516,24 @@ impl FeModelSpec<'_> {
             let (m, k) = (p.mass, p.stiffness);
             // Lanczos needs fewer pairs than the size; n > DENSE_EIGEN_LIMIT ≥ r + 2.
             // σ = 0 unless K is singular (a free structure), then σ < 0.
-            let held = SparseSymmetricSolver::new(k).is_ok_and(|f| f.is_positive_definite());
-            let options = LanczosOptions {
-                sigma: if held { 0.0 } else { rigid::shift(scale) },
-                ..LanczosOptions::default()
-            };
-            let pairs = eigsh_shift_invert(k, m, want(!held).min(n - 1), &options)
-                .map_err(PlantError::Modes)?;
+            // K's factorisation is the test, and when K is positive definite
+            // it is the eigensolver's K − 0·M and the static solve's too: a
+            // big model is factored once.
+            let held = factor_shifted(k, m, &LanczosOptions::default())
+                .ok()
+                .filter(SparseSymmetricSolver::is_positive_definite);
+            let count = want(held.is_none()).min(n - 1);
+            let pairs = match &held {
+                Some(kf) => eigsh_factored(k, m, count, &LanczosOptions::default(), kf),
+                None => {
+                    let options = LanczosOptions {
+                        sigma: rigid::shift(scale),
+                        ..LanczosOptions::default()
+                    };
+                    eigsh_shift_invert(k, m, count, &options)
+                }
+            }
+            .map_err(PlantError::Modes)?;
             let modal = to_modal(pairs)?;
             let static_state = match load {
                 None => None,
@@ -528,7 +542,11 @@ impl FeModelSpec<'_> {
                         field: "static_load",
                         error,
                     };
-                    let solver = SparseSymmetricSolver::new(k).map_err(static_error)?;
+                    // Not held: factored again for the error it names.
+                    let solver = match held {
+                        Some(kf) => kf,
+                        None => SparseSymmetricSolver::new(k).map_err(static_error)?,
+                    };
                     if !solver.is_positive_definite() {
                         return Err(not_held());
                     }

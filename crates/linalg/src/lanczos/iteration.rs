@@ -96,13 +96,18 @@ impl<'a> Lanczos<'a> {
                 .as_mut()
                 .submatrix_mut(0, j0, p0, bl)
                 .copy_from(coef.as_ref());
+            // M W for the whole block in one pass over M; the columns'
+            // in-block projections below update it alongside.
+            let mut mw = Mat::<f64>::zeros(self.n, bl);
+            spmm(self.m, w.as_ref(), mw.as_mut());
             for c in 0..bl {
                 let j = j0 + c;
                 let mut col = w.col(c).to_owned();
-                let beta = self.orthonormalise_column(&mut col, j, p0);
+                let mut mcol = mw.col(c).to_owned();
+                let beta = self.orthonormalise_column(&mut col, &mut mcol, j, p0);
                 self.applied = j + 1;
                 match beta {
-                    Some((beta, mcol)) if self.p < self.n => {
+                    Some(beta) if self.p < self.n => {
                         self.h[(self.p, j)] = beta;
                         self.push(&col, &mcol);
                     }
@@ -124,7 +129,19 @@ impl<'a> Lanczos<'a> {
     /// W ← W − V_r (Z_rᵀ W) (Z = MV, so Z_rᵀ W = V_rᵀ M W) for the basis
     /// columns r = start..start + coef.nrows(), adding the coefficients to
     /// `coef`.
-    fn project_out(&self, mut w: MatMut<'_, f64>, start: usize, mut coef: MatMut<'_, f64>) {
+    fn project_out(&self, w: MatMut<'_, f64>, start: usize, coef: MatMut<'_, f64>) {
+        self.project_out_with(w, None, start, coef);
+    }
+
+    /// [`Self::project_out`], also applying the update to `mw` = M W
+    /// (MW ← MW − Z_r C), so that M W needs no new product by M.
+    fn project_out_with(
+        &self,
+        mut w: MatMut<'_, f64>,
+        mw: Option<MatMut<'_, f64>>,
+        start: usize,
+        mut coef: MatMut<'_, f64>,
+    ) {
         let len = coef.nrows();
         if len == 0 {
             return;
@@ -141,6 +158,9 @@ impl<'a> Lanczos<'a> {
             Par::Seq,
         );
         matmul(w.rb_mut(), Accum::Add, vb, c.as_ref(), -1.0, Par::Seq);
+        if let Some(mw) = mw {
+            matmul(mw, Accum::Add, zb, c.as_ref(), -1.0, Par::Seq);
+        }
         for jj in 0..c.ncols() {
             for ii in 0..len {
                 coef[(ii, jj)] += c[(ii, jj)];
@@ -151,33 +171,49 @@ impl<'a> Lanczos<'a> {
     /// Orthogonalises `col` (the image of basis column j, already
     /// orthogonal to the columns 0..p0 present when its block started)
     /// against the columns p0..p added since (twice, a third time over the
-    /// whole basis if the second pass took more than half of it), then
-    /// M-normalises it and returns (β = ‖col‖_M, M col), adding the
-    /// coefficients to H[·, j]. `None` if the direction is exhausted.
+    /// whole basis if the second pass took more than half of it), updating
+    /// `mcol` = M col alongside, then M-normalises both and returns
+    /// β = ‖col‖_M, adding the coefficients to H[·, j]. `None` if the
+    /// direction is exhausted.
+    ///
+    /// `mcol` is recomputed as M col when the projections cancelled more
+    /// than half of col: the updated M col carries the rounding of the
+    /// larger vector it came from, and Z = MV must stay M V to working
+    /// accuracy for the inner products to be M's.
     fn orthonormalise_column(
         &mut self,
         col: &mut faer::Col<f64>,
+        mcol: &mut faer::Col<f64>,
         j: usize,
         p0: usize,
-    ) -> Option<(f64, faer::Col<f64>)> {
-        let pass = |this: &mut Self, col: &mut faer::Col<f64>, start: usize| {
-            let len = this.p - start;
-            let mut coef = Mat::<f64>::zeros(len, 1);
-            this.project_out(col.as_mat_mut(), start, coef.as_mut());
-            for i in 0..len {
-                this.h[(start + i, j)] += coef[(i, 0)];
-            }
-            norm2(col.as_ref())
-        };
+    ) -> Option<f64> {
+        let pass =
+            |this: &mut Self, col: &mut faer::Col<f64>, mcol: &mut faer::Col<f64>, start: usize| {
+                let len = this.p - start;
+                let mut coef = Mat::<f64>::zeros(len, 1);
+                this.project_out_with(
+                    col.as_mat_mut(),
+                    Some(mcol.as_mat_mut()),
+                    start,
+                    coef.as_mut(),
+                );
+                for i in 0..len {
+                    this.h[(start + i, j)] += coef[(i, 0)];
+                }
+                norm2(col.as_ref())
+            };
+        let before = norm2(col.as_ref());
+        let mut after = before;
         if self.p > p0 {
-            let first = pass(self, col, p0);
-            let second = pass(self, col, p0);
-            if second < 0.5 * first {
-                pass(self, col, 0);
+            let first = pass(self, col, mcol, p0);
+            after = pass(self, col, mcol, p0);
+            if after < 0.5 * first {
+                after = pass(self, col, mcol, 0);
             }
         }
-        let mut mcol = faer::Col::<f64>::zeros(self.n);
-        spmm(self.m, col.as_mat(), mcol.as_mat_mut());
+        if after < 0.5 * before {
+            spmm(self.m, col.as_mat(), mcol.as_mat_mut());
+        }
         let beta = dot(col.as_ref(), mcol.as_ref()).max(0.0).sqrt();
         let s: f64 = (0..self.p).map(|i| self.h[(i, j)].powi(2)).sum();
         let norm0 = (s + beta * beta).sqrt();
@@ -185,8 +221,8 @@ impl<'a> Lanczos<'a> {
             return None;
         }
         *col *= faer::Scale(1.0 / beta);
-        mcol *= faer::Scale(1.0 / beta);
-        Some((beta, mcol))
+        *mcol *= faer::Scale(1.0 / beta);
+        Some(beta)
     }
 
     /// Appends `count` deterministic pseudo-random columns, M-orthonormalised

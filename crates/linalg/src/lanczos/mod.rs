@@ -113,27 +113,69 @@ pub fn eigsh_shift_invert(
     count: usize,
     options: &LanczosOptions,
 ) -> Result<Eigenpairs> {
+    let n = check_pencil(k, m, options.sigma)?;
+    // The options are checked before the factorisation, which is the cost.
+    let p_max = basis_size(n, count, options)?;
+    let solver = factor(k, m, options)?;
+    iterate(k, m, count, options, p_max, &solver)
+}
+
+/// K − σM (σ = `options.sigma`, K and M as for [`eigsh_shift_invert`])
+/// factored as [`eigsh_shift_invert`] factors it (`options.ordering`, every
+/// core), for [`eigsh_factored`]: a caller that needs the factorisation
+/// anyway — with σ = 0, K's LLᵀ is the test that K is positive definite and
+/// the solver of static deflections K⁻¹f — factors a big model once.
+///
+/// Errors: shapes, non-finite entries or σ, out of memory,
+/// [`LinalgError::Singular`] when K − σM is singular.
+pub fn factor_shifted(
+    k: SparseColMatRef<'_, usize, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    options: &LanczosOptions,
+) -> Result<SparseSymmetricSolver> {
+    check_pencil(k, m, options.sigma)?;
+    factor(k, m, options)
+}
+
+/// [`eigsh_shift_invert`] with K − σM already factored: `factor` must be
+/// [`factor_shifted`]`(k, m, options)` (same K, M and σ; only its order can
+/// be checked here), whose factorisation is then not repeated.
+///
+/// Errors: as [`eigsh_shift_invert`], and [`LinalgError::DimensionMismatch`]
+/// when `factor` is not of K's order.
+pub fn eigsh_factored(
+    k: SparseColMatRef<'_, usize, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    count: usize,
+    options: &LanczosOptions,
+    factor: &SparseSymmetricSolver,
+) -> Result<Eigenpairs> {
+    let n = check_pencil(k, m, options.sigma)?;
+    if factor.dim() != n {
+        return Err(LinalgError::DimensionMismatch {
+            what: "factorisation of K − σM",
+            expected_rows: n,
+            expected_cols: n,
+            rows: factor.dim(),
+            cols: factor.dim(),
+        });
+    }
+    let p_max = basis_size(n, count, options)?;
+    iterate(k, m, count, options, p_max, factor)
+}
+
+/// Checks the pencil (square, same order, finite) and σ; returns n.
+fn check_pencil(
+    k: SparseColMatRef<'_, usize, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    sigma: f64,
+) -> Result<usize> {
     let n = crate::generalized_eigen::check_pencil_shape(
         (k.nrows(), k.ncols()),
         (m.nrows(), m.ncols()),
     )?;
-    if count == 0 || count >= n {
-        return Err(LinalgError::InvalidScalar {
-            what: "the number of eigenpairs",
-            rule: "at least 1 and less than the matrix size",
-            value: count as f64,
-        });
-    }
     check_finite(k, "stiffness")?;
     check_finite(m, "mass")?;
-    let LanczosOptions {
-        sigma,
-        tol,
-        eigenvalue_tol,
-        max_restarts,
-        krylov_dim,
-        ordering,
-    } = *options;
     if !sigma.is_finite() {
         return Err(LinalgError::InvalidScalar {
             what: "sigma",
@@ -141,7 +183,22 @@ pub fn eigsh_shift_invert(
             value: sigma,
         });
     }
-    for (what, value) in [("tol", tol), ("eigenvalue_tol", eigenvalue_tol)] {
+    Ok(n)
+}
+
+/// Checks `count` and the tolerances; returns the size of the Krylov basis.
+fn basis_size(n: usize, count: usize, options: &LanczosOptions) -> Result<usize> {
+    if count == 0 || count >= n {
+        return Err(LinalgError::InvalidScalar {
+            what: "the number of eigenpairs",
+            rule: "at least 1 and less than the matrix size",
+            value: count as f64,
+        });
+    }
+    for (what, value) in [
+        ("tol", options.tol),
+        ("eigenvalue_tol", options.eigenvalue_tol),
+    ] {
         if !(value.is_finite() && value > 0.0) {
             return Err(LinalgError::InvalidScalar {
                 what,
@@ -150,18 +207,25 @@ pub fn eigsh_shift_invert(
             });
         }
     }
-    let p_max = match krylov_dim {
-        None => (2 * count + 28).max(count + 2 * BLOCK + 4).min(n),
-        Some(d) if d >= n => n,
-        Some(d) if d >= count + 2 * BLOCK => d,
-        Some(d) => {
-            return Err(LinalgError::InvalidScalar {
-                what: "krylov_dim",
-                rule: "at least count + 2·BLOCK, or at least n",
-                value: d as f64,
-            })
-        }
-    };
+    match options.krylov_dim {
+        None => Ok((2 * count + 28).max(count + 2 * BLOCK + 4).min(n)),
+        Some(d) if d >= n => Ok(n),
+        Some(d) if d >= count + 2 * BLOCK => Ok(d),
+        Some(d) => Err(LinalgError::InvalidScalar {
+            what: "krylov_dim",
+            rule: "at least count + 2·BLOCK, or at least n",
+            value: d as f64,
+        }),
+    }
+}
+
+/// The factorisation of K − σM (pencil already checked).
+fn factor(
+    k: SparseColMatRef<'_, usize, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    options: &LanczosOptions,
+) -> Result<SparseSymmetricSolver> {
+    let sigma = options.sigma;
     let shifted;
     let a = if sigma == 0.0 {
         k
@@ -169,17 +233,33 @@ pub fn eigsh_shift_invert(
         shifted = shifted_lower(k, m, sigma)?;
         shifted.as_ref()
     };
-    let solver = SparseSymmetricSolver::with_hint(
+    SparseSymmetricSolver::with_hint(
         a,
         "K − σM",
         ": σ is (nearly) an eigenvalue; a free-free structure (rigid-body modes, λ = 0) \
          needs a negative shift, e.g. σ = −1e-3 × the lowest elastic ω²",
-        ordering,
+        options.ordering,
         // Every core for the supernodal factorisation: the modal reduction
         // runs once, before the placements' own parallelism.
         Par::rayon(0),
-    )?;
+    )
+}
+
+/// The Lanczos iteration on the factored K − σM.
+fn iterate(
+    k: SparseColMatRef<'_, usize, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    count: usize,
+    options: &LanczosOptions,
+    p_max: usize,
+    solver: &SparseSymmetricSolver,
+) -> Result<Eigenpairs> {
     let norms = (norm_1(k), norm_1(m));
-    let mut lz = Lanczos::new(k, m, &solver, sigma, p_max, norms);
-    lz.run(count, tol, eigenvalue_tol, max_restarts)
+    let mut lz = Lanczos::new(k, m, solver, options.sigma, p_max, norms);
+    lz.run(
+        count,
+        options.tol,
+        options.eigenvalue_tol,
+        options.max_restarts,
+    )
 }

@@ -153,8 +153,14 @@ fn compressed_graph(a: SymbolicSparseColMatRef<'_, usize>) -> (Graph, Vec<Vec<us
             fill[j] += 1;
         }
     }
+    // Filled column by column, a row's list is its columns j < v ascending,
+    // then column v's rows i > v: sorted already when A's row indices are
+    // (faer's usually are), which saves a sort of every row.
     for v in 0..n {
-        adj[xadj[v]..xadj[v + 1]].sort_unstable();
+        let row = &mut adj[xadj[v]..xadj[v + 1]];
+        if !row.is_sorted() {
+            row.sort_unstable();
+        }
     }
     // Rows with equal closed neighbourhoods: same degree and hash, then
     // compared exactly.
@@ -170,8 +176,11 @@ fn compressed_graph(a: SymbolicSparseColMatRef<'_, usize>) -> (Graph, Vec<Vec<us
                 .fold(mix(v), |h, &u| h.wrapping_add(mix(u)))
         })
         .collect();
-    let mut by_key: Vec<usize> = (0..n).collect();
-    by_key.sort_unstable_by_key(|&v| (deg[v], hash[v], v));
+    // Sorted as a vector of keys: a key closure would read deg and hash at
+    // random on every comparison.
+    let mut keyed: Vec<(usize, u64, usize)> = (0..n).map(|v| (deg[v], hash[v], v)).collect();
+    keyed.sort_unstable();
+    let by_key: Vec<usize> = keyed.into_iter().map(|(_, _, v)| v).collect();
     let closed = |v: usize| {
         let mut c = adj[xadj[v]..xadj[v + 1]].to_vec();
         let at = c.partition_point(|&u| u < v);

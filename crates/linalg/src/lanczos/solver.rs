@@ -89,6 +89,13 @@ impl SparseSymmetricSolver {
         Self::with_hint(a, "matrix", "", ordering, Par::Seq)
     }
 
+    /// [`Self::new`] factoring on every core (faer's supernodal updates on
+    /// rayon's pool): for the one-off factorisations of a big model's
+    /// build, which run before (not inside) any parallel work of their own.
+    pub fn parallel(a: SparseColMatRef<'_, usize, f64>) -> Result<Self> {
+        Self::with_hint(a, "matrix", "", FillOrdering::Auto, Par::rayon(0))
+    }
+
     /// [`Self::new`], naming the matrix `what` and adding `hint` to a
     /// [`LinalgError::Singular`], factoring with `par`.
     pub(super) fn with_hint(
