@@ -463,14 +463,10 @@ fn a_factorisation_passed_on_gives_the_same_pairs() {
         reused,
         eigsh_shift_invert(k.as_ref(), m.as_ref(), 10, &o).unwrap()
     );
-    for (j, &l) in reused.values.iter().enumerate() {
-        let want = bar_eigenvalue(nel, j + 1);
-        assert!(
-            (l - want).abs() <= 1e-10 * want,
-            "mode {}: {l} vs {want}",
-            j + 1
-        );
-    }
+    let worst = (0..10)
+        .map(|j| (reused.values[j] / bar_eigenvalue(nel, j + 1) - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-10, "worst relative error {worst:e}");
     let (kf, mf) = bar(100, false);
     assert!(matches!(
         factor_shifted(kf.as_ref(), mf.as_ref(), &o),

@@ -18,6 +18,9 @@
 //!
 //! A static load's deflection K⁻¹f is solved on the physical K (dense or
 //! sparse alike) and, for a reduced model, projected on the kept modes, ΦᵀMw.
+//! A sparse K is factored once: that LLᵀ is the test that K is positive
+//! definite (σ = 0, else a free structure's σ < 0), the eigensolver's
+//! K − 0·M and the static solve's.
 
 use faer::sparse::SparseColMatRef;
 use faer::{Mat, MatRef};

@@ -14,7 +14,9 @@
 //!   through restarts), M-orthonormal by block classical Gram–Schmidt applied
 //!   twice (a third pass when the second still took more than half of a
 //!   column: Kahan's "twice is enough"), with Z = MV stored so that inner
-//!   products need no product by M, gives by Rayleigh–Ritz the Ritz pairs
+//!   products need no product by M (one product by M a block: the in-block
+//!   projections are applied to M W too, unless they cancelled half of a
+//!   column), gives by Rayleigh–Ritz the Ritz pairs
 //!   (θ, u). Their residuals follow from the residual block V_r:
 //!   S u − θ u = V_r s gives K u − λ M u = −(1/θ)(K − σM) V_r s, a handful of
 //!   products by K and M per cycle. The basis is thick-restarted (Wu & Simon
@@ -29,6 +31,10 @@
 //!   (‖·‖₁ the largest absolute column sum, an upper bound of the 2-norm of a
 //!   symmetric matrix). Pairs are returned only when all pass; otherwise
 //!   [`LinalgError::LanczosNoConvergence`] reports the worst residual.
+//! * [`factor_shifted`] and [`eigsh_factored`]: the same in two steps, for a
+//!   caller that needs the factorisation of K − σM anyway (with σ = 0, the
+//!   test that K is positive definite and its static solves), so that a big
+//!   model is factored once.
 //!
 //! Inside: `solver.rs` holds [`SparseSymmetricSolver`], `ordering.rs`
 //! [`nested_dissection`], `iteration.rs` the
