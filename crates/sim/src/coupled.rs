@@ -234,20 +234,18 @@ fn rows(b: &CoupledOutput<'_>) -> usize {
     b.core.or(b.modes).map_or(0, |c| c.nrows())
 }
 
-fn check(
-    system: &CoupledLoop<'_>,
-    blocks: &[CoupledOutput<'_>],
-    x0: &[f64],
-    z0: &[f64],
-) -> Result<()> {
+/// A matrix of the wrong size.
+fn dim(what: &'static str, expected: String, got: MatRef<'_, f64>) -> Result<()> {
+    Err(SimError::Dimension {
+        what,
+        expected,
+        got: format!("{}×{}", got.nrows(), got.ncols()),
+    })
+}
+
+/// The loop's sizes fit together and every entry is finite.
+pub(crate) fn check_loop(system: &CoupledLoop<'_>) -> Result<()> {
     let (n, q2) = (system.phi.nrows(), 2 * system.modes.len());
-    let dim = |what, expected: String, got: MatRef<'_, f64>| {
-        Err(SimError::Dimension {
-            what,
-            expected,
-            got: format!("{}×{}", got.nrows(), got.ncols()),
-        })
-    };
     if system.phi.ncols() != n {
         return dim("transition matrix", "square".into(), system.phi);
     }
@@ -266,6 +264,31 @@ fn check(
             return dim("feedback T", format!("{n}×{}", s.nrows()), t);
         }
     }
+    let mut matrices = vec![
+        ("transition matrix", system.phi),
+        ("drive", e),
+        ("drive", f),
+    ];
+    if let Some((s, t)) = system.feedback {
+        matrices.extend([("feedback", s), ("feedback", t)]);
+    }
+    if let Some((what, _)) = matrices.iter().find(|(_, m)| !finite(*m)) {
+        return Err(SimError::NonFinite { what });
+    }
+    if !system.modes.iter().flatten().all(|v| v.is_finite()) {
+        return Err(SimError::NonFinite { what: "modes" });
+    }
+    Ok(())
+}
+
+fn check(
+    system: &CoupledLoop<'_>,
+    blocks: &[CoupledOutput<'_>],
+    x0: &[f64],
+    z0: &[f64],
+) -> Result<()> {
+    check_loop(system)?;
+    let (n, q2) = (system.phi.nrows(), 2 * system.modes.len());
     for b in blocks {
         let m = rows(b);
         for (part, cols) in [(b.core, n), (b.modes, q2)] {
@@ -292,20 +315,6 @@ fn check(
         if !v.iter().all(|x| x.is_finite()) {
             return Err(SimError::NonFinite { what });
         }
-    }
-    let mut matrices = vec![
-        ("transition matrix", system.phi),
-        ("drive", e),
-        ("drive", f),
-    ];
-    if let Some((s, t)) = system.feedback {
-        matrices.extend([("feedback", s), ("feedback", t)]);
-    }
-    if let Some((what, _)) = matrices.iter().find(|(_, m)| !finite(*m)) {
-        return Err(SimError::NonFinite { what });
-    }
-    if !system.modes.iter().flatten().all(|v| v.is_finite()) {
-        return Err(SimError::NonFinite { what: "modes" });
     }
     Ok(())
 }

@@ -29,6 +29,13 @@ pub enum SimError {
         /// The rule broken.
         rule: &'static str,
     },
+    /// A structured eigenvalue computation could not certify its result
+    /// (a root did not converge, two met, or one is ill-conditioned).
+    #[error("the spectrum could not be certified: {reason}")]
+    Uncertified {
+        /// What failed, with the numbers.
+        reason: String,
+    },
 }
 
 /// Result alias of this crate.

@@ -23,7 +23,8 @@
 //!   [`fold_outputs`]' to the bit.
 //! * [`coupled_output_stats`]: the same statistics of a small loop coupled
 //!   to many decoupled 2×2 modes (a controller on a model with more modes),
-//!   without forming the mostly-zero dense loop.
+//!   without forming the mostly-zero dense loop; [`coupled_spectrum`] its
+//!   eigenvalues, each root tracked from an uncoupled one and certified.
 //! * [`trajectory`]: the states and the actuator forces at every sample, for
 //!   plots and CSV output.
 //!
@@ -37,6 +38,7 @@
 mod columns;
 mod compiled;
 mod coupled;
+mod coupled_spectrum;
 mod double_double;
 mod error;
 mod fold;
@@ -46,6 +48,7 @@ mod stats;
 mod trajectory;
 
 pub use coupled::{coupled_output_stats, CoupledLoop, CoupledOutput};
+pub use coupled_spectrum::{coupled_spectrum, CoupledSpectrum, ACCURACY, BACKWARD_TOLERANCE};
 pub use error::{Result, SimError};
 pub use fold::{fold, fold_entries, fold_naive, fold_outputs, samples};
 pub use stats::{output_stats, OutputStats, MAX_OUTPUT_BLOCKS};

@@ -1,0 +1,1006 @@
+//! The spectrum of a [`CoupledLoop`] without its dense matrix:
+//! [`coupled_spectrum`], every eigenvalue with a residual certificate, in
+//! O((n + q)·q·s·r + (n + q)·n³) instead of the dense O((n + 2q)³).
+//!
+//! # The method
+//!
+//! A = [[Φ, T S], [F E, M]], M = blkdiag(M_0 … M_{q−1}) (2×2 each), the
+//! couplings of rank ≤ s (T S, n × 2q) and ≤ r (F E, 2q × n). Eliminating
+//! every mode j but one, i, from (A − λ) [x; z] = 0 by z_j = (λ − M_j)⁻¹
+//! F_j E x leaves the (n + 2) × (n + 2) nonlinear eigenproblem
+//!
+//! ```text
+//!     N_i(λ) = λ I − [[Φ + T G_i(λ) E, T S_i], [F_i E, M_i]],
+//!     G_i(λ) = Σ_{j≠i} S_j (λ − M_j)⁻¹ F_j   (s × r),
+//! ```
+//!
+//! and det(λ − A) = det N_i(λ) · Π_{j≠i} det(λ − M_j): away from the other
+//! modes' eigenvalues the roots of det N_i are exactly the eigenvalues of A.
+//! (λ − M_j)⁻¹ = (λ + M_j − τ_j) / p_j(λ) (τ_j = tr M_j, p_j its
+//! characteristic polynomial), so G_i = Σ (λ P_j + R_j) / p_j with P_j =
+//! S_j F_j and R_j = S_j (M_j − τ_j) F_j fixed: O(q·s·r) per evaluation, as
+//! is G_i′. Mode i stays in N_i, so the tracked root's own pole is never
+//! divided by (mode i may be coupled by almost nothing). With no mode kept
+//! (N = λ − Φ − T G E, G over every mode) the same tracks Φ's eigenvalues.
+//!
+//! From each uncoupled eigenvalue — each of Φ's and each M_i's, one of each
+//! conjugate pair (A is real) — Newton's method on det N_i,
+//! λ ← λ − 1 / tr(N_i⁻¹ N_i′), N_i′ = I − [[T G_i′ E, 0], [0, 0]], follows
+//! the root the coupling moved it to: n + q small LU solves per sweep,
+//! each O(q·s·r + (n + 2)³).
+//!
+//! # The certificate
+//!
+//! Each root λ comes with the lifted right eigenvector z = [x; z_i; z_j =
+//! (λ − M_j)⁻¹ F_j E x] (v = [x; z_i] from two inverse iterations on
+//! N_i(λ)) and the lifted left one y (y_jᴴ = y_xᴴ T S_j (λ − M_j)⁻¹). The
+//! rows of A z − λ z for every mode j ≠ i vanish by the construction of z_j
+//! (to rounding, O(ε ‖A‖ ‖z‖)); the others are N_i(λ) v. So λ is an exact
+//! eigenvalue of A + δA with ‖δA‖₂ = β = ‖N_i(λ) v‖ / ‖z‖ (the backward
+//! error), and to first order in β it lies within κ β of an eigenvalue of
+//! A, κ = ‖y‖ ‖z‖ / |yᴴ z| its condition number (yᴴ z = [y_x; y_i]ᴴ N_i′ v,
+//! every norm summed over the modes without forming y or z).
+//!
+//! Every one of the n + 2q roots (a real root once, a complex one with its
+//! conjugate) must have β ≤ [`BACKWARD_TOLERANCE`]·‖A‖_F and a disk of
+//! radius 10 κ β + 8 ε |λ| no wider than [`ACCURACY`]·max(1, |λ|), and the
+//! disks must be pairwise disjoint (a complex root's also clear of the real
+//! axis, its conjugate's mirror). Then n + 2q disjoint disks each hold an
+//! eigenvalue of A, which has n + 2q: each holds exactly one, no eigenvalue
+//! was missed, and ρ = max |λ| is within the largest radius (first order
+//! in β, which is ~ε here). A Newton run that stalls, two runs that meet
+//! the same root (roots moved far, near-repeated eigenvalues), or an
+//! ill-conditioned root fail the test, and the result is
+//! [`SimError::Uncertified`], never an uncertain ρ: the caller falls back
+//! to the dense eigensolve or refuses.
+
+use faer::c64;
+
+use crate::coupled::{check_loop, CoupledLoop};
+use crate::{Result, SimError};
+
+/// Largest backward error β / ‖A‖_F accepted (a converged root has ~1e-16).
+pub const BACKWARD_TOLERANCE: f64 = 1e-12;
+
+/// Widest certified disk, relative to max(1, |λ|).
+pub const ACCURACY: f64 = 1e-9;
+
+/// Newton steps per root at most (a simple root converges in a handful).
+const MAX_STEPS: usize = 60;
+
+/// The certified spectrum of a [`CoupledLoop`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoupledSpectrum {
+    /// All n + 2q eigenvalues, a complex one with its conjugate, no order.
+    pub eigenvalues: Vec<c64>,
+    /// max |λ|.
+    pub spectral_radius: f64,
+    /// The widest disk radius: a (first-order) bound on every eigenvalue's
+    /// error, ρ's included.
+    pub error_bound: f64,
+    /// The largest backward error β / ‖A‖_F of a root.
+    pub backward_error: f64,
+}
+
+/// The eigenvalues of `system` by root tracking with a certificate (see the
+/// module docs). Fails with [`SimError::Dimension`] and
+/// [`SimError::NonFinite`] as [`crate::coupled_output_stats`] does, and with
+/// [`SimError::Uncertified`] when some root cannot be certified.
+pub fn coupled_spectrum(system: &CoupledLoop<'_>) -> Result<CoupledSpectrum> {
+    check_loop(system)?;
+    let loop_ = Structured::of(system);
+    let phi =
+        quell_linalg::eigenvalues("the core's transition matrix", system.phi).map_err(|e| {
+            SimError::Uncertified {
+                reason: format!("the core's eigenvalues: {e}"),
+            }
+        })?;
+    // The dense solver leaves a real eigenvalue's imaginary part at rounding
+    // level (1e-39 seen), not always 0.
+    let real = |&(re, im): &(f64, f64)| im.abs() <= 1e-13 * re.hypot(im);
+    let (upper, lower) = (
+        phi.iter().filter(|z| !real(z) && z.1 > 0.0).count(),
+        phi.iter().filter(|z| !real(z) && z.1 < 0.0).count(),
+    );
+    if upper != lower {
+        return Err(uncertified(
+            "the core's eigenvalues are not in conjugate pairs".into(),
+        ));
+    }
+    // One start per real eigenvalue and per conjugate pair (its upper one).
+    let mut starts: Vec<(c64, Option<usize>)> = phi
+        .iter()
+        .filter(|z| real(z) || z.1 > 0.0)
+        .map(|z| (c64::new(z.0, if real(z) { 0.0 } else { z.1 }), None))
+        .collect();
+    for (i, m) in loop_.modes.iter().enumerate() {
+        for mu in m.starts() {
+            starts.push((mu, Some(i)));
+        }
+    }
+    let mut work = Work::new(&loop_);
+    let lambdas = loop_.aberth(&starts, &mut work);
+    let roots: Vec<Root> = lambdas
+        .iter()
+        .zip(&starts)
+        .map(|(&lambda, &(mu, own))| loop_.certificate(lambda, own, mu.im == 0.0, &mut work))
+        .collect();
+    certify(&roots, loop_.norm)
+}
+
+fn uncertified(reason: String) -> SimError {
+    SimError::Uncertified { reason }
+}
+
+/// One tracked root: λ, whether it is real (from a real start: the
+/// iteration stays real), β / ‖A‖_F and its disk's radius.
+#[derive(Debug, Clone, Copy)]
+struct Root {
+    lambda: c64,
+    real: bool,
+    backward: f64,
+    radius: f64,
+}
+
+/// The count and disjointness test of the module docs.
+fn certify(roots: &[Root], norm: f64) -> Result<CoupledSpectrum> {
+    let mut disks: Vec<(c64, f64)> = Vec::with_capacity(roots.len());
+    let (mut bound, mut backward) = (0.0f64, 0.0f64);
+    for (k, root) in roots.iter().enumerate() {
+        let lambda = if root.lambda.im < 0.0 {
+            root.lambda.conj()
+        } else {
+            root.lambda
+        };
+        let scale = lambda.norm().max(1.0);
+        if !(lambda.re.is_finite() && lambda.im.is_finite())
+            || !(root.backward <= BACKWARD_TOLERANCE)
+            || !(root.radius <= ACCURACY * scale)
+        {
+            return Err(uncertified(format!(
+                "root {k} (from an uncoupled eigenvalue, {} of {}): λ = {lambda}, backward \
+                 error {:.1e} of ‖A‖ = {norm:.3e}, error bound {:.1e}",
+                k + 1,
+                roots.len(),
+                root.backward,
+                root.radius
+            )));
+        }
+        if !root.real && lambda.im <= root.radius {
+            return Err(uncertified(format!(
+                "root {k}: λ = {lambda} met its conjugate (within {:.1e})",
+                root.radius
+            )));
+        }
+        bound = bound.max(root.radius);
+        backward = backward.max(root.backward);
+        disks.push((lambda, root.radius));
+    }
+    // Pairwise disjoint: sorted by left edge, each disk against those that
+    // start before it ends.
+    disks.sort_by(|a, b| (a.0.re - a.1).total_cmp(&(b.0.re - b.1)));
+    for (k, &(c, rad)) in disks.iter().enumerate() {
+        for &(d, rad_d) in &disks[k + 1..] {
+            if d.re - rad_d > c.re + rad {
+                break;
+            }
+            if (c - d).norm() <= rad + rad_d {
+                return Err(uncertified(format!(
+                    "two roots met: {c} and {d} (within {:.1e}): roots moved far or \
+                     eigenvalues (nearly) repeat",
+                    rad + rad_d
+                )));
+            }
+        }
+    }
+    let mut eigenvalues = Vec::with_capacity(2 * roots.len());
+    for root in roots {
+        eigenvalues.push(root.lambda);
+        if !root.real {
+            eigenvalues.push(root.lambda.conj());
+        }
+    }
+    let spectral_radius = eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    Ok(CoupledSpectrum {
+        eigenvalues,
+        spectral_radius,
+        error_bound: bound,
+        backward_error: backward,
+    })
+}
+
+/// A mode's fixed terms (s × r and 2-row blocks row-major).
+#[derive(Debug, Clone)]
+struct Mode {
+    /// M_j row-major, τ_j = tr M_j, δ_j = det M_j.
+    m: [f64; 4],
+    tau: f64,
+    det: f64,
+}
+
+impl Mode {
+    /// One start per real eigenvalue, the upper one of a complex pair.
+    fn starts(&self) -> Vec<c64> {
+        let half = 0.5 * self.tau;
+        let disc = half * half - self.det;
+        if disc < 0.0 {
+            vec![c64::new(half, (-disc).sqrt())]
+        } else {
+            // The larger root directly, the other by δ / it (no cancellation).
+            let big = half + half.signum() * disc.sqrt();
+            let small = if big != 0.0 { self.det / big } else { 0.0 };
+            vec![c64::new(big, 0.0), c64::new(small, 0.0)]
+        }
+    }
+}
+
+/// The loop's data laid out for the sums: every matrix column-major.
+struct Structured {
+    n: usize,
+    s: usize,
+    r: usize,
+    phi: Vec<f64>,
+    /// T (n × s), E (r × n).
+    t: Vec<f64>,
+    e: Vec<f64>,
+    modes: Vec<Mode>,
+    /// Per mode, row-major: P_j, R_j (s × r each), F_j, K_j = (M_j − τ_j) F_j
+    /// (2 × r each), S_j, L_j = S_j (M_j − τ_j) (s × 2 each).
+    terms: Vec<f64>,
+    /// ‖A‖_F.
+    norm: f64,
+}
+
+impl Structured {
+    fn stride(&self) -> usize {
+        2 * self.s * self.r + 4 * self.r + 4 * self.s
+    }
+
+    fn of(system: &CoupledLoop<'_>) -> Self {
+        let (n, q) = (system.phi.nrows(), system.modes.len());
+        let (e_m, f_m) = system.drive;
+        let r = e_m.nrows();
+        let s = system.feedback.map_or(0, |(sm, _)| sm.nrows());
+        let col = |m: faer::MatRef<'_, f64>| -> Vec<f64> {
+            (0..m.ncols())
+                .flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)]))
+                .collect()
+        };
+        let phi = col(system.phi);
+        let e = col(e_m);
+        let t = system.feedback.map_or_else(Vec::new, |(_, tm)| col(tm));
+        let s_at = |a: usize, c: usize| system.feedback.map_or(0.0, |(sm, _)| sm[(a, c)]);
+        let mut modes = Vec::with_capacity(q);
+        let stride = 2 * s * r + 4 * r + 4 * s;
+        let mut terms = Vec::with_capacity(q * stride);
+        let (mut ss, mut ff) = (vec![0.0; s * s], vec![0.0; r * r]);
+        let mut norm2: f64 = phi.iter().map(|v| v * v).sum();
+        for (j, m) in system.modes.iter().enumerate() {
+            let tau = m[0] + m[3];
+            let det = m[0] * m[3] - m[1] * m[2];
+            norm2 += m.iter().map(|v| v * v).sum::<f64>();
+            // M_j − τ_j I.
+            let shifted = [m[0] - tau, m[1], m[2], m[3] - tau];
+            let fj = |c: usize, b: usize| f_m[(2 * j + c, b)];
+            let sj = |a: usize, c: usize| s_at(a, 2 * j + c);
+            for pass in 0..2 {
+                for a in 0..s {
+                    for b in 0..r {
+                        // P = S F; R = S (M − τ) F.
+                        let v: f64 = (0..2)
+                            .map(|c| {
+                                let right = if pass == 0 {
+                                    fj(c, b)
+                                } else {
+                                    shifted[2 * c] * fj(0, b) + shifted[2 * c + 1] * fj(1, b)
+                                };
+                                sj(a, c) * right
+                            })
+                            .sum();
+                        terms.push(v);
+                    }
+                }
+            }
+            for c in 0..2 {
+                for b in 0..r {
+                    terms.push(fj(c, b));
+                }
+            }
+            for c in 0..2 {
+                for b in 0..r {
+                    terms.push(shifted[2 * c] * fj(0, b) + shifted[2 * c + 1] * fj(1, b));
+                }
+            }
+            for a in 0..s {
+                for c in 0..2 {
+                    terms.push(sj(a, c));
+                }
+            }
+            for a in 0..s {
+                for c in 0..2 {
+                    terms.push(sj(a, 0) * shifted[c] + sj(a, 1) * shifted[2 + c]);
+                }
+            }
+            for a in 0..s {
+                for b in 0..s {
+                    ss[a * s + b] += sj(a, 0) * sj(b, 0) + sj(a, 1) * sj(b, 1);
+                }
+            }
+            for a in 0..r {
+                for b in 0..r {
+                    ff[a * r + b] += fj(0, a) * fj(0, b) + fj(1, a) * fj(1, b);
+                }
+            }
+            modes.push(Mode { m: *m, tau, det });
+        }
+        // ‖T S‖_F² = tr(TᵀT · S Sᵀ), ‖F E‖_F² = tr(FᵀF · E Eᵀ).
+        for a in 0..s {
+            for b in 0..s {
+                let tt: f64 = (0..n).map(|i| t[i + a * n] * t[i + b * n]).sum();
+                norm2 += tt * ss[b * s + a];
+            }
+        }
+        for a in 0..r {
+            for b in 0..r {
+                let ee: f64 = (0..n).map(|i| e[a + i * r] * e[b + i * r]).sum();
+                norm2 += ee * ff[b * r + a];
+            }
+        }
+        Self {
+            n,
+            s,
+            r,
+            phi,
+            t,
+            e,
+            modes,
+            terms,
+            norm: norm2.sqrt(),
+        }
+    }
+
+    /// G(λ) and G′(λ) over every mode but `own` (s × r, row-major).
+    fn sums(&self, lambda: c64, own: Option<usize>, work: &mut Work) {
+        let sr = self.s * self.r;
+        let stride = self.stride();
+        for acc in [&mut work.pw, &mut work.rw, &mut work.pv, &mut work.rv] {
+            acc.fill(c64::new(0.0, 0.0));
+        }
+        let lambda2 = lambda * lambda;
+        let mut poles = c64::new(0.0, 0.0);
+        for (j, (mode, t)) in self
+            .modes
+            .iter()
+            .zip(self.terms.chunks_exact(stride.max(1)))
+            .enumerate()
+        {
+            if Some(j) == own {
+                continue;
+            }
+            let p = lambda2 - lambda * mode.tau + mode.det;
+            let w = p.inv();
+            let dp = lambda * 2.0 - mode.tau;
+            poles += dp * w;
+            let v = dp * w * w;
+            let (pj, rj) = (&t[..sr], &t[sr..2 * sr]);
+            for k in 0..sr {
+                work.pw[k] += w * pj[k];
+                work.rw[k] += w * rj[k];
+                work.pv[k] += v * pj[k];
+                work.rv[k] += v * rj[k];
+            }
+        }
+        work.poles = poles;
+        for k in 0..sr {
+            work.g[k] = lambda * work.pw[k] + work.rw[k];
+            work.gp[k] = work.pw[k] - lambda * work.pv[k] - work.rv[k];
+        }
+    }
+
+    /// N(λ) (column-major, m = n or n + 2) from `work.g`.
+    fn local(&self, lambda: c64, own: Option<usize>, work: &mut Work) -> usize {
+        let (n, s, r) = (self.n, self.s, self.r);
+        let m = n + if own.is_some() { 2 } else { 0 };
+        // G E (s × n), then N's core block λ − Φ − T (G E).
+        work.ge.clear();
+        for j in 0..n {
+            for a in 0..s {
+                let v: c64 = (0..r).map(|b| work.g[a * r + b] * self.e[b + j * r]).sum();
+                work.ge.push(v);
+            }
+        }
+        work.n.clear();
+        work.n.resize(m * m, c64::new(0.0, 0.0));
+        for j in 0..n {
+            for i in 0..n {
+                let tge: c64 = (0..s).map(|a| work.ge[a + j * s] * self.t[i + a * n]).sum();
+                let d = if i == j { lambda } else { c64::new(0.0, 0.0) };
+                work.n[i + j * m] = d - self.phi[i + j * n] - tge;
+            }
+        }
+        if let Some(i) = own {
+            let t = &self.terms[i * self.stride()..(i + 1) * self.stride()];
+            let sr = s * r;
+            let f = &t[2 * sr..2 * sr + 2 * r];
+            let sm = &t[2 * sr + 4 * r..2 * sr + 4 * r + 2 * s];
+            let mm = self.modes[i].m;
+            for c in 0..2 {
+                for row in 0..n {
+                    // −(T S_i)[row, c].
+                    let ts: f64 = (0..s).map(|a| self.t[row + a * n] * sm[a * 2 + c]).sum();
+                    work.n[row + (n + c) * m] = c64::new(-ts, 0.0);
+                }
+                for col in 0..n {
+                    // −(F_i E)[c, col].
+                    let fe: f64 = (0..r).map(|b| f[c * r + b] * self.e[b + col * r]).sum();
+                    work.n[n + c + col * m] = c64::new(-fe, 0.0);
+                }
+                for d in 0..2 {
+                    let id = if c == d { lambda } else { c64::new(0.0, 0.0) };
+                    work.n[n + c + (n + d) * m] = id - mm[2 * c + d];
+                }
+            }
+        }
+        m
+    }
+
+    /// χ′/χ (λ) = tr((λ − A)⁻¹) = tr(N⁻¹ N′) + Σ_{j≠own} p_j′ / p_j, N the
+    /// local matrix that keeps mode `own`.
+    fn log_derivative(&self, lambda: c64, own: Option<usize>, work: &mut Work) -> c64 {
+        let (n, s, r) = (self.n, self.s, self.r);
+        self.sums(lambda, own, work);
+        let m = self.local(lambda, own, work);
+        let inv = Lu::factor(&work.n, m).inverse();
+        // tr(N⁻¹ N′) = tr(N⁻¹) − tr(G′ · E N⁻¹_xx T).
+        let mut t = (0..m).map(|k| inv[k + k * m]).sum::<c64>() + work.poles;
+        for a in 0..s {
+            // (N⁻¹_xx T)[:, a], then (E N⁻¹_xx T)[b, a].
+            work.ge.clear();
+            work.ge.extend((0..n).map(|j| {
+                (0..n)
+                    .map(|i| inv[j + i * m] * self.t[i + a * n])
+                    .sum::<c64>()
+            }));
+            for b in 0..r {
+                let ent: c64 = (0..n).map(|j| work.ge[j] * self.e[b + j * r]).sum();
+                t -= work.gp[a * r + b] * ent;
+            }
+        }
+        t
+    }
+
+    /// The Aberth–Ehrlich iteration on χ(λ) = det(λ − A) from the uncoupled
+    /// eigenvalues `starts` (one per real root, one per conjugate pair):
+    /// Newton's step on χ with every other root's (and conjugate's) pull
+    /// divided out, λ_k ← λ_k − 1 / (χ′/χ(λ_k) − Σ_{j≠k} 1 / (λ_k − λ_j)), so
+    /// that two roots cannot settle on one eigenvalue (cubic near the roots).
+    fn aberth(&self, starts: &[(c64, Option<usize>)], work: &mut Work) -> Vec<c64> {
+        let mut lambda: Vec<c64> = starts.iter().map(|s| s.0).collect();
+        let real: Vec<bool> = starts.iter().map(|s| s.0.im == 0.0).collect();
+        let mut last = vec![f64::INFINITY; starts.len()];
+        let mut done = vec![false; starts.len()];
+        for _ in 0..MAX_STEPS {
+            let mut moved = false;
+            for k in 0..starts.len() {
+                if done[k] {
+                    continue;
+                }
+                let here = lambda[k];
+                let mut pull = self.log_derivative(here, starts[k].1, work);
+                for (j, (&other, &other_real)) in lambda.iter().zip(&real).enumerate() {
+                    if j != k {
+                        pull -= (here - other).inv();
+                    }
+                    if !other_real {
+                        pull -= (here - other.conj()).inv();
+                    }
+                }
+                let step = pull.inv();
+                if !(step.re.is_finite() && step.im.is_finite()) {
+                    // At a root to the last bit (χ′/χ infinite), or lost:
+                    // the certificate tells.
+                    done[k] = true;
+                    continue;
+                }
+                lambda[k] = here - step;
+                if real[k] {
+                    lambda[k].im = 0.0;
+                }
+                let size = step.norm();
+                let scale = lambda[k].norm();
+                // Converged, or stalled at rounding level.
+                if size <= 4.0 * f64::EPSILON * scale
+                    || (size <= 1e-10 * scale && size >= 0.5 * last[k])
+                {
+                    done[k] = true;
+                }
+                last[k] = size;
+                moved = true;
+            }
+            if !moved {
+                break;
+            }
+        }
+        lambda
+    }
+
+    /// β / ‖A‖_F and the disk radius of the root `lambda` (module docs).
+    fn certificate(&self, lambda: c64, own: Option<usize>, real: bool, work: &mut Work) -> Root {
+        let (n, s, r) = (self.n, self.s, self.r);
+        let failed = Root {
+            lambda,
+            real,
+            backward: f64::INFINITY,
+            radius: f64::INFINITY,
+        };
+        if !(lambda.re.is_finite() && lambda.im.is_finite()) {
+            return failed;
+        }
+        self.sums(lambda, own, work);
+        let m = self.local(lambda, own, work);
+        let lu = Lu::factor(&work.n, m);
+        let mut v = vec![c64::new(1.0, 0.0); m];
+        let mut y = v.clone();
+        for _ in 0..2 {
+            lu.solve(&mut v);
+            normalise(&mut v);
+            lu.solve_adjoint(&mut y);
+            normalise(&mut y);
+        }
+        // N v, the rows that do not vanish by construction.
+        let mut res2 = 0.0;
+        for i in 0..m {
+            let row: c64 = (0..m).map(|j| work.n[i + j * m] * v[j]).sum();
+            res2 += row.norm_sqr();
+        }
+        let u: Vec<c64> = (0..r)
+            .map(|b| (0..n).map(|j| v[j] * self.e[b + j * r]).sum())
+            .collect();
+        // g = y_xᴴ T (1 × s).
+        let g: Vec<c64> = (0..s)
+            .map(|a| (0..n).map(|i| y[i].conj() * self.t[i + a * n]).sum())
+            .collect();
+        let (mut z2, mut y2) = (1.0, 1.0);
+        let sr = s * r;
+        let stride = self.stride();
+        let lambda2 = lambda * lambda;
+        for (j, (mode, t)) in self
+            .modes
+            .iter()
+            .zip(self.terms.chunks_exact(stride.max(1)))
+            .enumerate()
+        {
+            if Some(j) == own {
+                continue;
+            }
+            let w2 = (lambda2 - lambda * mode.tau + mode.det).inv().norm_sqr();
+            let (f, k) = (
+                &t[2 * sr..2 * sr + 2 * r],
+                &t[2 * sr + 2 * r..2 * sr + 4 * r],
+            );
+            let (sm, l) = (
+                &t[2 * sr + 4 * r..2 * sr + 4 * r + 2 * s],
+                &t[2 * sr + 4 * r + 2 * s..2 * sr + 4 * r + 4 * s],
+            );
+            for c in 0..2 {
+                // z_j = (λ F_j + K_j) u / p_j; y_jᴴ = (λ g S_j + g L_j) / p_j.
+                let mut zc = c64::new(0.0, 0.0);
+                for b in 0..r {
+                    zc += u[b] * (lambda * f[c * r + b] + k[c * r + b]);
+                }
+                let mut yc = c64::new(0.0, 0.0);
+                for a in 0..s {
+                    yc += g[a] * (lambda * sm[a * 2 + c] + l[a * 2 + c]);
+                }
+                z2 += zc.norm_sqr() * w2;
+                y2 += yc.norm_sqr() * w2;
+            }
+        }
+        // yᴴ z = yᴴ v − g G′ u (work.gp is G′ at λ).
+        let mut yz: c64 = y.iter().zip(&v).map(|(a, b)| a.conj() * b).sum();
+        for a in 0..s {
+            for b in 0..r {
+                yz -= g[a] * work.gp[a * r + b] * u[b];
+            }
+        }
+        let beta = res2.sqrt() / z2.sqrt();
+        let kappa = (y2 * z2).sqrt() / yz.norm();
+        let radius = 10.0 * kappa * beta + 8.0 * f64::EPSILON * lambda.norm();
+        let backward = beta / self.norm.max(f64::MIN_POSITIVE);
+        if !(radius.is_finite() && backward.is_finite()) {
+            return failed;
+        }
+        Root {
+            lambda,
+            real,
+            backward,
+            radius,
+        }
+    }
+}
+
+/// Scratch reused by every root.
+struct Work {
+    pw: Vec<c64>,
+    rw: Vec<c64>,
+    pv: Vec<c64>,
+    rv: Vec<c64>,
+    g: Vec<c64>,
+    gp: Vec<c64>,
+    /// Σ_{j≠own} p_j′ / p_j.
+    poles: c64,
+    ge: Vec<c64>,
+    n: Vec<c64>,
+}
+
+impl Work {
+    fn new(l: &Structured) -> Self {
+        let zero = vec![c64::new(0.0, 0.0); l.s * l.r];
+        Self {
+            pw: zero.clone(),
+            rw: zero.clone(),
+            pv: zero.clone(),
+            rv: zero.clone(),
+            g: zero.clone(),
+            gp: zero,
+            poles: c64::new(0.0, 0.0),
+            ge: Vec::new(),
+            n: Vec::new(),
+        }
+    }
+}
+
+fn normalise(v: &mut [c64]) {
+    let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    if norm > 0.0 && norm.is_finite() {
+        for z in v {
+            *z /= norm;
+        }
+    }
+}
+
+/// P N = L U of a small complex matrix (column-major), partial pivoting; an
+/// exactly zero pivot is floored at ε·max|N| so that a matrix singular at an
+/// exact eigenvalue still yields its null vector by inverse iteration.
+struct Lu {
+    m: usize,
+    a: Vec<c64>,
+    piv: Vec<usize>,
+}
+
+impl Lu {
+    fn factor(a: &[c64], m: usize) -> Self {
+        let mut a = a.to_vec();
+        let scale = a.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let floor = if scale > 0.0 {
+            f64::EPSILON * scale
+        } else {
+            f64::MIN_POSITIVE
+        };
+        let mut piv = vec![0; m];
+        for k in 0..m {
+            let p = (k..m)
+                .max_by(|&i, &j| a[i + k * m].norm_sqr().total_cmp(&a[j + k * m].norm_sqr()))
+                .unwrap_or(k);
+            piv[k] = p;
+            if p != k {
+                for j in 0..m {
+                    a.swap(k + j * m, p + j * m);
+                }
+            }
+            if a[k + k * m].norm_sqr() == 0.0 {
+                a[k + k * m] = c64::new(floor, 0.0);
+            }
+            let inv = a[k + k * m].inv();
+            for i in k + 1..m {
+                a[i + k * m] *= inv;
+            }
+            for j in k + 1..m {
+                let akj = a[k + j * m];
+                if akj.norm_sqr() == 0.0 {
+                    continue;
+                }
+                for i in k + 1..m {
+                    let lik = a[i + k * m];
+                    a[i + j * m] -= lik * akj;
+                }
+            }
+        }
+        Self { m, a, piv }
+    }
+
+    /// b ← N⁻¹ b.
+    fn solve(&self, b: &mut [c64]) {
+        let (m, a) = (self.m, &self.a);
+        for k in 0..m {
+            b.swap(k, self.piv[k]);
+        }
+        for j in 0..m {
+            let bj = b[j];
+            for i in j + 1..m {
+                b[i] -= a[i + j * m] * bj;
+            }
+        }
+        for j in (0..m).rev() {
+            b[j] /= a[j + j * m];
+            let bj = b[j];
+            for i in 0..j {
+                b[i] -= a[i + j * m] * bj;
+            }
+        }
+    }
+
+    /// b ← N⁻ᴴ b: Nᴴ = Uᴴ Lᴴ P.
+    fn solve_adjoint(&self, b: &mut [c64]) {
+        let (m, a) = (self.m, &self.a);
+        for i in 0..m {
+            let mut acc = b[i];
+            for k in 0..i {
+                acc -= a[k + i * m].conj() * b[k];
+            }
+            b[i] = acc / a[i + i * m].conj();
+        }
+        for i in (0..m).rev() {
+            let mut acc = b[i];
+            for k in i + 1..m {
+                acc -= a[k + i * m].conj() * b[k];
+            }
+            b[i] = acc;
+        }
+        for k in (0..m).rev() {
+            b.swap(k, self.piv[k]);
+        }
+    }
+
+    /// N⁻¹, column-major.
+    fn inverse(&self) -> Vec<c64> {
+        let m = self.m;
+        let mut out = vec![c64::new(0.0, 0.0); m * m];
+        for (j, col) in out.chunks_exact_mut(m.max(1)).enumerate() {
+            col[j] = c64::new(1.0, 0.0);
+            self.solve(col);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use faer::Mat;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random(rng: &mut ChaCha8Rng, rows: usize, cols: usize, scale: f64) -> Mat<f64> {
+        Mat::from_fn(rows, cols, |_, _| scale * rng.random_range(-1.0..1.0))
+    }
+
+    /// q damped rotations of distinct angles (a ZOH'd mode's shape: ρ < 1),
+    /// a contracting random core, couplings of the given scales.
+    struct Case {
+        phi: Mat<f64>,
+        modes: Vec<[f64; 4]>,
+        e: Mat<f64>,
+        f: Mat<f64>,
+        s: Mat<f64>,
+        t: Mat<f64>,
+    }
+
+    impl Case {
+        fn new(seed: u64, (n, q, r, s): (usize, usize, usize, usize), coupling: f64) -> Self {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let modes: Vec<[f64; 4]> = (0..q)
+                .map(|i| {
+                    let th = 0.01 + 3.0 * (i as f64 + 0.5) / q as f64;
+                    let rho = 0.999 - 0.2 * rng.random_range(0.0..1.0);
+                    let (c, sn) = (rho * th.cos(), rho * th.sin());
+                    // A ZOH'd mode is no rotation: skew it a little.
+                    let k = 1.0 + 0.3 * rng.random_range(-1.0..1.0);
+                    [c, -sn * k, sn / k, c]
+                })
+                .collect();
+            // A closed loop's shape: damped rotations of distinct angles (and
+            // two real eigenvalues), mixed a little.
+            let blocks: Vec<[f64; 4]> = (0..n / 2)
+                .map(|k| {
+                    if k == 0 {
+                        return [0.5, 0.0, 0.0, -0.3];
+                    }
+                    let th = 0.2 + 2.5 * k as f64 / (n / 2) as f64;
+                    let rho = 0.7 + 0.2 * rng.random_range(0.0..1.0);
+                    [
+                        rho * th.cos(),
+                        -rho * th.sin(),
+                        rho * th.sin(),
+                        rho * th.cos(),
+                    ]
+                })
+                .collect();
+            let phi = Mat::from_fn(n, n, |i, j| {
+                let mix = 0.02 / n as f64 * rng.random_range(-1.0..1.0);
+                if i / 2 == j / 2 {
+                    blocks[i / 2][2 * (i % 2) + j % 2] + mix
+                } else {
+                    mix
+                }
+            });
+            Self {
+                phi,
+                modes,
+                e: random(&mut rng, r, n, 1.0),
+                f: random(&mut rng, 2 * q, r, coupling),
+                s: random(&mut rng, s, 2 * q, 1.0),
+                t: random(&mut rng, n, s, coupling),
+            }
+        }
+
+        fn system(&self) -> CoupledLoop<'_> {
+            CoupledLoop {
+                phi: self.phi.as_ref(),
+                modes: &self.modes,
+                drive: (self.e.as_ref(), self.f.as_ref()),
+                feedback: (self.s.nrows() > 0).then(|| (self.s.as_ref(), self.t.as_ref())),
+            }
+        }
+    }
+
+    /// Every dense eigenvalue has a structured one within `tol`·max(1, |λ|)
+    /// and the counts agree (with the certificate's disjoint disks this
+    /// matches them one to one); ρ to 1e-10 relative.
+    fn assert_matches_dense(system: &CoupledLoop<'_>, got: &CoupledSpectrum, case: &str) {
+        let dense = quell_linalg::eigenvalues("loop", system.dense().as_ref()).unwrap();
+        assert_eq!(got.eigenvalues.len(), dense.len(), "{case}");
+        for &(re, im) in &dense {
+            let want = c64::new(re, im);
+            let near = got
+                .eigenvalues
+                .iter()
+                .map(|z| (z - want).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                near <= 1e-9 * want.norm().max(1.0),
+                "{case}: {want} off by {near:.1e}"
+            );
+        }
+        let rho = quell_linalg::radius_of(&dense);
+        assert!(
+            (got.spectral_radius - rho).abs() <= 1e-10 * rho,
+            "{case}: ρ {} vs dense {rho}",
+            got.spectral_radius
+        );
+        assert!(
+            got.error_bound <= ACCURACY && got.backward_error <= BACKWARD_TOLERANCE,
+            "{case}"
+        );
+    }
+
+    /// Seeded random loops up to ~1 000 states, both couplings, cascades
+    /// (no feedback) and one-sensor loops: certified, and the whole spectrum
+    /// is faer's dense one.
+    #[test]
+    fn agrees_with_the_dense_eigenvalues() {
+        for (seed, size, coupling) in [
+            (1, (4, 3, 1, 1), 0.05),
+            (2, (6, 20, 2, 0), 0.1),
+            (3, (12, 40, 2, 2), 0.05),
+            (4, (24, 150, 2, 2), 0.02),
+            (5, (10, 300, 1, 1), 0.01),
+            (6, (24, 490, 2, 2), 0.01),
+        ] {
+            let case = Case::new(seed, size, coupling);
+            let system = case.system();
+            let got =
+                coupled_spectrum(&system).unwrap_or_else(|e| panic!("seed {seed}, {size:?}: {e}"));
+            assert_matches_dense(&system, &got, &format!("seed {seed}, {size:?}"));
+        }
+    }
+
+    /// A mode neither driven nor seen keeps its eigenvalues exactly
+    /// (its 2×2's, to rounding), the others move.
+    #[test]
+    fn an_uncoupled_mode_keeps_its_eigenvalues() {
+        let mut case = Case::new(7, (8, 30, 2, 2), 0.05);
+        let free = 11;
+        for c in 0..2 {
+            for b in 0..2 {
+                case.f[(2 * free + c, b)] = 0.0;
+                case.s[(b, 2 * free + c)] = 0.0;
+            }
+        }
+        let system = case.system();
+        let got = coupled_spectrum(&system).unwrap();
+        assert_matches_dense(&system, &got, "one mode free");
+        let m = case.modes[free];
+        let (half, det) = (0.5 * (m[0] + m[3]), m[0] * m[3] - m[1] * m[2]);
+        let own = c64::new(half, (det - half * half).sqrt());
+        let near = got
+            .eigenvalues
+            .iter()
+            .map(|z| (z - own).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(near <= 4.0 * f64::EPSILON, "{near:.1e}");
+        // A coupled mode's eigenvalue moved by far more than rounding.
+        let m = case.modes[free + 1];
+        let (half, det) = (0.5 * (m[0] + m[3]), m[0] * m[3] - m[1] * m[2]);
+        let other = c64::new(half, (det - half * half).sqrt());
+        let moved = got
+            .eigenvalues
+            .iter()
+            .map(|z| (z - other).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(moved > 1e-8, "{moved:.1e}");
+    }
+
+    /// Two modes with the same M (a repeated eigenvalue pair, both
+    /// coupled): refused, never a guess. Split by 1e-6 they are two
+    /// distinct roots again, certified and right.
+    #[test]
+    fn repeated_eigenvalues_are_refused_and_split_ones_certified() {
+        let mut case = Case::new(8, (6, 12, 2, 2), 0.05);
+        case.modes[5] = case.modes[4];
+        let err = coupled_spectrum(&case.system()).unwrap_err();
+        assert!(matches!(err, SimError::Uncertified { .. }), "{err}");
+        let m = case.modes[4];
+        case.modes[5] = [m[0] * (1.0 + 1e-6), m[1], m[2], m[3] * (1.0 + 1e-6)];
+        let system = case.system();
+        let got = coupled_spectrum(&system).unwrap();
+        assert_matches_dense(&system, &got, "split by 1e-6");
+    }
+
+    /// Coupling strong enough that the roots move far from where they
+    /// started: certified where the tracking holds (checked against the
+    /// dense spectrum), refused where it does not — both happen.
+    #[test]
+    fn strong_coupling_is_certified_or_refused() {
+        let (mut certified, mut refused) = (0, 0);
+        for coupling in [0.1, 0.3, 1.0, 3.0] {
+            for seed in 10..14 {
+                let case = Case::new(seed, (6, 25, 2, 2), coupling);
+                let system = case.system();
+                match coupled_spectrum(&system) {
+                    Ok(got) => {
+                        assert_matches_dense(&system, &got, &format!("coupling {coupling}"));
+                        certified += 1;
+                    }
+                    Err(SimError::Uncertified { reason }) => {
+                        eprintln!("coupling {coupling}, seed {seed}: {reason}");
+                        refused += 1;
+                    }
+                    Err(e) => panic!("{e}"),
+                }
+            }
+        }
+        assert!(
+            certified > 0 && refused > 0,
+            "{certified} certified, {refused} refused"
+        );
+    }
+
+    /// Sizes and non-finite entries as `coupled_output_stats` checks them.
+    #[test]
+    fn rejects_what_does_not_fit() {
+        let case = Case::new(9, (4, 2, 1, 1), 0.1);
+        let bad_f = Mat::<f64>::zeros(3, 1);
+        let system = CoupledLoop {
+            drive: (case.e.as_ref(), bad_f.as_ref()),
+            ..case.system()
+        };
+        assert!(matches!(
+            coupled_spectrum(&system),
+            Err(SimError::Dimension {
+                what: "drive F",
+                ..
+            })
+        ));
+        let nan = [[f64::NAN, 0.0, 0.0, 0.5], [0.5, 0.0, 0.0, 0.5]];
+        let system = CoupledLoop {
+            modes: &nan,
+            ..case.system()
+        };
+        assert!(matches!(
+            coupled_spectrum(&system),
+            Err(SimError::NonFinite { what: "modes" })
+        ));
+    }
+}
