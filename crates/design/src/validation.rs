@@ -27,26 +27,34 @@
 //! block triangular as well (the controller reads only kept modes, which no
 //! added mode drives), so its spectral radius is max(ρ(A_kept − B_kept K),
 //! the added modes' own, fixed per study): no 2N × 2N eigensolve. With a
-//! filter the added modes feed back through the sensors, and ρ is that of
-//! the whole loop, by the dense eigensolver: such a loop (and one whose
-//! damping couples the modes, simulated densely) has at most
-//! [`MAX_DENSE_STATES`] states.
+//! filter the added modes feed back through the sensors (rank ≤ sensors
+//! one way, ≤ actuators the other), and ρ is that of the whole loop:
+//! [`quell_sim::coupled_spectrum`] finds every one of its eigenvalues from
+//! the uncoupled ones (the core's and each added mode's) with a residual
+//! certificate and a count check, in O(N²) per placement. Where it cannot
+//! certify (roots that moved far or met, a ρ within its error bound of 1)
+//! the dense eigensolve decides, for a loop of at most
+//! [`MAX_DENSE_STATES`] states; a larger one is refused naming
+//! `validation.modes`, never given an uncertified ρ. A model whose damping
+//! couples its modes is simulated densely and has the same limit.
 
 use faer::{Mat, MatRef};
 use quell_criterion::Criterion;
 use quell_linalg::{spectral_radius, zoh, StateSpace};
 
-use quell_sim::{coupled_output_stats, CoupledLoop, CoupledOutput, OutputStats};
+use quell_sim::{
+    coupled_output_stats, coupled_spectrum, CoupledLoop, CoupledOutput, OutputStats, SimError,
+};
 
 use crate::estimator::{LqgLoop, Sensors};
 use crate::replay;
 use crate::{DesignError, Result};
 
-/// Most states of a validation loop handled as one dense matrix: the loop
-/// with a filter, whose ρ is a dense eigensolve (faer's, some 10 n³ flops),
-/// and any loop on a validation model whose damping couples its modes (a
-/// dense ZOH and simulation). Full-state loops on modally damped models
-/// have no such limit.
+/// Most states of a validation loop handled as one dense matrix (faer's
+/// eigensolve, some 10 n³ flops): a loop on a validation model whose
+/// damping couples its modes (a dense ZOH, simulation and ρ), and the
+/// fallback for a filter's loop whose structured spectrum is not certified.
+/// Modally damped models have no such limit.
 pub const MAX_DENSE_STATES: usize = 1200;
 
 /// The structure with more modes, as the designer's caller builds it.
@@ -255,12 +263,6 @@ impl Validation {
                  (here {big} modes); validate on fewer modes"
             ),
         };
-        if self.sensors.is_some() && big2 + small2 > MAX_DENSE_STATES {
-            return Err(too_large(
-                "with a filter, the validation loop's spectral radius",
-                big2 + small2,
-            ));
-        }
         let split = if modal {
             Modal::of(m, (big, small), dt)?
         } else {
@@ -269,10 +271,12 @@ impl Validation {
         let (form, b) = match split {
             Some((modal, b)) => (Form::Modal(modal), b),
             None => {
-                if big2 > MAX_DENSE_STATES {
+                // With a filter the dense loop is [x_v; x̂].
+                let loop_states = big2 + if self.sensors.is_some() { small2 } else { 0 };
+                if loop_states > MAX_DENSE_STATES {
                     return Err(too_large(
                         "a validation model whose damping couples its modes",
-                        big2,
+                        loop_states,
                     ));
                 }
                 let (a, gamma) = zoh(m.a.as_ref(), Mat::<f64>::identity(big2, big2).as_ref(), dt)?;
@@ -398,8 +402,7 @@ impl Prepared {
             // Block triangular: the kept loop's ρ and the added modes' own.
             spectral_radius("the validation loop", split.phi.as_ref())?.max(modal.spectral_radius)
         } else {
-            // The dense loop on [core; modes], a permutation of [x_v; x̂]'s.
-            spectral_radius("the validation loop", system.dense().as_ref())?
+            filter_radius(&system)?
         };
         if rho.is_nan() || rho >= 1.0 {
             return Ok(unstable(rho));
@@ -449,6 +452,37 @@ impl Prepared {
         )?;
         Ok(stable(rho, cost, s[2], s[3]))
     }
+}
+
+/// ρ of a validation loop with a filter: the certified structured spectrum;
+/// where it is not certified (or ρ is within its error bound of 1), the
+/// dense loop on [core; modes] (a permutation of [x_v; x̂]'s) up to
+/// [`MAX_DENSE_STATES`] states, else an error naming `validation.modes`.
+fn filter_radius(system: &CoupledLoop<'_>) -> Result<f64> {
+    let states = system.phi.nrows() + 2 * system.modes.len();
+    let why = match coupled_spectrum(system) {
+        Ok(s) if (s.spectral_radius - 1.0).abs() > s.error_bound => return Ok(s.spectral_radius),
+        Ok(s) => format!(
+            "ρ = {} is within its error bound {:.1e} of 1",
+            s.spectral_radius, s.error_bound
+        ),
+        Err(SimError::Uncertified { reason }) => reason,
+        Err(e) => return Err(quell_criterion::CriterionError::from(e).into()),
+    };
+    if states <= MAX_DENSE_STATES {
+        return Ok(spectral_radius(
+            "the validation loop",
+            system.dense().as_ref(),
+        )?);
+    }
+    Err(DesignError::Invalid {
+        field: "validation.modes",
+        rule: format!(
+            "with a filter, the {states}-state validation loop's spectral radius could not be \
+             certified ({why}) and is too large for the dense eigensolve (at most \
+             {MAX_DENSE_STATES} states); validate on fewer modes"
+        ),
+    })
 }
 
 /// An unstable validation loop's report.
@@ -605,6 +639,50 @@ mod tests {
         );
         let cm = Mat::from_fn(d.nrows(), 2 * r, |i, j| if j < r { d[(i, j)] } else { 0.0 });
         StateSpace::new(a, bm, cm).unwrap()
+    }
+
+    /// A loop the structured spectrum refuses (two coupled modes with the
+    /// same M: a repeated eigenvalue pair): the dense ρ where the loop is
+    /// small enough, an error naming `validation.modes` where it is not.
+    #[test]
+    fn an_uncertified_loop_falls_back_or_is_refused() {
+        let mut rng = Lcg(5);
+        for (q, dense) in [(20, true), (700, false)] {
+            let n = 4;
+            let modes: Vec<[f64; 4]> = (0..q)
+                .map(|i| {
+                    let th = 0.01 + 3.0 * (i.max(1) as f64) / q as f64;
+                    let rho = 0.99;
+                    [rho * th.cos(), -rho * th.sin(), rho * th.sin(), rho * th.cos()]
+                })
+                .collect();
+            let phi = Mat::from_fn(n, n, |i, j| if i == j { 0.5 } else { 0.05 * rng.next() });
+            let e = Mat::from_fn(2, n, |_, _| rng.next());
+            let f = Mat::from_fn(2 * q, 2, |_, _| 0.01 * rng.next());
+            let s = Mat::from_fn(2, 2 * q, |_, _| rng.next());
+            let t = Mat::from_fn(n, 2, |_, _| 0.01 * rng.next());
+            let system = CoupledLoop {
+                phi: phi.as_ref(),
+                modes: &modes,
+                drive: (e.as_ref(), f.as_ref()),
+                feedback: Some((s.as_ref(), t.as_ref())),
+            };
+            assert!(matches!(
+                coupled_spectrum(&system),
+                Err(SimError::Uncertified { .. })
+            ));
+            match filter_radius(&system) {
+                Ok(rho) if dense => {
+                    let want = spectral_radius("loop", system.dense().as_ref()).unwrap();
+                    assert_eq!(rho, want);
+                }
+                Err(DesignError::Invalid { field, rule }) if !dense => {
+                    assert_eq!(field, "validation.modes");
+                    assert!(rule.contains("could not be certified") && rule.contains("1200"), "{rule}");
+                }
+                other => panic!("q {q}: {other:?}"),
+            }
+        }
     }
 
     /// The split loop (the added modes as 2×2 recursions, ρ from the
