@@ -18,7 +18,9 @@
 //!   validated on every mode (`"all"`: 2·2 000 states, full state);
 //!   `placement/validated_all_500_lqg` the same on a 500-DOF chain with
 //!   collocated displacement sensors and a filter, validated on every mode
-//!   (the dense ρ of a 1 012-state loop, near `MAX_DENSE_STATES`).
+//!   (a 1 012-state loop), and `placement/validated_all_2000_lqg` on the
+//!   2 000-DOF chain (4 012 states): ρ from `quell_sim::coupled_spectrum`,
+//!   the certified structured spectrum, in both.
 
 #![allow(missing_docs, clippy::expect_used)]
 
@@ -176,6 +178,8 @@ fn placement(c: &mut Criterion) {
     let fe_500 = fe_chain(500, 40);
     let lqg_500 = with_filter(fe_study_config(500, Some(json!("all"))));
     let validated_all_500_lqg = Study::from_json_in(&lqg_500.to_string(), &fe_500).expect("valid");
+    let lqg_2000 = with_filter(fe_study_config(2000, Some(json!("all"))));
+    let validated_all_2000_lqg = Study::from_json_in(&lqg_2000.to_string(), &fe).expect("valid");
     let mut g = c.benchmark_group("placement");
     for (name, s) in [
         ("nominal", &nominal),
@@ -186,6 +190,7 @@ fn placement(c: &mut Criterion) {
         ("nominal_2000", &nominal_2000),
         ("validated_all_2000", &validated_all),
         ("validated_all_500_lqg", &validated_all_500_lqg),
+        ("validated_all_2000_lqg", &validated_all_2000_lqg),
     ] {
         let d = s.designer();
         g.bench_function(name, |b| {

@@ -653,7 +653,12 @@ mod tests {
                 .map(|i| {
                     let th = 0.01 + 3.0 * (i.max(1) as f64) / q as f64;
                     let rho = 0.99;
-                    [rho * th.cos(), -rho * th.sin(), rho * th.sin(), rho * th.cos()]
+                    [
+                        rho * th.cos(),
+                        -rho * th.sin(),
+                        rho * th.sin(),
+                        rho * th.cos(),
+                    ]
                 })
                 .collect();
             let phi = Mat::from_fn(n, n, |i, j| if i == j { 0.5 } else { 0.05 * rng.next() });
@@ -678,7 +683,10 @@ mod tests {
                 }
                 Err(DesignError::Invalid { field, rule }) if !dense => {
                     assert_eq!(field, "validation.modes");
-                    assert!(rule.contains("could not be certified") && rule.contains("1200"), "{rule}");
+                    assert!(
+                        rule.contains("could not be certified") && rule.contains("1200"),
+                        "{rule}"
+                    );
                 }
                 other => panic!("q {q}: {other:?}"),
             }

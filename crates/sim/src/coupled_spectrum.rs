@@ -1,6 +1,6 @@
 //! The spectrum of a [`CoupledLoop`] without its dense matrix:
 //! [`coupled_spectrum`], every eigenvalue with a residual certificate, in
-//! O((n + q)·q·s·r + (n + q)·n³) instead of the dense O((n + 2q)³).
+//! O((n + q)·(q·s·r + n³)) per iteration instead of the dense O((n + 2q)³).
 //!
 //! # The method
 //!
@@ -23,11 +23,21 @@
 //! divided by (mode i may be coupled by almost nothing). With no mode kept
 //! (N = λ − Φ − T G E, G over every mode) the same tracks Φ's eigenvalues.
 //!
-//! From each uncoupled eigenvalue — each of Φ's and each M_i's, one of each
-//! conjugate pair (A is real) — Newton's method on det N_i,
-//! λ ← λ − 1 / tr(N_i⁻¹ N_i′), N_i′ = I − [[T G_i′ E, 0], [0, 0]], follows
-//! the root the coupling moved it to: n + q small LU solves per sweep,
-//! each O(q·s·r + (n + 2)³).
+//! From the uncoupled eigenvalues — each of Φ's and each M_i's, one of
+//! each conjugate pair (A is real) — the Aberth–Ehrlich iteration follows
+//! the roots the coupling moved them to, all at once:
+//!
+//! ```text
+//!     λ_k ← λ_k − 1 / (χ′/χ(λ_k) − Σ_{j≠k} 1/(λ_k − λ_j)),
+//!     χ′/χ(λ) = tr(N_i⁻¹ N_i′) + Σ_{j≠i} p_j′/p_j,   N_i′ = I − [[T G_i′ E, 0], [0, 0]],
+//! ```
+//!
+//! the sum over every other root and conjugate. It is Newton's step on χ =
+//! det(λ − A) with the other roots divided out, so two starts cannot settle
+//! on one eigenvalue (plain Newton from each start, tried first, let two
+//! starts meet in the strong-coupling tests and refused them all); it
+//! converges cubically near simple roots. Per root and step: one
+//! O(q·s·r) sum for G_i, G_i′, one LU of N_i, O(n + q) for the pull.
 //!
 //! # The certificate
 //!
@@ -48,9 +58,10 @@
 //! axis, its conjugate's mirror). Then n + 2q disjoint disks each hold an
 //! eigenvalue of A, which has n + 2q: each holds exactly one, no eigenvalue
 //! was missed, and ρ = max |λ| is within the largest radius (first order
-//! in β, which is ~ε here). A Newton run that stalls, two runs that meet
-//! the same root (roots moved far, near-repeated eigenvalues), or an
-//! ill-conditioned root fail the test, and the result is
+//! in β, which is ~ε here). A root that stalls, two that meet (roots moved
+//! far, near-repeated eigenvalues), a pair that should split into two real
+//! roots (each pair is tracked as one), or an ill-conditioned root fail
+//! the test, and the result is
 //! [`SimError::Uncertified`], never an uncertain ρ: the caller falls back
 //! to the dense eigensolve or refuses.
 
@@ -65,7 +76,7 @@ pub const BACKWARD_TOLERANCE: f64 = 1e-12;
 /// Widest certified disk, relative to max(1, |λ|).
 pub const ACCURACY: f64 = 1e-9;
 
-/// Newton steps per root at most (a simple root converges in a handful).
+/// Aberth sweeps at most (a simple root converges in a handful).
 const MAX_STEPS: usize = 60;
 
 /// The certified spectrum of a [`CoupledLoop`].

@@ -33,7 +33,9 @@
 //! [`output_stats`],
 //! `double_double.rs` the powers Φᴮ, `compiled.rs` the compiled state
 //! sizes every fixed-size kernel is padded to, and `matrix.rs` the
-//! column-major Φ and y = A x that the reference loop and the kernels share.
+//! column-major Φ and y = A x that the reference loop and the kernels share;
+//! `coupled.rs` the coupled loop and its simulation, `coupled_spectrum.rs`
+//! its certified eigenvalues.
 
 mod columns;
 mod compiled;

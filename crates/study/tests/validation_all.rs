@@ -10,8 +10,11 @@
 //! * on a 1 500-DOF chain, `"all"` against `{"modes": 1500}` and ρ against
 //!   max(ρ of the kept loop, e^{−ζ ω₅ dt}) with ω₅ the chain's analytic
 //!   frequency;
-//! * the limits: 2 001 DOFs (`validation.modes`), a filter on a loop too
-//!   large for the dense ρ (`validation.modes`), and a controlled model of
+//!   with a filter (a 3 008-state loop, ρ from the certified structured
+//!   spectrum) the same against the explicit count;
+//! * a filter on all modes of a 500-DOF chain (1 008 states) against the
+//!   dense physical reference;
+//! * the limits: 2 001 DOFs (`validation.modes`) and a controlled model of
 //!   1 001 modes (`plant.fe_model.modes`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -268,10 +271,63 @@ fn all_modes_of_a_1500_dof_fe_model_are_the_explicit_count() {
             d.nominal_cost
         );
     }
-    // With a filter the 3 008-state loop's ρ would be a dense eigensolve.
-    let (path, message) = refused(&with_filter(all), dir.path());
-    assert_eq!(path, "validation.modes", "{message}");
-    assert!(message.contains("1200"), "{message}");
+    // With a filter: a 3 008-state loop, past the dense eigensolve's
+    // MAX_DENSE_STATES, its ρ certified by the structured spectrum.
+    let lqg = study(&with_filter(all.clone()), dir.path());
+    let mut explicit = with_filter(all);
+    explicit["validation"]["modes"] = json!(n);
+    let lqg_count = study(&explicit, dir.path());
+    for location in [1, 3] {
+        let d = lqg.design(&[location]).unwrap();
+        let got = d.validation.unwrap();
+        assert_eq!(
+            got,
+            lqg_count.design(&[location]).unwrap().validation.unwrap()
+        );
+        // Observation spillover through 1 496 added modes: this filter's
+        // loop at location 1 is (just) unstable, ρ ≈ 1 + 2.6e-5, certified
+        // (its error bound is below 1e-9, or the study would have refused).
+        assert!(got.spectral_radius.is_finite(), "{got:?}");
+        assert_eq!(got.stable, got.spectral_radius < 1.0, "{got:?}");
+        assert_eq!(got.cost.is_some(), got.stable, "{got:?}");
+    }
+}
+
+/// A filter validated on every mode of a 500-DOF chain (a 1 008-state
+/// loop, small enough for the dense eigensolve): the certified structured
+/// ρ and the coupled simulation against the dense physical-coordinate
+/// reference (faer's eigenvalues of the whole loop, the loop simulated on
+/// [q; q̇; x̂]).
+#[test]
+fn a_filter_on_all_modes_of_a_500_dof_fe_model_matches_the_dense_loop() {
+    let (n, at, load_at) = (500, [60, 240, 410], 170);
+    let dir = tempfile::tempdir().unwrap();
+    write_chain(dir.path(), n, &at);
+    let mut all = with_filter(config(4, json!("all"), load_at, 0.2));
+    let s = study(&all, dir.path());
+    for location in 1..=at.len() {
+        let got = s.design(&[location]).unwrap().validation.unwrap();
+        let want = reference(&s, n, &at, location, load_at);
+        let case = format!("location {location}: {got:?}");
+        assert!(
+            rel(got.spectral_radius, want.rho) < 1e-10,
+            "{case} vs ρ {}",
+            want.rho
+        );
+        assert_eq!(got.stable, want.rho < 1.0, "{case}");
+        if got.stable {
+            assert!(
+                rel(got.cost.unwrap(), want.cost) < 1e-9,
+                "{case} vs J {}",
+                want.cost
+            );
+            assert!(
+                (got.residual_share.unwrap() - want.share).abs() < 1e-9,
+                "{case} vs share {}",
+                want.share
+            );
+        }
+    }
 }
 
 #[test]
