@@ -461,19 +461,19 @@ impl Structured {
         let (n, s, r) = (self.n, self.s, self.r);
         self.sums(lambda, own, work);
         let m = self.local(lambda, own, work);
-        let inv = Lu::factor(&work.n, m).inverse();
+        let lu = Lu::factor(&work.n, m);
         // tr(N⁻¹ N′) = tr(N⁻¹) − tr(G′ · E N⁻¹_xx T).
-        let mut t = (0..m).map(|k| inv[k + k * m]).sum::<c64>() + work.poles;
+        let mut t = lu.trace_inverse() + work.poles;
+        let mut col = vec![c64::new(0.0, 0.0); m];
         for a in 0..s {
-            // (N⁻¹_xx T)[:, a], then (E N⁻¹_xx T)[b, a].
-            work.ge.clear();
-            work.ge.extend((0..n).map(|j| {
-                (0..n)
-                    .map(|i| inv[j + i * m] * self.t[i + a * n])
-                    .sum::<c64>()
-            }));
+            // N⁻¹ [T; 0][:, a], then (E N⁻¹_xx T)[b, a].
+            col.fill(c64::new(0.0, 0.0));
+            for (c, &ti) in col.iter_mut().zip(&self.t[a * n..(a + 1) * n]) {
+                *c = c64::new(ti, 0.0);
+            }
+            lu.solve(&mut col);
             for b in 0..r {
-                let ent: c64 = (0..n).map(|j| work.ge[j] * self.e[b + j * r]).sum();
+                let ent: c64 = (0..n).map(|j| col[j] * self.e[b + j * r]).sum();
                 t -= work.gp[a * r + b] * ent;
             }
         }
@@ -763,15 +763,41 @@ impl Lu {
         }
     }
 
-    /// N⁻¹, column-major.
-    fn inverse(&self) -> Vec<c64> {
-        let m = self.m;
-        let mut out = vec![c64::new(0.0, 0.0); m * m];
-        for (j, col) in out.chunks_exact_mut(m.max(1)).enumerate() {
-            col[j] = c64::new(1.0, 0.0);
-            self.solve(col);
+    /// tr(N⁻¹) = tr(U⁻¹ L⁻¹ P) from the triangles' inverses (m³/3, a third
+    /// of the whole inverse).
+    fn trace_inverse(&self) -> c64 {
+        let (m, a) = (self.m, &self.a);
+        let zero = c64::new(0.0, 0.0);
+        let (mut ui, mut li) = (vec![zero; m * m], vec![zero; m * m]);
+        for j in 0..m {
+            ui[j + j * m] = a[j + j * m].inv();
+            for i in (0..j).rev() {
+                let acc: c64 = (i + 1..=j).map(|k| a[i + k * m] * ui[k + j * m]).sum();
+                ui[i + j * m] = -acc / a[i + i * m];
+            }
+            li[j + j * m] = c64::new(1.0, 0.0);
+            for i in j + 1..m {
+                let acc: c64 = (j..i).map(|k| a[i + k * m] * li[k + j * m]).sum();
+                li[i + j * m] = -acc;
+            }
         }
-        out
+        // P e_i = e_π(i): follow e_i through the row swaps.
+        let mut trace = zero;
+        for i in 0..m {
+            let mut pos = i;
+            for (k, &p) in self.piv.iter().enumerate() {
+                if pos == k {
+                    pos = p;
+                } else if pos == p {
+                    pos = k;
+                }
+            }
+            // (U⁻¹ L⁻¹ P)[i, i] = Σ_k U⁻¹[i, k] L⁻¹[k, π(i)], k ≥ max(i, π(i)).
+            trace += (i.max(pos)..m)
+                .map(|k| ui[i + k * m] * li[k + pos * m])
+                .sum::<c64>();
+        }
+        trace
     }
 }
 
@@ -986,6 +1012,40 @@ mod tests {
             certified > 0 && refused > 0,
             "{certified} certified, {refused} refused"
         );
+    }
+
+    /// tr(N⁻¹) from the triangles against the inverse by solves, and the
+    /// adjoint solve against the transpose, on random complex matrices.
+    #[test]
+    fn the_small_lu_inverts() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for m in [1, 2, 5, 26] {
+            let a: Vec<c64> = (0..m * m)
+                .map(|_| c64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)))
+                .collect();
+            let lu = Lu::factor(&a, m);
+            let mut trace = c64::new(0.0, 0.0);
+            for j in 0..m {
+                let mut col = vec![c64::new(0.0, 0.0); m];
+                col[j] = c64::new(1.0, 0.0);
+                lu.solve(&mut col);
+                trace += col[j];
+                // A col = e_j.
+                for i in 0..m {
+                    let back: c64 = (0..m).map(|k| a[i + k * m] * col[k]).sum();
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!((back - want).norm() < 1e-12, "m {m}");
+                }
+            }
+            assert!((lu.trace_inverse() - trace).norm() < 1e-12 * trace.norm().max(1.0));
+            let b: Vec<c64> = (0..m).map(|i| c64::new(i as f64, 1.0)).collect();
+            let mut y = b.clone();
+            lu.solve_adjoint(&mut y);
+            for i in 0..m {
+                let back: c64 = (0..m).map(|k| a[k + i * m].conj() * y[k]).sum();
+                assert!((back - b[i]).norm() < 1e-11 * (m as f64), "m {m}");
+            }
+        }
     }
 
     /// Sizes and non-finite entries as `coupled_output_stats` checks them.
