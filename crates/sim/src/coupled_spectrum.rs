@@ -73,8 +73,11 @@ use crate::{Result, SimError};
 /// Largest backward error β / ‖A‖_F accepted (a converged root has ~1e-16).
 pub const BACKWARD_TOLERANCE: f64 = 1e-12;
 
-/// Widest certified disk, relative to max(1, |λ|).
-pub const ACCURACY: f64 = 1e-9;
+/// Widest certified disk, relative to max(1, |λ|). A root at the rounding
+/// floor of a loop with large gains (‖A‖_F ~ 1e5: β ~ 1e-10 absolute) and
+/// κ ~ 1e3 has a first-order error ~1e-7, the dense solver's too; the
+/// stability verdict is separately checked against the bound.
+pub const ACCURACY: f64 = 1e-6;
 
 /// Aberth sweeps at most (a simple root converges in a handful).
 const MAX_STEPS: usize = 60;
@@ -370,26 +373,29 @@ impl Structured {
         }
     }
 
+    /// Every mode but `own`: 1 / p_j(λ), the mode and its terms.
+    fn others(
+        &self,
+        lambda: c64,
+        own: Option<usize>,
+    ) -> impl Iterator<Item = (c64, &Mode, &[f64])> + '_ {
+        let lambda2 = lambda * lambda;
+        self.modes
+            .iter()
+            .zip(self.terms.chunks_exact(self.stride().max(1)))
+            .enumerate()
+            .filter(move |(j, _)| Some(*j) != own)
+            .map(move |(_, (mode, t))| ((lambda2 - lambda * mode.tau + mode.det).inv(), mode, t))
+    }
+
     /// G(λ) and G′(λ) over every mode but `own` (s × r, row-major).
     fn sums(&self, lambda: c64, own: Option<usize>, work: &mut Work) {
         let sr = self.s * self.r;
-        let stride = self.stride();
         for acc in [&mut work.pw, &mut work.rw, &mut work.pv, &mut work.rv] {
             acc.fill(c64::new(0.0, 0.0));
         }
-        let lambda2 = lambda * lambda;
         let mut poles = c64::new(0.0, 0.0);
-        for (j, (mode, t)) in self
-            .modes
-            .iter()
-            .zip(self.terms.chunks_exact(stride.max(1)))
-            .enumerate()
-        {
-            if Some(j) == own {
-                continue;
-            }
-            let p = lambda2 - lambda * mode.tau + mode.det;
-            let w = p.inv();
+        for (w, mode, t) in self.others(lambda, own) {
             let dp = lambda * 2.0 - mode.tau;
             poles += dp * w;
             let v = dp * w * w;
@@ -573,18 +579,8 @@ impl Structured {
             .collect();
         let (mut z2, mut y2) = (1.0, 1.0);
         let sr = s * r;
-        let stride = self.stride();
-        let lambda2 = lambda * lambda;
-        for (j, (mode, t)) in self
-            .modes
-            .iter()
-            .zip(self.terms.chunks_exact(stride.max(1)))
-            .enumerate()
-        {
-            if Some(j) == own {
-                continue;
-            }
-            let w2 = (lambda2 - lambda * mode.tau + mode.det).inv().norm_sqr();
+        for (w, _, t) in self.others(lambda, own) {
+            let w2 = w.norm_sqr();
             let (f, k) = (
                 &t[2 * sr..2 * sr + 2 * r],
                 &t[2 * sr + 2 * r..2 * sr + 4 * r],
