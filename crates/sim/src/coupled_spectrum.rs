@@ -167,10 +167,12 @@ fn certify(roots: &[Root], norm: f64) -> Result<CoupledSpectrum> {
             root.lambda
         };
         let scale = lambda.norm().max(1.0);
-        if !(lambda.re.is_finite() && lambda.im.is_finite())
-            || !(root.backward <= BACKWARD_TOLERANCE)
-            || !(root.radius <= ACCURACY * scale)
-        {
+        // NaN fails every comparison: written so that it is refused.
+        let good = lambda.re.is_finite()
+            && lambda.im.is_finite()
+            && root.backward <= BACKWARD_TOLERANCE
+            && root.radius <= ACCURACY * scale;
+        if !good {
             return Err(uncertified(format!(
                 "root {k} (from an uncoupled eigenvalue, {} of {}): λ = {lambda}, backward \
                  error {:.1e} of ‖A‖ = {norm:.3e}, error bound {:.1e}",

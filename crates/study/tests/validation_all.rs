@@ -303,7 +303,7 @@ fn a_filter_on_all_modes_of_a_500_dof_fe_model_matches_the_dense_loop() {
     let (n, at, load_at) = (500, [60, 240, 410], 170);
     let dir = tempfile::tempdir().unwrap();
     write_chain(dir.path(), n, &at);
-    let mut all = with_filter(config(4, json!("all"), load_at, 0.2));
+    let all = with_filter(config(4, json!("all"), load_at, 0.2));
     let s = study(&all, dir.path());
     for location in 1..=at.len() {
         let got = s.design(&[location]).unwrap().validation.unwrap();
