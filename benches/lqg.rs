@@ -18,7 +18,10 @@
 //!   validated on every mode (`"all"`: 2·2 000 states, full state);
 //!   `placement/validated_all_500_lqg` the same on a 500-DOF chain with
 //!   collocated displacement sensors and a filter, validated on every mode
-//!   (the dense ρ of a 1 012-state loop, near `MAX_DENSE_STATES`).
+//!   (a 1 012-state loop), and `placement/validated_all_2000_lqg` on the
+//!   2 000-DOF chain (4 012 states): ρ from `quell_sim::coupled_spectrum`,
+//!   the certified structured spectrum (the 2 000-DOF loop is refused by
+//!   its certificate today: that bench times the spectrum to the refusal).
 
 #![allow(missing_docs, clippy::expect_used)]
 
@@ -176,6 +179,8 @@ fn placement(c: &mut Criterion) {
     let fe_500 = fe_chain(500, 40);
     let lqg_500 = with_filter(fe_study_config(500, Some(json!("all"))));
     let validated_all_500_lqg = Study::from_json_in(&lqg_500.to_string(), &fe_500).expect("valid");
+    let lqg_2000 = with_filter(fe_study_config(2000, Some(json!("all"))));
+    let validated_all_2000_lqg = Study::from_json_in(&lqg_2000.to_string(), &fe).expect("valid");
     let mut g = c.benchmark_group("placement");
     for (name, s) in [
         ("nominal", &nominal),
@@ -192,6 +197,13 @@ fn placement(c: &mut Criterion) {
             b.iter(|| d.evaluate(black_box(&[1, 3])).expect("feasible"))
         });
     }
+    // Refused today (a root's certified error bound, 3.9e-6, is wider than
+    // quell_sim::ACCURACY): the time is the structured spectrum's, every
+    // root tracked and certified up to the refusal, without the simulation.
+    let d = validated_all_2000_lqg.designer();
+    g.bench_function("validated_all_2000_lqg", |b| {
+        b.iter(|| d.evaluate(black_box(&[1, 3])).is_err())
+    });
     g.finish();
 }
 
