@@ -46,6 +46,7 @@ mod error;
 mod fold;
 mod matrix;
 mod rows;
+mod small_lu;
 mod stats;
 mod trajectory;
 
