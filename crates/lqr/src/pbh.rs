@@ -5,7 +5,7 @@
 //! actuator reaches and that does not decay — a rigid-body mode that no
 //! patch moves, an undamped mode with a node at every actuator — makes the
 //! doubling diverge or stall, and its own message ("did not converge in 64
-//! steps") does not say why. On such a failure, [`unreachable`] tests each
+//! steps") does not say why. On such a failure, [`unreachable()`] tests each
 //! eigenvalue of A on or outside the unit circle and names the one no input
 //! reaches, with the states that carry it.
 //!
