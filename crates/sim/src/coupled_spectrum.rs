@@ -816,24 +816,21 @@ mod tests {
         let system = case.system();
         let got = coupled_spectrum(&system).unwrap();
         assert_matches_dense(&system, &got, "one mode free");
-        let m = case.modes[free];
-        let (half, det) = (0.5 * (m[0] + m[3]), m[0] * m[3] - m[1] * m[2]);
-        let own = c64::new(half, (det - half * half).sqrt());
-        let near = got
-            .eigenvalues
-            .iter()
-            .map(|z| (z - own).norm())
-            .fold(f64::INFINITY, f64::min);
+        // The distance from mode i's own (uncoupled, complex) eigenvalue to
+        // the nearest computed one.
+        let nearest = |i: usize| {
+            let m = case.modes[i];
+            let (half, det) = (0.5 * (m[0] + m[3]), m[0] * m[3] - m[1] * m[2]);
+            let own = c64::new(half, (det - half * half).sqrt());
+            got.eigenvalues
+                .iter()
+                .map(|z| (z - own).norm())
+                .fold(f64::INFINITY, f64::min)
+        };
+        let near = nearest(free);
         assert!(near <= 4.0 * f64::EPSILON, "{near:.1e}");
         // A coupled mode's eigenvalue moved by far more than rounding.
-        let m = case.modes[free + 1];
-        let (half, det) = (0.5 * (m[0] + m[3]), m[0] * m[3] - m[1] * m[2]);
-        let other = c64::new(half, (det - half * half).sqrt());
-        let moved = got
-            .eigenvalues
-            .iter()
-            .map(|z| (z - other).norm())
-            .fold(f64::INFINITY, f64::min);
+        let moved = nearest(free + 1);
         assert!(moved > 1e-8, "{moved:.1e}");
     }
 
