@@ -20,8 +20,7 @@
 //!   collocated displacement sensors and a filter, validated on every mode
 //!   (a 1 012-state loop), and `placement/validated_all_2000_lqg` on the
 //!   2 000-DOF chain (4 012 states): ρ from `quell_sim::coupled_spectrum`,
-//!   the certified structured spectrum (the 2 000-DOF loop is refused by
-//!   its certificate today: that bench times the spectrum to the refusal).
+//!   the certified structured spectrum.
 
 #![allow(missing_docs, clippy::expect_used)]
 
@@ -191,19 +190,13 @@ fn placement(c: &mut Criterion) {
         ("nominal_2000", &nominal_2000),
         ("validated_all_2000", &validated_all),
         ("validated_all_500_lqg", &validated_all_500_lqg),
+        ("validated_all_2000_lqg", &validated_all_2000_lqg),
     ] {
         let d = s.designer();
         g.bench_function(name, |b| {
             b.iter(|| d.evaluate(black_box(&[1, 3])).expect("feasible"))
         });
     }
-    // Refused today (a root's certified error bound, 3.9e-6, is wider than
-    // quell_sim::ACCURACY): the time is the structured spectrum's, every
-    // root tracked and certified up to the refusal, without the simulation.
-    let d = validated_all_2000_lqg.designer();
-    g.bench_function("validated_all_2000_lqg", |b| {
-        b.iter(|| d.evaluate(black_box(&[1, 3])).is_err())
-    });
     g.finish();
 }
 

@@ -461,10 +461,12 @@ impl Prepared {
 fn filter_radius(system: &CoupledLoop<'_>) -> Result<f64> {
     let states = system.phi.nrows() + 2 * system.modes.len();
     let why = match coupled_spectrum(system) {
-        Ok(s) if (s.spectral_radius - 1.0).abs() > s.error_bound => return Ok(s.spectral_radius),
+        Ok(s) if (s.spectral_radius - 1.0).abs() > s.spectral_radius_bound => {
+            return Ok(s.spectral_radius)
+        }
         Ok(s) => format!(
             "ρ = {} is within its error bound {:.1e} of 1",
-            s.spectral_radius, s.error_bound
+            s.spectral_radius, s.spectral_radius_bound
         ),
         Err(SimError::Uncertified { reason }) => reason,
         Err(e) => return Err(quell_criterion::CriterionError::from(e).into()),

@@ -53,15 +53,26 @@
 //!
 //! Every one of the n + 2q roots (a real root once, a complex one with its
 //! conjugate) must have β ≤ [`BACKWARD_TOLERANCE`]·‖A‖_F and a disk of
-//! radius 10 κ β + 8 ε |λ| no wider than [`ACCURACY`]·max(1, |λ|), and the
-//! disks must be pairwise disjoint (a complex root's also clear of the real
-//! axis, its conjugate's mirror). Then n + 2q disjoint disks each hold an
-//! eigenvalue of A, which has n + 2q: each holds exactly one, no eigenvalue
-//! was missed, and ρ = max |λ| is within the largest radius (first order
-//! in β, which is ~ε here). A root that stalls, two that meet (roots moved
-//! far, near-repeated eigenvalues), a pair that should split into two real
-//! roots (each pair is tracked as one), or an ill-conditioned root fail
-//! the test, and the result is
+//! radius 10 κ β + 8 ε |λ| no wider than [`ROOT_LIMIT`]·max(1, |λ|), and
+//! the disks must be pairwise disjoint (a complex root's also clear of the
+//! real axis, its conjugate's mirror). Then n + 2q disjoint disks each hold
+//! an eigenvalue of A, which has n + 2q: each holds exactly one, and no
+//! eigenvalue was missed. The factor 10 over the first-order κ β covers
+//! the second-order term, ~ (κ β)² / sep with sep the distance to the
+//! nearest other eigenvalue: disjointness makes sep > 2 r, so that term is
+//! below κ β / 20 (the cap keeps κ β in the regime where the expansion is
+//! meant; β is ~ε‖A‖ here).
+//!
+//! ρ = max |λ| then lies in [maxᵢ(|λᵢ| − rᵢ), maxᵢ(|λᵢ| + rᵢ)]: the
+//! eigenvalue of largest modulus is in some disk. That enclosure, not every
+//! root's disk, is what the caller's verdict reads, and its half-width
+//! (`spectral_radius_bound`) must be at most [`ACCURACY`]·max(1, ρ): a
+//! badly conditioned root well inside the unit circle (a disk of 4e-6 at
+//! |λ| = 0.995 in a 4 012-state loop whose ρ ≈ 1) does not make ρ
+//! uncertain. A root that stalls, two that meet (roots moved far,
+//! near-repeated eigenvalues), a pair that should split into two real roots
+//! (each pair is tracked as one), a root too ill-conditioned for its disk,
+//! or a ρ enclosure wider than [`ACCURACY`] fail the test, and the result is
 //! [`SimError::Uncertified`], never an uncertain ρ: the caller falls back
 //! to the dense eigensolve or refuses.
 
@@ -74,11 +85,16 @@ use crate::{Result, SimError};
 /// Largest backward error β / ‖A‖_F accepted (a converged root has ~1e-16).
 pub const BACKWARD_TOLERANCE: f64 = 1e-12;
 
-/// Widest certified disk, relative to max(1, |λ|). A root at the rounding
-/// floor of a loop with large gains (‖A‖_F ~ 1e5: β ~ 1e-10 absolute) and
-/// κ ~ 1e3 has a first-order error ~1e-7, the dense solver's too; the
-/// stability verdict is separately checked against the bound.
+/// Widest enclosure of ρ (its half-width), relative to max(1, ρ). A root
+/// at the rounding floor of a loop with large gains (‖A‖_F ~ 1e5: β ~
+/// 1e-10 absolute) and κ ~ 1e3 has a first-order error ~1e-7, the dense
+/// solver's too; the stability verdict is separately checked against the
+/// bound by the caller.
 pub const ACCURACY: f64 = 1e-6;
+
+/// Widest disk of any one root, relative to max(1, |λ|): past it the
+/// first-order disk is not trusted (module docs).
+pub const ROOT_LIMIT: f64 = 1e-4;
 
 /// Aberth sweeps at most (a simple root converges in a handful).
 const MAX_STEPS: usize = 60;
@@ -91,8 +107,12 @@ pub struct CoupledSpectrum {
     /// max |λ|.
     pub spectral_radius: f64,
     /// The widest disk radius: a (first-order) bound on every eigenvalue's
-    /// error, ρ's included.
+    /// error.
     pub error_bound: f64,
+    /// The half-width of ρ's enclosure [maxᵢ(|λᵢ| − rᵢ), maxᵢ(|λᵢ| + rᵢ)]
+    /// about `spectral_radius`: a (first-order) bound on ρ's error, at most
+    /// [`ACCURACY`]·max(1, ρ) and at most `error_bound` (to rounding).
+    pub spectral_radius_bound: f64,
     /// The largest backward error β / ‖A‖_F of a root.
     pub backward_error: f64,
 }
@@ -172,7 +192,7 @@ fn certify(roots: &[Root], norm: f64) -> Result<CoupledSpectrum> {
         let good = lambda.re.is_finite()
             && lambda.im.is_finite()
             && root.backward <= BACKWARD_TOLERANCE
-            && root.radius <= ACCURACY * scale;
+            && root.radius <= ROOT_LIMIT * scale;
         if !good {
             return Err(uncertified(format!(
                 "root {k} (from an uncoupled eigenvalue, {} of {}): λ = {lambda}, backward \
@@ -218,10 +238,25 @@ fn certify(roots: &[Root], norm: f64) -> Result<CoupledSpectrum> {
         }
     }
     let spectral_radius = eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    // ρ's enclosure: the largest eigenvalue modulus is in some disk.
+    let (low, high) = roots.iter().fold((0.0f64, 0.0f64), |(lo, hi), root| {
+        let m = root.lambda.norm();
+        (lo.max(m - root.radius), hi.max(m + root.radius))
+    });
+    let spectral_radius_bound = (high - spectral_radius).max(spectral_radius - low);
+    // NaN fails the comparison: refused.
+    let tight = spectral_radius_bound <= ACCURACY * spectral_radius.max(1.0);
+    if !tight {
+        return Err(uncertified(format!(
+            "ρ = {spectral_radius} is enclosed only within {spectral_radius_bound:.1e} \
+             ([{low}, {high}]): its root is too ill-conditioned"
+        )));
+    }
     Ok(CoupledSpectrum {
         eigenvalues,
         spectral_radius,
         error_bound: bound,
+        spectral_radius_bound,
         backward_error: backward,
     })
 }
@@ -559,19 +594,48 @@ impl Structured {
         self.sums(lambda, own, work);
         let m = self.local(lambda, own, work);
         let lu = Lu::factor(&work.n, m);
-        let mut v = vec![c64::new(1.0, 0.0); m];
-        let mut y = v.clone();
-        for _ in 0..2 {
-            lu.solve(&mut v);
-            normalise(&mut v);
-            lu.solve_adjoint(&mut y);
-            normalise(&mut y);
-        }
+        // Two inverse iterations each, keeping the iterate of least
+        // residual: with a non-normal N (an ill-conditioned root) the
+        // second can be far worse than the first (Ipsen 1997; a κ ~ 5e5
+        // root's residual went from 8e-13 to 2e-7), the start having almost
+        // nothing along the left null vector.
+        let start = vec![c64::new(1.0, 0.0); m];
+        let n_mat = &work.n;
+        let residual = |x: &[c64], adjoint: bool| -> f64 {
+            (0..m)
+                .map(|i| {
+                    let row: c64 = if adjoint {
+                        (0..m).map(|j| n_mat[j + i * m].conj() * x[j]).sum()
+                    } else {
+                        (0..m).map(|j| n_mat[i + j * m] * x[j]).sum()
+                    };
+                    row.norm_sqr()
+                })
+                .sum()
+        };
+        let best = |adjoint: bool| -> (Vec<c64>, f64) {
+            let mut x = start.clone();
+            let mut kept = (Vec::new(), f64::INFINITY);
+            for _ in 0..2 {
+                if adjoint {
+                    lu.solve_adjoint(&mut x);
+                } else {
+                    lu.solve(&mut x);
+                }
+                normalise(&mut x);
+                let r2 = residual(&x, adjoint);
+                // NaN never kept: a NaN residual leaves INFINITY (refused).
+                if r2 < kept.1 {
+                    kept = (x.clone(), r2);
+                }
+            }
+            kept
+        };
         // N v, the rows that do not vanish by construction.
-        let mut res2 = 0.0;
-        for i in 0..m {
-            let row: c64 = (0..m).map(|j| work.n[i + j * m] * v[j]).sum();
-            res2 += row.norm_sqr();
+        let (v, res2) = best(false);
+        let (y, _) = best(true);
+        if v.is_empty() || y.is_empty() {
+            return failed;
         }
         let u: Vec<c64> = (0..r)
             .map(|b| (0..n).map(|j| v[j] * self.e[b + j * r]).sum())
@@ -775,8 +839,12 @@ mod tests {
             got.spectral_radius
         );
         assert!(
-            got.error_bound <= ACCURACY && got.backward_error <= BACKWARD_TOLERANCE,
-            "{case}"
+            got.error_bound <= ROOT_LIMIT
+                && got.spectral_radius_bound <= ACCURACY
+                && got.spectral_radius_bound
+                    <= got.error_bound + 4.0 * f64::EPSILON * got.spectral_radius
+                && got.backward_error <= BACKWARD_TOLERANCE,
+            "{case}: {got:?}"
         );
     }
 
@@ -832,6 +900,84 @@ mod tests {
         // A coupled mode's eigenvalue moved by far more than rounding.
         let moved = nearest(free + 1);
         assert!(moved > 1e-8, "{moved:.1e}");
+    }
+
+    /// A badly conditioned pair of real roots (a core block [[a − 0.01,
+    /// 1e4], [0, a + 0.01]] rotated: κ ~ 5e5 on ‖A‖_F ~ 1e4, a disk of
+    /// ~1e-5): wider than
+    /// ACCURACY, but inside the unit circle it leaves ρ — a well conditioned
+    /// rotation's — tight, and the loop is certified. Made the dominant
+    /// pair, ρ is that uncertain and the loop is refused.
+    #[test]
+    fn an_ill_conditioned_root_away_from_rho_is_certified() {
+        let loop_with = |a: f64| {
+            let mut case = Case::new(9, (4, 6, 2, 2), 0.01);
+            let (c, sn) = (0.95 * f64::cos(0.7), 0.95 * f64::sin(0.7));
+            // Rotated, so that its entries are all ~1e4 and the roots'
+            // rounding is ~ε‖A‖ (unrotated they come out nearly exact).
+            let (cq, sq) = (f64::cos(0.6), f64::sin(0.6));
+            let m = [[a - 0.01, 1e4], [0.0, a + 0.01]];
+            let q = [[cq, -sq], [sq, cq]];
+            let qmq = |i: usize, j: usize| -> f64 {
+                (0..2)
+                    .map(|k| (0..2).map(|l| q[i][k] * m[k][l] * q[j][l]).sum::<f64>())
+                    .sum()
+            };
+            let blocks = [
+                [qmq(0, 0), qmq(0, 1), qmq(1, 0), qmq(1, 1)],
+                [c, -sn, sn, c],
+            ];
+            case.phi = Mat::from_fn(4, 4, |i, j| {
+                if i / 2 == j / 2 {
+                    blocks[i / 2][2 * (i % 2) + j % 2]
+                } else {
+                    0.0
+                }
+            });
+            // The modes neither drive nor see the block (through its 1e4
+            // they would move its roots far): its κ is its own.
+            for i in 0..2 {
+                for b in 0..2 {
+                    case.e[(b, i)] = 0.0;
+                    case.t[(i, b)] = 0.0;
+                }
+            }
+            case
+        };
+        let case = loop_with(0.5);
+        let system = case.system();
+        let got = coupled_spectrum(&system).unwrap();
+        assert!(
+            got.error_bound > ACCURACY && got.error_bound <= ROOT_LIMIT,
+            "{:.1e}",
+            got.error_bound
+        );
+        assert!(
+            got.spectral_radius_bound <= 1e-9,
+            "{:.1e}",
+            got.spectral_radius_bound
+        );
+        let dense = quell_linalg::eigenvalues("loop", system.dense().as_ref()).unwrap();
+        let rho = quell_linalg::radius_of(&dense);
+        assert!(
+            (got.spectral_radius - rho).abs() <= 1e-10,
+            "{got:?} vs {rho}"
+        );
+        // Every dense eigenvalue (itself off by up to ~κ ε ‖A‖) in a disk.
+        for &(re, im) in &dense {
+            let want = c64::new(re, im);
+            let near = got
+                .eigenvalues
+                .iter()
+                .map(|z| (z - want).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(near <= got.error_bound, "{want} off by {near:.1e}");
+        }
+        let err = coupled_spectrum(&loop_with(0.97).system()).unwrap_err();
+        assert!(
+            matches!(&err, SimError::Uncertified { reason } if reason.contains("enclosed only")),
+            "{err}"
+        );
     }
 
     /// Two modes with the same M (a repeated eigenvalue pair, both

@@ -51,7 +51,9 @@ mod stats;
 mod trajectory;
 
 pub use coupled::{coupled_output_stats, CoupledLoop, CoupledOutput};
-pub use coupled_spectrum::{coupled_spectrum, CoupledSpectrum, ACCURACY, BACKWARD_TOLERANCE};
+pub use coupled_spectrum::{
+    coupled_spectrum, CoupledSpectrum, ACCURACY, BACKWARD_TOLERANCE, ROOT_LIMIT,
+};
 pub use error::{Result, SimError};
 pub use fold::{fold, fold_entries, fold_naive, fold_outputs, samples};
 pub use stats::{output_stats, OutputStats, MAX_OUTPUT_BLOCKS};

@@ -14,6 +14,8 @@
 //!   spectrum) the same against the explicit count;
 //! * a filter on all modes of a 500-DOF chain (1 008 states) against the
 //!   dense physical reference;
+//! * the bench's 2 000-DOF chain with a filter (4 012 states): certified
+//!   although one root far inside the unit circle is ill-conditioned;
 //! * the limits: 2 001 DOFs (`validation.modes`) and a controlled model of
 //!   1 001 modes (`plant.fe_model.modes`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -328,6 +330,56 @@ fn a_filter_on_all_modes_of_a_500_dof_fe_model_matches_the_dense_loop() {
             );
         }
     }
+}
+
+/// The bench's 2 000-DOF chain (unit masses, springs 1e7 N/m, 40 point
+/// forces) with a filter on every mode: a 4 012-state loop one of whose
+/// roots (|λ| ≈ 0.995, κ ~ 1e3 on ‖A‖_F = 1.7e5) has a disk of ~4e-6,
+/// wider than `quell_sim::ACCURACY`. Far from ρ it leaves ρ's enclosure
+/// tight, so the loop is certified (it was refused while every root's disk
+/// had to be within ACCURACY), the same as with the explicit count.
+#[test]
+fn a_filter_on_all_modes_of_the_2000_dof_bench_chain_is_certified() {
+    let n = 2000;
+    let dir = tempfile::tempdir().unwrap();
+    let at: Vec<usize> = (0..40).map(|j| (2 * j + 1) * n / 80 + 1).collect();
+    let m = Mat::from_fn(n, n, |i, j| f64::from(u8::from(i == j)));
+    let k = Mat::from_fn(n, n, |i, j| match i.abs_diff(j) {
+        0 => 2e7,
+        1 => -1e7,
+        _ => 0.0,
+    });
+    let f = Mat::from_fn(n, at.len(), |i, j| f64::from(u8::from(i + 1 == at[j])));
+    quell_mtx::write_coordinate(&dir.path().join("M.mtx"), m.as_ref(), true).unwrap();
+    quell_mtx::write_coordinate(&dir.path().join("K.mtx"), k.as_ref(), true).unwrap();
+    quell_mtx::write_array(&dir.path().join("F.mtx"), f.as_ref()).unwrap();
+    let outputs: Vec<usize> = (1..=10).map(|i| i * n / 11).collect();
+    let bench = |validation: Value| {
+        with_filter(json!({
+            "plant": {"fe_model": {
+                "mass": "M.mtx", "stiffness": "K.mtx", "influence": "F.mtx",
+                "damping_ratio": 0.01, "modes": 6, "displacement_dofs": outputs
+            }},
+            "actuators": {"candidates": "all", "count": 2},
+            "control": {"dt": 2e-4, "q": "energy", "r": 1e-6},
+            "simulation": {"horizon": 0.2,
+                           "initial_state": {"static_load": {"node": n / 3, "force": 1.0}}},
+            "criterion": "sum_abs_displacement",
+            "search": {"strategy": "exhaustive"},
+            "validation": {"modes": validation},
+            "rank_by": "nominal"
+        }))
+    };
+    let got = study(&bench(json!("all")), dir.path())
+        .design(&[1, 3])
+        .unwrap_or_else(|e| panic!("{e}"))
+        .validation
+        .unwrap();
+    assert!(got.spectral_radius.is_finite(), "{got:?}");
+    assert_eq!(got.stable, got.spectral_radius < 1.0, "{got:?}");
+    assert_eq!(got.cost.is_some(), got.stable, "{got:?}");
+    let explicit = study(&bench(json!(n)), dir.path()).design(&[1, 3]).unwrap();
+    assert_eq!(got, explicit.validation.unwrap());
 }
 
 #[test]
