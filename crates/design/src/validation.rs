@@ -409,20 +409,19 @@ impl Prepared {
         }
         let core = split.phi.nrows();
         let c_core = replay::widen(modal.c_kept.as_ref(), core);
+        // The kept and added displacements, the inputs, and the whole
+        // displacement as their sum (no product of its own).
         let blocks = [
-            CoupledOutput {
-                core: Some(c_core.as_ref()),
-                modes: Some(modal.c_added.as_ref()),
-            },
-            CoupledOutput {
+            CoupledOutput::Sum(2, 3),
+            CoupledOutput::Rows {
                 core: Some(split.drive.0.as_ref()),
                 modes: None,
             },
-            CoupledOutput {
+            CoupledOutput::Rows {
                 core: Some(c_core.as_ref()),
                 modes: None,
             },
-            CoupledOutput {
+            CoupledOutput::Rows {
                 core: None,
                 modes: Some(modal.c_added.as_ref()),
             },
