@@ -814,6 +814,14 @@ mod tests {
         }
     }
 
+    /// The distance from `want` to the nearest computed eigenvalue.
+    fn nearest(got: &CoupledSpectrum, want: c64) -> f64 {
+        got.eigenvalues
+            .iter()
+            .map(|z| (z - want).norm())
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Every dense eigenvalue has a structured one within `tol`·max(1, |λ|)
     /// and the counts agree (with the certificate's disjoint disks this
     /// matches them one to one); ρ to 1e-10 relative.
@@ -822,11 +830,7 @@ mod tests {
         assert_eq!(got.eigenvalues.len(), dense.len(), "{case}");
         for &(re, im) in &dense {
             let want = c64::new(re, im);
-            let near = got
-                .eigenvalues
-                .iter()
-                .map(|z| (z - want).norm())
-                .fold(f64::INFINITY, f64::min);
+            let near = nearest(got, want);
             assert!(
                 near <= 1e-9 * want.norm().max(1.0),
                 "{case}: {want} off by {near:.1e}"
@@ -886,19 +890,15 @@ mod tests {
         assert_matches_dense(&system, &got, "one mode free");
         // The distance from mode i's own (uncoupled, complex) eigenvalue to
         // the nearest computed one.
-        let nearest = |i: usize| {
+        let own_nearest = |i: usize| {
             let m = case.modes[i];
             let (half, det) = (0.5 * (m[0] + m[3]), m[0] * m[3] - m[1] * m[2]);
-            let own = c64::new(half, (det - half * half).sqrt());
-            got.eigenvalues
-                .iter()
-                .map(|z| (z - own).norm())
-                .fold(f64::INFINITY, f64::min)
+            nearest(&got, c64::new(half, (det - half * half).sqrt()))
         };
-        let near = nearest(free);
+        let near = own_nearest(free);
         assert!(near <= 4.0 * f64::EPSILON, "{near:.1e}");
         // A coupled mode's eigenvalue moved by far more than rounding.
-        let moved = nearest(free + 1);
+        let moved = own_nearest(free + 1);
         assert!(moved > 1e-8, "{moved:.1e}");
     }
 
@@ -966,11 +966,7 @@ mod tests {
         // Every dense eigenvalue (itself off by up to ~κ ε ‖A‖) in a disk.
         for &(re, im) in &dense {
             let want = c64::new(re, im);
-            let near = got
-                .eigenvalues
-                .iter()
-                .map(|z| (z - want).norm())
-                .fold(f64::INFINITY, f64::min);
+            let near = nearest(&got, want);
             assert!(near <= got.error_bound, "{want} off by {near:.1e}");
         }
         let err = coupled_spectrum(&loop_with(0.97).system()).unwrap_err();
