@@ -39,6 +39,13 @@
 //! converges cubically near simple roots. Per root and step: one
 //! O(q·s·r) sum for G_i, G_i′, one LU of N_i, O(n + q) for the pull.
 //!
+//! The tracking evaluates χ′/χ cheaper first: by the determinant lemma on
+//! an eigendecomposition of Φ (`lemma.rs`, O((n + q)·s·r) a step, the
+//! tracked root's own pole divided out analytically), whose accuracy
+//! rests on Φ's eigenbasis. Only the certificate below proves anything, and
+//! it is the same for both: where the lemma's roots do not certify, the
+//! tracking is run again on the local LUs above.
+//!
 //! # The certificate
 //!
 //! Each root λ comes with the lifted right eigenvector z = [x; z_i; z_j =
@@ -79,49 +86,36 @@
 use faer::c64;
 
 use crate::coupled::{check_loop, CoupledLoop};
+use crate::disks::{certify, uncertified, Root};
+pub use crate::disks::{CoupledSpectrum, ACCURACY, BACKWARD_TOLERANCE, ROOT_LIMIT};
+use crate::lemma::CoreModes;
 use crate::small_lu::Lu;
 use crate::{Result, SimError};
 
-/// Largest backward error β / ‖A‖_F accepted (a converged root has ~1e-16).
-pub const BACKWARD_TOLERANCE: f64 = 1e-12;
-
-/// Widest enclosure of ρ (its half-width), relative to max(1, ρ). A root
-/// at the rounding floor of a loop with large gains (‖A‖_F ~ 1e5: β ~
-/// 1e-10 absolute) and κ ~ 1e3 has a first-order error ~1e-7, the dense
-/// solver's too; the stability verdict is separately checked against the
-/// bound by the caller.
-pub const ACCURACY: f64 = 1e-6;
-
-/// Widest disk of any one root, relative to max(1, |λ|): past it the
-/// first-order disk is not trusted (module docs).
-pub const ROOT_LIMIT: f64 = 1e-4;
-
 /// Aberth sweeps at most (a simple root converges in a handful).
 const MAX_STEPS: usize = 60;
-
-/// The certified spectrum of a [`CoupledLoop`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct CoupledSpectrum {
-    /// All n + 2q eigenvalues, a complex one with its conjugate, no order.
-    pub eigenvalues: Vec<c64>,
-    /// max |λ|.
-    pub spectral_radius: f64,
-    /// The widest disk radius: a (first-order) bound on every eigenvalue's
-    /// error.
-    pub error_bound: f64,
-    /// The half-width of ρ's enclosure [maxᵢ(|λᵢ| − rᵢ), maxᵢ(|λᵢ| + rᵢ)]
-    /// about `spectral_radius`: a (first-order) bound on ρ's error, at most
-    /// [`ACCURACY`]·max(1, ρ) and at most `error_bound` (to rounding).
-    pub spectral_radius_bound: f64,
-    /// The largest backward error β / ‖A‖_F of a root.
-    pub backward_error: f64,
-}
 
 /// The eigenvalues of `system` by root tracking with a certificate (see the
 /// module docs). Fails with [`SimError::Dimension`] and
 /// [`SimError::NonFinite`] as [`crate::coupled_output_stats`] does, and with
 /// [`SimError::Uncertified`] when some root cannot be certified.
 pub fn coupled_spectrum(system: &CoupledLoop<'_>) -> Result<CoupledSpectrum> {
+    spectrum_by(system, Tracking::Either)
+}
+
+/// Which χ′/χ the root tracking evaluates (the tests run each alone).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(not(test), allow(dead_code))]
+enum Tracking {
+    /// The determinant lemma on the core's eigendecomposition (`lemma.rs`).
+    Lemma,
+    /// The (n + 2)-state local matrix's LU.
+    Local,
+    /// The lemma, and the local LU where its roots do not certify.
+    Either,
+}
+
+fn spectrum_by(system: &CoupledLoop<'_>, tracking: Tracking) -> Result<CoupledSpectrum> {
     check_loop(system)?;
     let loop_ = Structured::of(system);
     let phi =
@@ -154,111 +148,63 @@ pub fn coupled_spectrum(system: &CoupledLoop<'_>) -> Result<CoupledSpectrum> {
         }
     }
     let mut work = Work::new(&loop_);
-    let lambdas = loop_.aberth(&starts, &mut work);
-    let roots: Vec<Root> = lambdas
-        .iter()
-        .zip(&starts)
-        .map(|(&lambda, &(mu, own))| loop_.certificate(lambda, own, mu.im == 0.0, &mut work))
-        .collect();
-    certify(&roots, loop_.norm)
-}
-
-fn uncertified(reason: String) -> SimError {
-    SimError::Uncertified { reason }
-}
-
-/// One tracked root: λ, whether it is real (from a real start: the
-/// iteration stays real), β / ‖A‖_F and its disk's radius.
-#[derive(Debug, Clone, Copy)]
-struct Root {
-    lambda: c64,
-    real: bool,
-    backward: f64,
-    radius: f64,
-}
-
-/// The count and disjointness test of the module docs.
-fn certify(roots: &[Root], norm: f64) -> Result<CoupledSpectrum> {
-    let mut disks: Vec<(c64, f64)> = Vec::with_capacity(roots.len());
-    let (mut bound, mut backward) = (0.0f64, 0.0f64);
-    for (k, root) in roots.iter().enumerate() {
-        let lambda = if root.lambda.im < 0.0 {
-            root.lambda.conj()
-        } else {
-            root.lambda
-        };
-        let scale = lambda.norm().max(1.0);
-        // NaN fails every comparison: written so that it is refused.
-        let good = lambda.re.is_finite()
-            && lambda.im.is_finite()
-            && root.backward <= BACKWARD_TOLERANCE
-            && root.radius <= ROOT_LIMIT * scale;
-        if !good {
-            return Err(uncertified(format!(
-                "root {k} (from an uncoupled eigenvalue, {} of {}): λ = {lambda}, backward \
-                 error {:.1e} of ‖A‖ = {norm:.3e}, error bound {:.1e}",
-                k + 1,
-                roots.len(),
-                root.backward,
-                root.radius
-            )));
-        }
-        if !root.real && lambda.im <= root.radius {
-            return Err(uncertified(format!(
-                "root {k}: λ = {lambda} met its conjugate (within {:.1e})",
-                root.radius
-            )));
-        }
-        bound = bound.max(root.radius);
-        backward = backward.max(root.backward);
-        disks.push((lambda, root.radius));
+    let fast = match tracking {
+        Tracking::Local => None,
+        _ => Fast::of(system, &loop_, &starts),
+    };
+    let mut attempt = |fast: Option<&Fast>| {
+        let lambdas = loop_.aberth(&starts, fast, &mut work);
+        let roots: Vec<Root> = lambdas
+            .iter()
+            .zip(&starts)
+            .map(|(&lambda, &(mu, own))| loop_.certificate(lambda, own, mu.im == 0.0, &mut work))
+            .collect();
+        certify(&roots, loop_.norm)
+    };
+    // The lemma's tracking first; where its roots do not certify (an
+    // ill-conditioned eigenbasis of the core), the local LU's.
+    match (tracking, fast) {
+        (Tracking::Either, Some(f)) => attempt(Some(&f)).or_else(|_| attempt(None)),
+        (Tracking::Lemma, Some(f)) => attempt(Some(&f)),
+        (Tracking::Lemma, None) => Err(uncertified(
+            "the core's eigendecomposition failed or does not match its eigenvalues".into(),
+        )),
+        _ => attempt(None),
     }
-    // Pairwise disjoint: sorted by left edge, each disk against those that
-    // start before it ends.
-    disks.sort_by(|a, b| (a.0.re - a.1).total_cmp(&(b.0.re - b.1)));
-    for (k, &(c, rad)) in disks.iter().enumerate() {
-        for &(d, rad_d) in &disks[k + 1..] {
-            if d.re - rad_d > c.re + rad {
-                break;
+}
+
+/// The lemma's tracking (`lemma.rs`): the core's eigendecomposition and,
+/// per start, the core eigenvalue it starts from.
+struct Fast {
+    core: CoreModes,
+    pole: Vec<Option<usize>>,
+}
+
+impl Fast {
+    /// `None` when the decomposition fails or its eigenvalues do not match
+    /// the starts one to one.
+    fn of(
+        system: &CoupledLoop<'_>,
+        loop_: &Structured,
+        starts: &[(c64, Option<usize>)],
+    ) -> Option<Self> {
+        let core = CoreModes::of(system.phi, &loop_.e, &loop_.t, loop_.r, loop_.s)?;
+        let mut taken = vec![false; system.phi.nrows()];
+        let mut pole = Vec::with_capacity(starts.len());
+        for &(mu, own) in starts {
+            if own.is_some() {
+                pole.push(None);
+                continue;
             }
-            if (c - d).norm() <= rad + rad_d {
-                return Err(uncertified(format!(
-                    "two roots met: {c} and {d} (within {:.1e}): roots moved far or \
-                     eigenvalues (nearly) repeat",
-                    rad + rad_d
-                )));
+            let (k, d) = core.nearest(mu);
+            if d > 1e-6 * mu.norm().max(1.0) || taken[k] {
+                return None;
             }
+            taken[k] = true;
+            pole.push(Some(k));
         }
+        Some(Self { core, pole })
     }
-    let mut eigenvalues = Vec::with_capacity(2 * roots.len());
-    for root in roots {
-        eigenvalues.push(root.lambda);
-        if !root.real {
-            eigenvalues.push(root.lambda.conj());
-        }
-    }
-    let spectral_radius = eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    // ρ's enclosure: the largest eigenvalue modulus is in some disk.
-    let (low, high) = roots.iter().fold((0.0f64, 0.0f64), |(lo, hi), root| {
-        let m = root.lambda.norm();
-        (lo.max(m - root.radius), hi.max(m + root.radius))
-    });
-    let spectral_radius_bound = (high - spectral_radius).max(spectral_radius - low);
-    // NaN fails the comparison: refused.
-    let tight = spectral_radius_bound <= ACCURACY * spectral_radius.max(1.0);
-    if !tight {
-        return Err(uncertified(format!(
-            "ρ = {spectral_radius} is enclosed only within {spectral_radius_bound:.1e} \
-             ([{low}, {high}]): its root is too ill-conditioned"
-        )));
-    }
-    Ok(CoupledSpectrum {
-        eigenvalues,
-        spectral_radius,
-        error_bound: bound,
-        spectral_radius_bound,
-        backward_error: backward,
-    })
 }
 
 /// A mode's fixed terms (s × r and 2-row blocks row-major).
@@ -499,6 +445,33 @@ impl Structured {
         m
     }
 
+    /// χ′/χ (λ) by the determinant lemma (`lemma.rs`): the root from core
+    /// eigenvalue `pole`, or from mode `own`.
+    fn by_lemma(
+        &self,
+        fast: &Fast,
+        lambda: c64,
+        own: Option<usize>,
+        pole: Option<usize>,
+        work: &mut Work,
+    ) -> c64 {
+        self.sums(lambda, own, work);
+        let (g, gp, poles) = (&work.g, &work.gp, work.poles);
+        match (own, pole) {
+            (None, Some(k)) => fast.core.core_root(lambda, k, g, gp, poles),
+            (Some(i), _) => {
+                let t = &self.terms[i * self.stride()..(i + 1) * self.stride()];
+                let (s, r) = (self.s, self.r);
+                let sr = s * r;
+                let f = &t[2 * sr..2 * sr + 2 * r];
+                let sm = &t[2 * sr + 4 * r..2 * sr + 4 * r + 2 * s];
+                fast.core
+                    .mode_root(lambda, g, gp, poles, self.modes[i].m, f, sm)
+            }
+            (None, None) => c64::new(f64::NAN, 0.0),
+        }
+    }
+
     /// χ′/χ (λ) = tr((λ − A)⁻¹) = tr(N⁻¹ N′) + Σ_{j≠own} p_j′ / p_j, N the
     /// local matrix that keeps mode `own`.
     fn log_derivative(&self, lambda: c64, own: Option<usize>, work: &mut Work) -> c64 {
@@ -529,7 +502,12 @@ impl Structured {
     /// Newton's step on χ with every other root's (and conjugate's) pull
     /// divided out, λ_k ← λ_k − 1 / (χ′/χ(λ_k) − Σ_{j≠k} 1 / (λ_k − λ_j)), so
     /// that two roots cannot settle on one eigenvalue (cubic near the roots).
-    fn aberth(&self, starts: &[(c64, Option<usize>)], work: &mut Work) -> Vec<c64> {
+    fn aberth(
+        &self,
+        starts: &[(c64, Option<usize>)],
+        fast: Option<&Fast>,
+        work: &mut Work,
+    ) -> Vec<c64> {
         let mut lambda: Vec<c64> = starts.iter().map(|s| s.0).collect();
         let real: Vec<bool> = starts.iter().map(|s| s.0.im == 0.0).collect();
         let mut last = vec![f64::INFINITY; starts.len()];
@@ -541,7 +519,11 @@ impl Structured {
                     continue;
                 }
                 let here = lambda[k];
-                let mut pull = self.log_derivative(here, starts[k].1, work);
+                let by_lemma = fast
+                    .map(|f| self.by_lemma(f, here, starts[k].1, f.pole[k], work))
+                    .filter(|z| z.re.is_finite() && z.im.is_finite());
+                let mut pull =
+                    by_lemma.unwrap_or_else(|| self.log_derivative(here, starts[k].1, work));
                 for (j, (&other, &other_real)) in lambda.iter().zip(&real).enumerate() {
                     if j != k {
                         pull -= (here - other).inv();
@@ -901,9 +883,16 @@ mod tests {
         ] {
             let case = Case::new(seed, size, coupling);
             let system = case.system();
-            let got =
-                coupled_spectrum(&system).unwrap_or_else(|e| panic!("seed {seed}, {size:?}: {e}"));
-            assert_matches_dense(&system, &got, &format!("seed {seed}, {size:?}"));
+            // Each tracking alone certifies, and finds the dense spectrum.
+            for tracking in [Tracking::Lemma, Tracking::Local] {
+                let got = spectrum_by(&system, tracking)
+                    .unwrap_or_else(|e| panic!("seed {seed}, {size:?}, {tracking:?}: {e}"));
+                assert_matches_dense(
+                    &system,
+                    &got,
+                    &format!("seed {seed}, {size:?}, {tracking:?}"),
+                );
+            }
         }
     }
 
@@ -1174,6 +1163,7 @@ mod tests {
     #[test]
     fn the_certificate_holds_the_dense_spectrum() {
         let (certified, refused, wide) = (Cell::new(0u32), Cell::new(0u32), Cell::new(0u32));
+        let by_lemma = Cell::new(0u32);
         run(
             "coupled spectrum certificate",
             96,
@@ -1190,6 +1180,9 @@ mod tests {
                     Err(e) => panic!("{e}"),
                 };
                 certified.set(certified.get() + 1);
+                if spectrum_by(&system, Tracking::Lemma).is_ok() {
+                    by_lemma.set(by_lemma.get() + 1);
+                }
                 if got.error_bound > ACCURACY {
                     wide.set(wide.get() + 1);
                 }
@@ -1214,10 +1207,20 @@ mod tests {
             },
         );
         eprintln!(
-            "{} certified ({} with a disk wider than ACCURACY), {} refused",
+            "{} certified ({} by the lemma's tracking alone, {} with a disk wider than \
+                 ACCURACY), {} refused",
             certified.get(),
+            by_lemma.get(),
             wide.get(),
             refused.get()
+        );
+        // The lemma's tracking is the one that runs: the local LU's is its
+        // fallback.
+        assert!(
+            10 * by_lemma.get() >= 9 * certified.get(),
+            "{} of {} by the lemma",
+            by_lemma.get(),
+            certified.get()
         );
         assert!(
             certified.get() >= 3 * refused.get() && wide.get() > 0,

@@ -35,15 +35,19 @@
 //! sizes every fixed-size kernel is padded to, and `matrix.rs` the
 //! column-major Φ and y = A x that the reference loop and the kernels share;
 //! `coupled.rs` the coupled loop and its simulation, `coupled_spectrum.rs`
-//! its certified eigenvalues.
+//! its certified eigenvalues (`lemma.rs` the tracking's determinant lemma,
+//! `disks.rs` the certificate's count and ρ enclosure, `small_lu.rs` the
+//! local LU).
 
 mod columns;
 mod compiled;
 mod coupled;
 mod coupled_spectrum;
+mod disks;
 mod double_double;
 mod error;
 mod fold;
+mod lemma;
 mod matrix;
 mod rows;
 mod small_lu;
