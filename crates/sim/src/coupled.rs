@@ -6,7 +6,7 @@
 use faer::{Mat, MatRef};
 
 use crate::fold::finite;
-use crate::matrix::dense;
+use crate::matrix::{dense, mat_vec};
 use crate::rows::OutputStats;
 use crate::{Result, SimError};
 
@@ -319,12 +319,7 @@ impl Simulation<'_> {
                 *va += sa * a + sb * b;
             }
         }
-        next.fill(0.0);
-        for (col, &xj) in self.phi.chunks_exact(n.max(1)).zip(&self.x) {
-            for (o, &pij) in next.iter_mut().zip(col) {
-                *o += pij * xj;
-            }
-        }
+        mat_vec(&self.phi, n, &self.x, next);
         for (col, &va) in self.t.chunks_exact(n.max(1)).zip(v.iter()) {
             for (o, &tia) in next.iter_mut().zip(col) {
                 *o += tia * va;

@@ -143,8 +143,8 @@ impl CoreModes {
         (h, hp, sum)
     }
 
-    /// X = I − G H, X′ = −G′ H − G H′ (s × s), X⁻¹ and tr(X⁻¹ X′).
-    fn x(&self, (g, gp): (&[c64], &[c64]), (h, hp): (&[c64], &[c64])) -> [Vec<c64>; 3] {
+    /// X⁻¹ and X′ for X = I − G H, X′ = −G′ H − G H′ (s × s).
+    fn x(&self, (g, gp): (&[c64], &[c64]), (h, hp): (&[c64], &[c64])) -> [Vec<c64>; 2] {
         let (r, s) = (self.r, self.s);
         let gh = mul(g, h, (s, r, s));
         let x: Vec<c64> = (0..s * s)
@@ -152,7 +152,7 @@ impl CoreModes {
             .collect();
         let (a, b) = (mul(gp, h, (s, r, s)), mul(g, hp, (s, r, s)));
         let xp: Vec<c64> = a.iter().zip(&b).map(|(p, q)| -(p + q)).collect();
-        [inverse(&x, s), xp, x]
+        [inverse(&x, s), xp]
     }
 
     /// χ′/χ at `lambda` for the root tracked from the core's eigenvalue k,
@@ -167,7 +167,7 @@ impl CoreModes {
     ) -> c64 {
         let (r, s) = (self.r, self.s);
         let (h, hp, sum) = self.h(lambda, Some(k));
-        let [xi, xp, _] = self.x((g, gp), (&h, &hp));
+        let [xi, xp] = self.x((g, gp), (&h, &hp));
         let ek = &self.ev[k * r..(k + 1) * r];
         let tk = &self.vt[k * s..(k + 1) * s];
         let gk = mul(g, ek, (s, r, 1));
@@ -205,7 +205,7 @@ impl CoreModes {
     ) -> c64 {
         let (r, s) = (self.r, self.s);
         let (h, hp, sum) = self.h(lambda, None);
-        let [xi, xp, _] = self.x((g, gp), (&h, &hp));
+        let [xi, xp] = self.x((g, gp), (&h, &hp));
         let f: Vec<c64> = f.iter().map(|&v| c64::new(v, 0.0)).collect();
         let sm: Vec<c64> = sm.iter().map(|&v| c64::new(v, 0.0)).collect();
         // Y = F H X⁻¹ S; Y′ = F (H′ X⁻¹ − H X⁻¹ X′ X⁻¹) S.

@@ -15,8 +15,9 @@ pub(crate) fn dense(phi: MatRef<'_, f64>) -> Vec<f64> {
     a
 }
 
-/// y = A x for column-major n×n A.
-#[inline]
+/// y = A x for column-major n×n A. Always inlined: inside a pulp operation
+/// (`coupled.rs`) it is then compiled for the CPU found at run time.
+#[inline(always)]
 pub(crate) fn mat_vec(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
     y[..n].fill(0.0);
     // n = 0: nothing to do (and chunks_exact needs a non-zero size).
